@@ -62,6 +62,7 @@ void ComputeHeatFluxes::compute_vector()
   std::vector<double> local(FIELD_SUMS * nfields + GRAIN_SUMS, 0.0), sums(local.size());
   double *grain = &local[FIELD_SUMS * nfields];
 
+  heat_->ensure_current_contacts();  // with `every N` the fix may not have collected this step
   heat_->refresh_ghosts();
   for (size_t c = 0; c < heat_->contact_count(); c++) {
     const int i = heat_->contact_i(c), j = heat_->contact_j(c);

@@ -26,8 +26,9 @@ const int Y = 1;
 }
 
 FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), theta_(nullptr), pair_(nullptr),
-    substeps_used_(0)
+    Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), every_(1), theta_(nullptr),
+    pair_(nullptr), contacts_step_(-1), last_conduction_step_(update->ntimestep), substeps_used_(0),
+    advected_per_capacity_(0.0)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   bool have_gradient = false;
@@ -39,13 +40,15 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
       have_gradient = true;
     } else if (key == "conductivity") {
       conductivity_ = dryconv::parse_real(cur, "conductivity", 0.0, false);
+    } else if (key == "every") {
+      every_ = dryconv::parse_int(cur, "every", 1);
     } else if (key == "capacity") {
       // one number per field: capacity C1 C2 ...
       do {
         capacity_.push_back(dryconv::parse_real(cur, "capacity", 0.0, false));
       } while (cur.next_is_number());
     } else {
-      cur.fail_unknown("'gradient', 'capacity' or 'conductivity'");
+      cur.fail_unknown("'gradient', 'capacity', 'conductivity' or 'every'");
     }
   }
   if (!have_gradient) dryconv::fix_fail(error, this, "missing 'gradient' (mean dT/dy)");
@@ -54,9 +57,10 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
 
   theta_id_ = std::string(id) + "_theta";
   vector_flag = 1;
-  size_vector = static_cast<int>(capacity_.size()) + 1;
+  size_vector = static_cast<int>(capacity_.size()) + 2;
   global_freq = 1;
   extvector = 0;
+  restart_global = 1;
 }
 
 // One field is stored as a "scalar" property/atom, several as a "vector" (post_create).
@@ -85,7 +89,14 @@ void FixHeatContactConduction::post_create()
 
 int FixHeatContactConduction::setmask()
 {
-  return FixConst::POST_FORCE;
+  // advection right after the drift, before a grain that wraps through y has its v_y shifted
+  // by the image velocity dH/dt (Domain::pbc with remap v): the v that moved it is the one used
+  return FixConst::POST_INTEGRATE | FixConst::POST_FORCE;
+}
+
+void FixHeatContactConduction::post_integrate()
+{
+  advect();
 }
 
 void FixHeatContactConduction::init()
@@ -101,15 +112,19 @@ void FixHeatContactConduction::init()
 void FixHeatContactConduction::advect()
 {
   // A grain carries its temperature as it moves: T is unchanged by the displacement
-  // dy = v_y dt of this step (v at the half step, as velocity Verlet moved x), so
+  // dy = v_y dt of this step (v at the half step, which velocity Verlet just moved x by), so
   // theta = T - G y falls by G dy. Wrapping through y changes neither T nor theta.
   const int nfields = static_cast<int>(capacity_.size());
   const double shift = gradient_ * update->dt;
   double **v = atom->v;
+  const double *rmass = atom->rmass;
+  double advected = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     const double dtheta = dryconv::advected_theta_change(shift, v[i][Y]);
     for (int k = 0; k < nfields; k++) theta_at(i, k) += dtheta;
+    advected += rmass[i] * dtheta;
   }
+  advected_per_capacity_ += advected;
 }
 
 void FixHeatContactConduction::collect_contacts()
@@ -120,6 +135,7 @@ void FixHeatContactConduction::collect_contacts()
   contact_j_.clear();
   contact_g_.clear();
   contact_dy_.clear();
+  contacts_step_ = update->ntimestep;
   dryconv::for_each_overlap(pair_->list, x, radius, [&](int i, int j, double rsq, double radsum) {
     const double reff = radius[i] * radius[j] / radsum;
     const double a = dryconv::hertz_contact_radius(reff, radsum - std::sqrt(rsq));
@@ -130,9 +146,18 @@ void FixHeatContactConduction::collect_contacts()
   });
 }
 
-void FixHeatContactConduction::post_force(int /*vflag*/)
+void FixHeatContactConduction::ensure_current_contacts()
 {
-  advect();
+  if (contacts_step_ != update->ntimestep) collect_contacts();
+}
+
+void FixHeatContactConduction::post_force(int /*vflag*/)
+{  // Conduction every `every_` steps over the steps since the last one, on this step's contacts
+  // (a first-order sampling of the contact network; its error is measured in `make accuracy`).
+  if (update->ntimestep % every_ != 0) return;
+  const double interval = (update->ntimestep - last_conduction_step_) * update->dt;
+  last_conduction_step_ = update->ntimestep;
+  if (interval <= 0.0) return;
   collect_contacts();
 
   // Largest sum_j g_ij / m_i over the grains sets the sub-steps of each field.
@@ -152,14 +177,15 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   std::vector<int> substeps(capacity_.size());
   int substeps_max = 1;
   for (size_t k = 0; k < capacity_.size(); k++) {
-    substeps[k] = dryconv::conduction_substeps(update->dt, rate / capacity_[k]);
+    substeps[k] = dryconv::conduction_substeps(interval, rate / capacity_[k]);
     substeps_max = std::max(substeps_max, substeps[k]);
   }
-  conduct(substeps_max, substeps);
+  conduct(interval, substeps_max, substeps);
   substeps_used_ = substeps_max;
 }
 
-void FixHeatContactConduction::conduct(int substeps_max, const std::vector<int> &substeps)
+void FixHeatContactConduction::conduct(double interval, int substeps_max,
+                                       const std::vector<int> &substeps)
 {
   const int nfields = static_cast<int>(capacity_.size());
   const int nlocal = atom->nlocal;
@@ -184,7 +210,7 @@ void FixHeatContactConduction::conduct(int substeps_max, const std::vector<int> 
       for (int k = 0; k < nfields; k++) {
         if (s >= substeps[k]) continue;
         double &t = theta_at(i, k);
-        t += update->dt / substeps[k] * flux_[static_cast<size_t>(i) * nfields + k] /
+        t += interval / substeps[k] * flux_[static_cast<size_t>(i) * nfields + k] /
              (capacity_[k] * rmass[i]);
         if (!std::isfinite(t)) bad = k;
       }
@@ -205,6 +231,11 @@ double FixHeatContactConduction::compute_vector(int index)
 {
   const int nfields = static_cast<int>(capacity_.size());
   if (index == nfields) return substeps_used_;
+  if (index == nfields + 1) {
+    double total = 0.0;
+    MPI_Allreduce(&advected_per_capacity_, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+    return total;
+  }
   const double *rmass = atom->rmass;
   double local = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
@@ -212,6 +243,22 @@ double FixHeatContactConduction::compute_vector(int index)
   double total = 0.0;
   MPI_Allreduce(&local, &total, 1, MPI_DOUBLE, MPI_SUM, world);
   return total;
+}
+
+// Restart state: the step of the last conduction update, so that a restarted run conducts
+// over the same intervals as an uninterrupted one.
+void FixHeatContactConduction::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double state[1] = {static_cast<double>(last_conduction_step_)};
+  int size = sizeof(state);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(state, sizeof(state), 1, fp);
+}
+
+void FixHeatContactConduction::restart(char *buf)
+{
+  last_conduction_step_ = static_cast<bigint>(reinterpret_cast<double *>(buf)[0]);
 }
 
 void FixHeatContactConduction::refresh_ghosts()

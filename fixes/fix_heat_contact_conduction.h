@@ -1,4 +1,4 @@
-// fix ID all heat/contact_conduction gradient G capacity C1 [C2 ...] [conductivity K]
+// fix ID all heat/contact_conduction gradient G capacity C1 [C2 ...] [conductivity K] [every N]
 //
 // Heat conduction through smooth Hertzian contacts, phi = 2 K a (T_j - T_i) into grain i, with
 // dT_i/dt = sum_j phi_ij / (c m_i) (Rognon & Einav, PRL 105, 218301 (2010)), for one or more
@@ -8,13 +8,19 @@
 // theta = T - G y, the fluctuation about the imposed profile (heat_conduction_law.h), in a
 // fix property/atom "ID_theta" (vector, one column per field; dump it as f_ID_theta[k]).
 // The grains start at theta = 0, i.e. T = G y, when the fix is created; moving by dy, a grain
-// keeps T, so its theta falls by G dy (advect()). Fields whose thermal
+// keeps T, so its theta falls by G dy (advect()). The servo's affine rescaling of y (the cell
+// breathing by ~1e-3 H) is not a grain motion: theta is kept, T follows the rescaled profile.
+// Fields whose thermal
 // time is shorter than the step are sub-cycled (conduction_substeps), on the contacts of the
-// step, so every tau is stable at the mechanical time step.
+// step, so every tau is stable at the mechanical time step. With `every N` the conduction is
+// applied every N steps over the N dt since the last one, on the contacts of that step (the
+// advection still every step); the compute heat/fluxes collects fresh contacts when it needs them.
 //
 // Global vector: [k] for k = 1..n, the total heat sum_i m_i C_k theta_i of field k (it changes
 // by -G C_k P_y dt per step, so it is conserved when the total y-momentum P_y is zero);
-// [n+1] the largest number of sub-steps used this step.
+// [n+1] the largest number of sub-steps used this step; [n+2] the heat per unit capacity that
+// advection has added since the fix was created, sum over steps of -G sum_i m_i v_y,i dt (so
+// [k] - C_k [n+2] stays constant: conduction only moves heat between grains).
 #ifndef DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 #define DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 
@@ -31,14 +37,18 @@ class FixHeatContactConduction : public Fix {
   void post_create() override;
   int setmask() override;
   void init() override;
+  void post_integrate() override;
   void post_force(int vflag) override;
   double compute_vector(int index) override;
+  void write_restart(FILE *fp) override;
+  void restart(char *buf) override;
 
   // Read access for compute heat/fluxes: the contacts of the last step and the fields.
   int field_count() const { return static_cast<int>(capacity_.size()); }
   double capacity(int k) const { return capacity_[k]; }
   double gradient() const { return gradient_; }
   double conductivity() const { return conductivity_; }
+  void ensure_current_contacts();  // the contact list below is of this step after this call
   size_t contact_count() const { return contact_i_.size(); }
   int contact_i(size_t c) const { return contact_i_[c]; }
   int contact_j(size_t c) const { return contact_j_[c]; }
@@ -52,10 +62,11 @@ class FixHeatContactConduction : public Fix {
   double &theta_at(int i, int k);
   void advect();
   void collect_contacts();
-  void conduct(int substeps_max, const std::vector<int> &substeps);
+  void conduct(double interval, int substeps_max, const std::vector<int> &substeps);
 
   double gradient_;
   double conductivity_;
+  int every_;
   std::vector<double> capacity_;
   std::string theta_id_;
   class FixPropertyAtom *theta_;
@@ -67,7 +78,10 @@ class FixHeatContactConduction : public Fix {
   std::vector<double> contact_g_, contact_dy_;
   std::vector<double> flux_;             // per owned grain and field, reused
   std::vector<double> conductance_sum_;  // per owned grain, reused
+  bigint contacts_step_;                 // the step whose contacts the list holds
+  bigint last_conduction_step_;
   int substeps_used_;
+  double advected_per_capacity_;  // this rank's grains, cumulative
 };
 
 }  // namespace LAMMPS_NS

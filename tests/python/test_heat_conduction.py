@@ -2,6 +2,7 @@
 rank-count independence."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -69,18 +70,48 @@ run             {steps}
     assert m1 * g["f_heat_theta"][0] + m2 * g["f_heat_theta"][1] == pytest.approx(0, abs=1e-15)
 
 
+def test_conduction_every_n_steps_is_euler_over_n_steps_and_survives_a_restart(driver, tmp_path):
+    """With `every 10` on a static pair the update is explicit Euler with step 10 dt:
+    (T_1 - T_2)_n = (T_1 - T_2)_0 (1 - rate 10 dt)^(n/10), to round-off. Cut in two by a
+    restart at a step that is not a multiple of 10, the run conducts over the same intervals."""
+    d1, d2, overlap, gradient, capacity, every = 0.9, 1.1, 0.02, 0.7, 0.05, 10
+    gap = pair_along_y(tmp_path, d1, d2, overlap)
+    header = granular_header("pair.data", YOUNGS, DT).replace(
+        "fix             integrate all nve/sphere\n", "")
+    heat = (f"fix             heat all heat/contact_conduction gradient {gradient} "
+            f"capacity {capacity} every {every}\n")
+    dump = ("dump            d all custom 1 theta.dump id y mass f_heat_theta\n"
+            'dump_modify     d format "%d %.17g %.17g %.17g"\n')
+    run_driver(tmp_path, header + heat + "run 125\nwrite_restart half.restart\n")
+    run_driver(tmp_path, header.replace("read_data       pair.data", "read_restart    half.restart")
+               + heat + dump + "run 125\n")
+    g = read_dump(tmp_path / "theta.dump")
+    reff = 0.25 * d1 * d2 / (0.5 * (d1 + d2))
+    a = math.sqrt(reff * overlap)
+    m1, m2 = P.DENSITY * math.pi / 6 * d1**3, P.DENSITY * math.pi / 6 * d2**3
+    rate = 2 * a * (1 / (capacity * m1) + 1 / (capacity * m2))
+    assert rate * every * DT < 0.5                   # one sub-step per update
+    diff = gradient * (g["y"][0] - g["y"][1]) + g["f_heat_theta"][0] - g["f_heat_theta"][1]
+    start = -gradient * gap
+    euler = start * (1 - rate * every * DT) ** (250 // every)
+    assert diff == pytest.approx(euler, rel=1e-12)
+    assert abs(diff - start * math.exp(-rate * 250 * DT)) > 1e-6 * abs(start)  # really N dt
+    assert diff / start < 0.9
+
+
 DT_CASE = P.CaseParameters(inertial_number=0.1, grains=300).timestep
 
 
-def sheared_cell(tmp_path, capacities, ranks=1, every_step=False):
-    """A small dense sheared cell as a case runs it, with the heat fix from the shear start.
-    every_step: also print the total heat of each field and P_y every step (budget.dat)."""
+def sheared_cell(tmp_path, capacities, ranks=1, every_step=False, steps=400):
+    """A small dense sheared cell as a case prepares it (compression, no warm-up: the 1 vs 2 rank
+    comparison needs a short trajectory), then `steps` with the heat fix. every_step: also print the total heat of each field and P_y every step
+    (budget.dat)."""
     import run_case
-    case = P.CaseParameters(inertial_number=0.1, grains=300, strain=0.3, seed=5,
-                            torques="none")
+    case = P.CaseParameters(inertial_number=0.1, grains=300, seed=5, torques="none")
     tmp_path.mkdir(exist_ok=True)
-    run_case.write_inputs(str(tmp_path), case, ranks, 100.0)
-    text = (tmp_path / "in.case").read_text()
+    run_case.write_prepare(str(tmp_path), case, run_case.Options(ranks=ranks))
+    text = re.sub(r"variable        warmup_steps equal \d+", "variable        warmup_steps equal 0",
+                  (tmp_path / "in.prepare").read_text())
     columns = " ".join(f"f_heat_theta[{k + 1}]" for k in range(len(capacities)))
     if len(capacities) == 1:
         columns = "f_heat_theta"
@@ -88,22 +119,24 @@ def sheared_cell(tmp_path, capacities, ranks=1, every_step=False):
             f"{' '.join(str(c) for c in capacities)}\n"
             f"dump            theta all custom 200 theta.dump id y vy mass {columns}\n"
             f"dump_modify     theta format \"%d{' %.17g' * (3 + len(capacities))}\"\n"
-            "variable        heat1 equal f_heat[1]\n")
+            "variable        heat1 equal f_heat[1]\n"
+            "thermo_style    custom step atoms v_strain v_heat1\n")
     if every_step:
-        totals = " ".join(f"${{total{k + 1}}}" for k in range(len(capacities)))
+        n = len(capacities)
+        totals = " ".join(f"${{total{k + 1}}}" for k in range(n + 1))
         heat += "".join(f"variable        total{k + 1} equal f_heat[{k + 1}]\n"
-                        for k in range(len(capacities)))
+                        for k in range(n))
+        heat += f"variable        total{n + 1} equal f_heat[{n + 2}]\n"
         heat += ("variable        py equal mass(all)*vcm(all,y)\n"
                  f"fix             budget all print 1 \"${{step}} {totals} ${{py}}\" "
                  "file budget.dat screen no\n")
-    text = text.replace("thermo_style    custom step atoms v_strain",
-                        heat + "thermo_style    custom step atoms v_strain v_heat1")
+    text = text.replace("write_restart   prepared.restart\n", heat + f"run             {steps}\n")
     if ranks > 1:  # split along y: contacts across the rank boundary carry the gradient
         text = text.replace("units           si", f"units           si\nprocessors      1 {ranks} 1")
-    (tmp_path / "in.case").write_text(text)
+    (tmp_path / "in.prepare").write_text(text)
     import subprocess
     from conftest import mpi_env
-    cmd = run_case.command(ranks)
+    cmd = run_case.command(ranks, "in.prepare")
     proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, errors="replace",
                           env=mpi_env(), timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:]
@@ -122,19 +155,25 @@ def test_several_fields_equal_single_field_runs(driver, tmp_path):
 
 def test_heat_changes_only_by_the_advection_of_the_mean_profile(driver, tmp_path):
     """Contacts pass heat from one grain to the other, so they leave sum_i m_i c theta_i
-    unchanged; advection changes it by -G c P_y dt per step. With the step-by-step total
-    momentum P_y printed, the balance closes to round-off."""
+    unchanged; advection changes it by -G c sum_i m_i v_y,i dt per step, which the fix sums
+    (f_heat[n+2]). The balance closes to round-off at every step, on the stiff field (many
+    sub-steps) as on the slow one; and the advected part is -G c P_y dt up to the velocity
+    shifts of grains wrapping through y (dH/dt, tiny)."""
     snap, _ = sheared_cell(tmp_path, CAPACITIES, every_step=True)
     rows = np.loadtxt(tmp_path / "budget.dat", comments="#", ndmin=2)
-    py = rows[:, -1]
+    advected, py = rows[:, -2], rows[:, -1]
+    assert np.abs(np.diff(advected)).max() > 0
     for k, c in enumerate(CAPACITIES):
         heat = rows[:, 1 + k]
-        expected = heat[0] - 1.0 * c * DT_CASE * np.cumsum(py[1:])
         scale = (snap["mass"] * c * np.abs(snap[f"f_heat_theta[{k + 1}]"])).sum()
         assert scale > 0
-        np.testing.assert_allclose(heat[1:], expected, rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(heat - c * advected, heat[0] - c * advected[0], rtol=0,
+                                   atol=1e-10 * scale)
         # the imposed profile spans G H ~ 6: fluctuations stay far inside it
         assert np.abs(snap[f"f_heat_theta[{k + 1}]"]).max() < 6.0
+    expected = advected[0] - 1.0 * DT_CASE * np.cumsum(py[:-1])
+    np.testing.assert_allclose(advected[1:], expected, rtol=0,
+                               atol=1e-6 * np.abs(advected).max())
 
 
 def test_one_and_two_ranks_split_along_y_give_the_same_fields(driver, tmp_path):
