@@ -1,0 +1,744 @@
+"""Physics of fix heat/contact_conduction and compute heat/fluxes on real packings (issues 4, 5).
+
+Every check compares the driver with an independent computation: contacts, conductances and
+fluxes recomputed here in numpy from dumped positions, radii and theta (all at %.17g), closed
+forms of the explicit scheme, and LIGGGHTS's own fix heat/gran/conduction.
+
+Units as everywhere (cases/params.py): d = m = sigma_yy = 1, k_s = 1, so tau = c and the
+fluxes of compute heat/fluxes come in units of q_s = k_s G, positive from hot to cold.
+
+The static tests share one dense packing: 500 grains compressed by our servo to sigma_yy = 1 at
+kappa = 1e-3 (as a case's compression), then frozen: no integration fix and zero velocities,
+so the contact network is fixed and advection is nil. Its heat dynamics is then the linear
+system m_i c dtheta_i/dt = sum_j g_ij (G dy_ij + theta_j - theta_i), g = 2 k a, whose pieces
+(graph Laplacian L, mass matrix M, modes of M^-1/2 L M^-1/2) are built by `Network` below.
+"""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+import packing
+import params as P
+from conftest import granular_header, run_driver, thermo_rows
+
+GRAINS = 500
+SEED = 3
+GRADIENT = 1.0
+NO_INTEGRATION = "fix             integrate all nve/sphere\n"
+
+
+# --- reading the driver's output ---------------------------------------------------------------
+
+def read_snapshots(path, box=None):
+    """All snapshots of a `dump custom` file: list of dicts (columns sorted by id, plus 'step',
+    'lo', 'hi', 'tilt'). A dump writes the box with 6 digits only: `box` (a snapshot of
+    read_data_file) replaces it with the exact one of a static run."""
+    lines = path.read_text().splitlines()
+    snaps, k = [], 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            natoms = int(lines[k + 3])
+            header = lines[k + 4].split()[3:]
+            bounds = np.array([l.split() for l in lines[k + 5:k + 8]], dtype=float)
+            names = lines[k + 8].split()[2:]
+            data = np.array([l.split() for l in lines[k + 9:k + 9 + natoms]], dtype=float)
+            data = data[np.argsort(data[:, names.index("id")])]
+            snap = {n: data[:, c] for c, n in enumerate(names)}
+            if "xy" in header:  # triclinic: bounds hold the tilt-enlarged extents
+                xy, xz, yz = bounds[:, 2]
+                lo = bounds[:, 0] - np.array([min(0, xy, xz, xy + xz), min(0, yz), 0])
+                hi = bounds[:, 1] - np.array([max(0, xy, xz, xy + xz), max(0, yz), 0])
+                tilt = (xy, xz, yz)
+            else:
+                lo, hi, tilt = bounds[:, 0], bounds[:, 1], (0.0, 0.0, 0.0)
+            snap.update(step=step, lo=lo, hi=hi, tilt=tilt)
+            if box is not None:
+                snap.update(lo=box["lo"], hi=box["hi"], tilt=box["tilt"])
+            snaps.append(snap)
+            k += 9 + natoms
+        else:
+            k += 1
+    return snaps
+
+
+def dump_command(name, path, every, columns):
+    """A full-precision `dump custom` of id and `columns` (image flags are integers)."""
+    fmt = "%d" + "".join(" %d" if c in ("ix", "iy", "iz") else " %.17g" for c in columns)
+    return (f"dump            {name} all custom {every} {path} id {' '.join(columns)}\n"
+            f"dump_modify     {name} format \"{fmt}\"\n")
+
+
+def read_data_file(path):
+    """Positions, radii, masses and box of a LIGGGHTS data file (atom_style granular)."""
+    lines = path.read_text().splitlines()
+    box, tilt = {}, (0.0, 0.0, 0.0)
+    for line in lines[:30]:
+        w = line.split()
+        for axis in "xyz":
+            if line.endswith(f"{axis}lo {axis}hi"):
+                box[axis] = (float(w[0]), float(w[1]))
+        if line.endswith("xy xz yz"):
+            tilt = tuple(float(v) for v in w[:3])
+    start = lines.index("Atoms") + 2
+    rows = []
+    for line in lines[start:]:
+        if not line.strip():
+            break
+        rows.append(line.split()[:7])
+    a = np.array(rows, dtype=float)
+    a = a[np.argsort(a[:, 0])]
+    d = a[:, 2]
+    return {"id": a[:, 0], "radius": 0.5 * d, "mass": a[:, 3] * math.pi / 6.0 * d**3,
+            "x": a[:, 4], "y": a[:, 5], "z": a[:, 6],
+            "lo": np.array([box[c][0] for c in "xyz"]), "hi": np.array([box[c][1] for c in "xyz"]),
+            "tilt": tilt}
+
+
+# --- the contact network, recomputed here ------------------------------------------------------
+
+class Network:
+    """The contacts of a snapshot, found here by brute force over the 27 periodic images (with
+    the box tilt, i.e. the Lees-Edwards image when the box is sheared), each contact once.
+
+    For contact c between grains i < j: `d[c]` = x_j(touching image) - x_i, the overlap, the
+    Hertz radius a = sqrt(R* delta) and the conductance g = 2 k a of the paper.
+    """
+
+    def __init__(self, snap, conductivity=1.0):
+        x = np.column_stack([snap["x"], snap["y"], snap["z"]])
+        r = snap["radius"]
+        self.mass = snap["mass"]
+        self.y = snap["y"]
+        self.lo, self.hi = snap["lo"], snap["hi"]
+        length = self.hi - self.lo
+        xy, xz, yz = snap["tilt"]
+        n = len(r)
+        upper = np.triu(np.ones((n, n), bool), 1)
+        parts_i, parts_j, parts_d = [], [], []
+        for nx, ny, nz in itertools.product((-1, 0, 1), repeat=3):
+            shift = np.array([nx * length[0] + ny * xy + nz * xz, ny * length[1] + nz * yz,
+                              nz * length[2]])
+            sep = x[:, None, :] - (x + shift)[None, :, :]     # x_i - x_j(image), as LIGGGHTS
+            rsq = (sep**2).sum(-1)
+            touching = (rsq < (r[:, None] + r[None, :])**2) & upper
+            i, j = np.nonzero(touching)
+            parts_i.append(i)
+            parts_j.append(j)
+            parts_d.append(-sep[i, j])
+        self.i = np.concatenate(parts_i)
+        self.j = np.concatenate(parts_j)
+        self.d = np.concatenate(parts_d)
+        radsum = r[self.i] + r[self.j]
+        self.distance = np.sqrt((self.d**2).sum(1))
+        self.overlap = radsum - self.distance
+        self.reff = r[self.i] * r[self.j] / radsum
+        self.a = np.sqrt(self.reff * self.overlap)
+        self.g = 2.0 * conductivity * self.a
+        self.r_i, self.r_j = r[self.i], r[self.j]
+        self.n = n
+        self.area = length[0] * length[2]
+        self.volume = length[0] * length[1] * length[2]
+        self.height = length[1]
+
+    def laplacian(self, weights=None):
+        """Weighted graph Laplacian (L theta)_i = sum_j w_ij (theta_i - theta_j)."""
+        w = self.g if weights is None else weights
+        lap = np.zeros((self.n, self.n))
+        np.add.at(lap, (self.i, self.j), -w)
+        np.add.at(lap, (self.j, self.i), -w)
+        lap[np.diag_indices(self.n)] = -lap.sum(1)
+        return lap
+
+    def max_rate(self, weights=None):
+        """max_i sum_j w_ij / m_i (per unit capacity): the rate that sets the fix's sub-steps."""
+        w = self.g if weights is None else weights
+        total = np.bincount(self.i, w, self.n) + np.bincount(self.j, w, self.n)
+        return float((total / self.mass).max())
+
+    def modes(self, weights=None):
+        """Eigen-pairs of the symmetric B = M^-1/2 L M^-1/2 (rates per unit capacity): theta
+        relaxes as M^-1/2 V exp(-lambda t / c) V^T M^1/2 theta_0 (Euler: (1 - lambda h / c)^n)."""
+        s = 1.0 / np.sqrt(self.mass)
+        return np.linalg.eigh(self.laplacian(weights) * s[:, None] * s[None, :])
+
+    def steady_theta(self, gradient):
+        """The steady state of the static network with the mean gradient: L theta = b with
+        b_i = G sum_j g_ij dy_ij; the solution with zero mass-weighted mean on every connected
+        cluster (what the fix conserves from theta = 0; rattlers keep theta = 0)."""
+        b = np.bincount(self.i, self.g * gradient * self.d[:, 1], self.n) \
+            - np.bincount(self.j, self.g * gradient * self.d[:, 1], self.n)
+        lam, vec = self.modes()
+        keep = lam > 1e-10 * lam[-1]
+        s = 1.0 / np.sqrt(self.mass)
+        coef = vec[:, keep].T @ (s * b) / lam[keep]
+        return s * (vec[:, keep] @ coef)
+
+    def temperature_jump(self, theta, gradient):
+        """T_j(image) - T_i across every contact, T = G y + theta."""
+        return gradient * self.d[:, 1] + theta[self.j] - theta[self.i]
+
+    def plane_heat_rate(self, theta, gradient, y0):
+        """Heat per unit time crossing the plane y = y0 (and its periodic copies) upwards: the
+        sum of g (T_i - T_j) sign(dy) over the contacts whose segment straddles the plane."""
+        y_start = self.y[self.i]
+        y_end = y_start + self.d[:, 1]
+        low, high = np.minimum(y_start, y_end), np.maximum(y_start, y_end)
+        h = self.height
+        crossings = np.floor((high - y0) / h) - np.ceil((low - y0) / h) + 1
+        upward = -self.g * self.temperature_jump(theta, gradient) * np.sign(self.d[:, 1])
+        return float((crossings * upward).sum())
+
+
+def mass_norm(values, mass):
+    return float(np.sqrt((mass * values**2).sum()))
+
+
+# --- the shared packings -----------------------------------------------------------------------
+
+def compress(workdir, kappa, grains):
+    """A dilute packing of `grains` grains closed by our servo to sigma_yy = 1 at stiffness kappa
+    and damped as a case's compression (2 (H0 - W) / damp + 20 t_i), written by write_data
+    (full precision)."""
+    case = P.CaseParameters(inertial_number=0.1, grains=grains, kappa=kappa, seed=SEED)
+    positions, diameters, box = packing.dilute_packing(grains, case.cell_width,
+                                                       case.polydispersity, SEED)
+    packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
+    steps = P.SERVO_EVERY * math.ceil((2.0 * (box[1] - box[0]) + 20.0)
+                                      / case.timestep / P.SERVO_EVERY)
+    script = granular_header("dilute.data", case.youngs_modulus, case.timestep) + f"""
+fix             servo all stress/servo target 1 mass {P.SERVO_MASS} damp 1 every {P.SERVO_EVERY}
+thermo_style    custom step atoms f_servo[1] f_servo[3] f_servo[6]
+thermo_modify   norm no format float %.10g
+thermo          {steps // 4}
+run             {steps}
+thermo_style    custom step atoms
+unfix           servo
+write_data      packed.data
+"""
+    _, out = run_driver(workdir, script)
+    last = [r for r in thermo_rows(out) if "servo[3]" in r][-1]
+    assert last["servo[3]"] == pytest.approx(1.0, abs=0.01)   # compressed to the target stress
+    assert last["servo[6]"] < 1e-3 * grains                  # and nearly at rest
+    snapshot = read_data_file(workdir / "packed.data")
+    return {"data": workdir / "packed.data", "case": case, "grains": snapshot,
+            "network": Network(snapshot)}
+
+
+@pytest.fixture(scope="module")
+def packings(tmp_path_factory):
+    made = {}
+
+    def get(kappa, grains=GRAINS):
+        if (kappa, grains) not in made:
+            made[(kappa, grains)] = compress(
+                tmp_path_factory.mktemp(f"kappa{kappa:g}_N{grains}"), kappa, grains)
+        return made[(kappa, grains)]
+    return get
+
+
+def frozen_header(pack, dt):
+    """The packing with every grain at rest and no time integration: a fixed contact network."""
+    return (granular_header(pack["data"].name, pack["case"].youngs_modulus, dt)
+            .replace(NO_INTEGRATION, "") + "velocity        all set 0 0 0\n")
+
+
+def copy_packing(pack, workdir):
+    (workdir / pack["data"].name).write_text(pack["data"].read_text())
+
+
+# --- 1. the static steady state ----------------------------------------------------------------
+
+CAPACITY_STATIC = 0.1
+STEADY_DECAY = 1e-13   # the slowest mode's remnant at the end of the static run
+
+
+def test_static_packing_reaches_a_uniform_flux_equal_to_the_heat_crossing_planes(
+        driver, tmp_path, packings):
+    """Static packing, one field, G = 1, c = 0.1, from theta = 0.
+
+    Invariant: in a steady state every grain's heat balance is zero, so the heat Q(y) crossing a
+    plane y = y0 is the same for every y0 (the grains between two planes neither gain nor lose
+    heat; a contact that straddles both planes counts in both). And since contact c spans a
+    height |dy_c|, the integral of Q(y) over the cell height is sum_c phi_c |dy_c|, i.e. H A
+    times the volume average of Eq. (1), q_cond = (1/V) sum_c phi_c r_c,y: the average of Q
+    over y is Q itself, so q_cond = Q / A exactly. Away from steady state two planes differ by
+    the heat stored between them per unit time, so |Q(y_a) - Q(y_b)|, and |Q(y0) - A q_cond|,
+    are at most the imbalance sum_i m_i c |dtheta_i/dt| (measured from two dumps a step apart):
+    that is the tolerance of the uniformity and of the plane-vs-volume equality. The run is long
+    enough (from the network's slowest mode, computed here) for the transient to fall to 1e-13,
+    so the imbalance must be below 1e-7 of the flux ((a)); the fix's theta must then also be the
+    solution of the steady equations L theta = b solved here.
+    The planes include y = ylo, which only contacts through the periodic y boundary cross.
+    The binned mean of T = G y + theta has slope G: theta is periodic in y, so it has no mean
+    gradient of its own; what its fit shows is the packing's randomness, std(theta) /
+    (sqrt(N) std(y)) = 0.24 % for independent grains, more with the spatial correlation of
+    theta (measured: 0.8 %), inside the 2 % asked.
+    """
+    pack = packings(1e-3)
+    copy_packing(pack, tmp_path)
+    net0 = pack["network"]
+    c = CAPACITY_STATIC
+    # nothing moves, so the step is free: 0.4 / rate (no sub-steps); the slowest mode of the
+    # network then decays by (1 - lambda h)^n <= exp(-lambda h n) = STEADY_DECAY
+    dt = 0.4 * c / net0.max_rate()
+    lam = net0.modes()[0]
+    slowest = lam[lam > 1e-10 * lam[-1]].min() / c
+    steps = int(math.ceil(math.log(1.0 / STEADY_DECAY) / (slowest * dt)))
+    every = steps // 10
+    columns = ["x", "y", "z", "radius", "mass", "f_heat_theta"]
+    script = frozen_header(pack, dt) + f"""
+fix             heat all heat/contact_conduction gradient {GRADIENT} capacity {c}
+compute         flux all heat/fluxes heat
+variable        substeps equal f_heat[2]
+variable        qcond equal c_flux[1]
+variable        qconv equal c_flux[2]
+thermo_style    custom step v_substeps v_qcond v_qconv
+thermo_modify   format float %.17g
+thermo          {every}
+{dump_command("early", "early.dump", 1, columns)}
+run             1
+undump          early
+run             {steps - 1}
+{dump_command("late", "late.dump", 1, columns)}
+run             1
+"""
+    _, out = run_driver(tmp_path, script)
+    rows = {int(r["Step"]): r for r in thermo_rows(out)}
+    assert all(r["substeps"] == 1 for s, r in rows.items() if s > 0)
+    assert all(r["qconv"] == 0.0 for r in rows.values())
+    early = read_snapshots(tmp_path / "early.dump", pack["grains"])
+    late = read_snapshots(tmp_path / "late.dump", pack["grains"])
+    assert [s["step"] for s in early] == [0, 1] and [s["step"] for s in late] == [steps,
+                                                                                   steps + 1]
+    net = Network(late[-1])
+    assert len(net.g) == len(net0.g) and net.g.sum() == pytest.approx(net0.g.sum(), rel=1e-12)
+    mass = late[-1]["mass"]
+    theta = late[-1]["f_heat_theta"]
+    scale = -1.0 * GRADIENT * net.area       # heat per time -> q / q_s
+
+    def imbalance(pair):   # sum_i m_i c |dtheta_i/dt|, heat per unit time
+        return float((mass * c * np.abs(pair[1]["f_heat_theta"] - pair[0]["f_heat_theta"]))
+                     .sum() / dt)
+
+    planes = net.lo[1] + np.concatenate([[0.0], np.arange(8) + 0.5]) * net.height / 8
+    q_planes = np.array([net.plane_heat_rate(theta, GRADIENT, y0) for y0 in planes]) / scale
+    q_cond = rows[steps + 1]["qcond"]
+    q_tol = imbalance(late) / abs(scale)
+    print(f"q_cond {q_cond:.12g}, planes {q_planes}, imbalance/A {q_tol:.3g}, "
+          f"{steps} steps of {dt:.4g}")
+
+    # the network here is the fix's: q_cond at theta = 0 (step 0) is sum_c g dy_c^2 / (V k),
+    # and at step 1 it is the volume average of the fluxes computed here
+    assert rows[0]["qcond"] == pytest.approx((net.g * net.d[:, 1]**2).sum() / net.volume,
+                                             rel=1e-12)
+    jump1 = net.temperature_jump(early[1]["f_heat_theta"], GRADIENT)
+    assert rows[1]["qcond"] == pytest.approx(
+        (net.g * jump1 * -net.d[:, 1]).sum() / net.volume / (-1.0 * GRADIENT), rel=1e-12)
+    # (a) steady: the heat stored per unit time is negligible against the flux
+    assert q_tol < 1e-7 * q_cond
+    assert q_tol < 1e-9 * imbalance(early) / abs(scale)
+    # ... and theta is the steady solution of the network, up to the remnant transient
+    expected = net.steady_theta(GRADIENT)
+    remnant = STEADY_DECAY * mass_norm(expected, mass) / np.sqrt(mass.min())
+    assert np.abs(theta - expected).max() <= remnant + 1e-12
+    # (b) q_cond steady in time: the last 20 % of the run within 1e-8 (the transient's
+    # remnant there is at most STEADY_DECAY * exp(0.2 ln 1e13) ~ 4e-11 of the initial one)
+    late_q = [r["qcond"] for s, r in rows.items() if s >= 0.8 * steps]
+    assert len(late_q) >= 3
+    assert max(late_q) - min(late_q) < 1e-8 * q_cond
+    # (c) every plane carries the same flux, and their mean is the volume average q_cond
+    assert 0.0 < q_cond < 1.0
+    assert q_planes.max() - q_planes.min() <= q_tol + 1e-12 * q_cond
+    assert np.abs(q_planes - q_cond).max() <= q_tol + 1e-12 * q_cond
+    assert abs(q_planes.mean() / q_cond - 1) < 1e-6
+    # the check can fail: at step 1 (theta ~ 0) the planes differ, the network is not uniform
+    theta1 = early[1]["f_heat_theta"]
+    q1 = np.array([net.plane_heat_rate(theta1, GRADIENT, y0) for y0 in planes]) / scale
+    assert q1.max() - q1.min() > 1e3 * (q_tol + 1e-12 * q_cond)
+    # (d) the binned mean profile keeps the imposed slope
+    y = late[-1]["y"]
+    temperature = GRADIENT * y + theta
+    bins = np.clip(((y - net.lo[1]) / net.height * 8).astype(int), 0, 7)
+    y_bin = np.array([y[bins == b].mean() for b in range(8)])
+    t_bin = np.array([temperature[bins == b].mean() for b in range(8)])
+    slope = np.polyfit(y_bin, t_bin, 1)[0]
+    print(f"profile slope {slope / GRADIENT:.5f} G")
+    assert slope == pytest.approx(GRADIENT, rel=0.02)
+
+
+# --- 2. a sheared cell at large tau ------------------------------------------------------------
+
+SHEAR_GRAINS = 1000
+SHEAR_RATE = 0.1          # I = 0.1 (t_i = 1)
+WARMUP_STRAIN = 1.0
+HEAT_STRAIN = 2.0
+TAU_SLOW = 1e4
+PURE_ADVECTION = 1e15     # a second field whose conduction is nil (theta moves < 1e-13 by it)
+
+
+@pytest.fixture(scope="module")
+def sheared(tmp_path_factory, packings):
+    """I = 0.1, 1000 grains: the compressed packing sheared at constant sigma_yy = 1 (our servo
+    + fix deform, Lees-Edwards, as a case), heat from T = G y after 1 strain, for 2 strains
+    with two fields: tau = 1e4 and tau = 1e15 (pure advection). Positions, image flags, v_y and
+    f_y are dumped at every servo step (every 10 steps, when the servo may move H)."""
+    pack = packings(1e-3, SHEAR_GRAINS)
+    work = tmp_path_factory.mktemp("sheared")
+    copy_packing(pack, work)
+    case = pack["case"]
+    dt = case.timestep
+    # the heat run starts and ends on dumped steps, every one of them a thermo (servo) step
+    warm = P.SERVO_EVERY * int(round(WARMUP_STRAIN / (SHEAR_RATE * dt) / P.SERVO_EVERY))
+    heat = int(round(HEAT_STRAIN / WARMUP_STRAIN)) * warm
+    columns = ["y", "iy", "radius", "mass", "f_heat_theta[1]", "f_heat_theta[2]"]
+    script = granular_header(pack["data"].name, case.youngs_modulus, dt) + f"""
+fix             servo all stress/servo target 1 mass {P.SERVO_MASS} shear_rate {SHEAR_RATE} &
+                every {P.SERVO_EVERY}
+variable        tilt equal f_servo[7]
+variable        tilt_rate equal f_servo[8]
+fix             shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
+variable        u_half equal 0.5*{SHEAR_RATE}*ly
+variable        y_bottom equal ylo
+variable        y_top equal yhi
+velocity        all ramp vx -${{u_half}} ${{u_half}} y ${{y_bottom}} ${{y_top}} sum yes units box
+variable        strain equal f_servo[9]
+variable        hdot equal f_servo[2]
+variable        sigma equal f_servo[3]
+thermo_style    custom step atoms v_strain v_sigma ly v_hdot
+thermo_modify   lost error norm no format float %.17g
+thermo          {P.SERVO_EVERY}
+run             {warm}
+fix             heat all heat/contact_conduction gradient {GRADIENT} capacity {TAU_SLOW} \
+{PURE_ADVECTION}
+{dump_command("d", "theta.dump", warm, columns)}
+{dump_command("p", "path.dump", P.SERVO_EVERY, ["y", "iy", "vy", "fy"])}
+run             {heat}
+"""
+    _, out = run_driver(work, script)
+    rows = {int(r["Step"]): r for r in thermo_rows(out) if "Ly" in r}
+    snaps = read_snapshots(work / "theta.dump")
+    assert [s["step"] for s in snaps] == [warm, 2 * warm, warm + heat]
+    assert rows[warm + heat]["Atoms"] == SHEAR_GRAINS
+    assert rows[warm + heat]["strain"] == pytest.approx((warm + heat) * SHEAR_RATE * dt,
+                                                        rel=1e-9)
+    path = read_snapshots(work / "path.dump")
+    assert [p["step"] for p in path] == list(range(warm, warm + heat + 1, P.SERVO_EVERY))
+    centre = 0.5 * (pack["grains"]["lo"][1] + pack["grains"]["hi"][1])
+    return {"start": snaps[0], "end": snaps[-1], "path": path, "rows": rows, "dt": dt,
+            "centre": centre}
+
+
+def test_sheared_cell_at_large_tau_keeps_the_imposed_linear_profile(driver, sheared):
+    """tau = 1e4: conduction is negligible over t = 20 t_i: it moves theta by at most about
+    t r_max max|T_j - T_i| / tau ~ 20 * 2.6 * 3 / 1e4 ~ 0.016 G d, 3 % of std(theta) (r_max =
+    max_i sum_j g_ij / m_i of the compressed packing; checked against the tau = 1e15 field,
+    allowing 10 %), so each grain keeps its temperature while it moves:
+    theta_i = -G dy_i and T_i = G (y_i - dy_i), with a periodic jump of G H for the grains that
+    crossed y. In a homogeneous cell a grain's displacement is independent of where it ends, so
+    E[T | y] = G y: the binned mean of T against y has slope G. Its random error is about
+    std(theta) / (sqrt(N) std(y)) ~ 0.6 % here for independent grains (1000 grains; printed),
+    more with the correlated motion of the grains, inside the 2 % asked.
+    """
+    end = sheared["end"]
+    y = end["y"]
+    height = sheared["rows"][end["step"]]["Ly"]
+    theta = end["f_heat_theta[1]"]
+    advected = end["f_heat_theta[2]"]
+    assert np.abs(theta - advected).max() < 0.1 * theta.std()    # tau = 1e4: barely conducts
+    assert theta.std() > 0.1 * GRADIENT                          # the grains did move
+    temperature = GRADIENT * y + theta
+    ylo = sheared["centre"] - 0.5 * height
+    bins = np.clip(((y - ylo) / height * 8).astype(int), 0, 7)
+    y_bin = np.array([y[bins == b].mean() for b in range(8)])
+    t_bin = np.array([temperature[bins == b].mean() for b in range(8)])
+    slope = np.polyfit(y_bin, t_bin, 1)[0]
+    error = theta.std() / math.sqrt(len(y)) / y.std()
+    print(f"binned slope {slope / GRADIENT:.4f} G (random error ~{error:.4f}), "
+          f"std(theta) {theta.std():.3f} G d, conduction moved theta by up to "
+          f"{np.abs(theta - advected).max():.2e} G d")
+    assert slope == pytest.approx(GRADIENT, rel=0.02)
+
+
+def remap_displacement(sheared):
+    """What moves y besides v dt: the servo's affine remap about the (fixed) cell centre,
+    y <- y_c + (y - y_c) H'/H, at the start of the step after each servo step, on y after that
+    step's drift dt v_y(half step) = dt (v_y + dt f_y / 2m). In unwrapped coordinates
+    Y = y + iy H it is (Y + dt v_half - y_c)(H'/H - 1) (the iy H part is the unwrapping's
+    own dilation)."""
+    path, rows, dt = sheared["path"], sheared["rows"], sheared["dt"]
+    mass = sheared["end"]["mass"]
+    total = np.zeros_like(mass)
+    for now, after in zip(path[:-1], path[1:]):
+        h_now, h_after = rows[now["step"]]["Ly"], rows[after["step"]]["Ly"]
+        drifted = now["y"] + now["iy"] * h_now + dt * (now["vy"] + 0.5 * dt * now["fy"] / mass)
+        total += (drifted - sheared["centre"]) * (h_after / h_now - 1.0)
+    return total
+
+
+def advection_residual(sheared):
+    """theta (tau = 1e15) + G (Y_end - Y_start), which is G x (the y displacement not made by
+    v dt), and the number of y-boundary crossings of every grain."""
+    start, end, rows = sheared["start"], sheared["end"], sheared["rows"]
+    y_start = start["y"] + start["iy"] * rows[start["step"]]["Ly"]
+    y_end = end["y"] + end["iy"] * rows[end["step"]]["Ly"]
+    residual = end["f_heat_theta[2]"] + GRADIENT * (y_end - y_start)
+    path = sheared["path"]
+    wraps = sum(np.abs(b["iy"] - a["iy"]) for a, b in zip(path[:-1], path[1:]))
+    return residual, wraps
+
+
+def test_sheared_cell_advection_keeps_each_grains_temperature(driver, sheared):
+    """Closed form of the advection: a grain's theta falls by G times its y displacement, so
+    theta_i(t) = -G (Y_i(t) - Y_i(0)) + G (servo remap displacement of grain i), the remap
+    (not a motion of the grain relative to the cell, not advected) summed here exactly from
+    the dumped path. For the grains that never crossed the y boundary, the equality holds to
+    round-off (2760 additions of ~1e-3: 1e-12)."""
+    residual, wraps = advection_residual(sheared)
+    expected = GRADIENT * remap_displacement(sheared)
+    stayed = wraps == 0
+    print(f"{stayed.sum()} grains never crossed y; |residual| up to {np.abs(residual).max():.3e}"
+          f" G d, after the remap {np.abs(residual - expected)[stayed].max():.3e}")
+    assert stayed.sum() > 0.5 * SHEAR_GRAINS
+    assert np.abs(residual - expected)[stayed].max() < 1e-10 * GRADIENT
+    # the check can fail: the remap is a real, resolved part of the residual
+    assert np.abs(expected[stayed]).max() > 1e3 * np.abs(residual - expected)[stayed].max()
+
+
+def test_sheared_cell_advection_across_the_y_boundary(driver, sheared):
+    """The same closed form for the grains that crossed y (wrapping keeps T but for the
+    periodic jump G H, which theta = T - G y absorbs): it must hold to round-off too.
+
+    This test found a defect, now fixed: the fix advected in post_force, after Domain::pbc()
+    (fix deform remap v, servo h_rate[1] = dH/dt) had changed a wrapping grain's v_y by
+    -/+ dH/dt, so theta was off by G dt (dH/dt) per crossing (7e-4 G d here). It advects in
+    post_integrate now, with the v that moved the grain."""
+    residual, wraps = advection_residual(sheared)
+    expected = GRADIENT * remap_displacement(sheared)
+    crossed = wraps > 0
+    assert crossed.sum() > 0
+    off = np.abs(residual - expected)[crossed].max()
+    print(f"{crossed.sum()} grains crossed y; residual after the remap up to {off:.3e} G d")
+    assert off < 1e-10 * GRADIENT
+
+
+# --- 3. stiff fields: sub-steps, boundedness, time-step convergence ----------------------------
+
+STIFF_CAPACITIES = [1e-3, 1e-2]
+STIFF_SPAN = 32      # mechanical steps of the comparison
+STIFF_EVERY = 4      # mechanical steps between compared snapshots
+
+
+def euler_substeps(dt, rate):
+    """The fix's sub-steps (heat_conduction_law.h): ceil(dt rate / 0.5), at least 1."""
+    return max(1, math.ceil(dt * rate / 0.5))
+
+
+def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_path, packings):
+    """tau = 1e-3 and 1e-2 on the frozen packing (G = 1, theta = 0 at t = 0), run for the same
+    32 mechanical steps at the case's dt and for 320 steps at dt / 10.
+
+    Bound: T itself is not bounded by its initial range (a grain touching the image of one
+    across the y boundary sees its T shifted by G H). What obeys a maximum principle is the
+    departure from the steady state, phi = theta - theta_inf (theta_inf solved here): the
+    gradient source cancels against theta_inf, so each explicit sub-step h is
+    phi_i <- (1 - h r_i) phi_i + h sum_j g_ij phi_j / (c m_i), r_i = sum_j g_ij / (c m_i), a
+    convex combination while h r_i <= 1 (the fix keeps h max r <= 0.5). So every phi_i stays in
+    [min phi(0), max phi(0)] = [-max theta_inf, -min theta_inf] and the mass-weighted norm
+    ||phi||_M never grows.
+    Convergence: in each mode lambda of M^-1 L / c the scheme multiplies phi by
+    (1 - lambda h)^(t/h) instead of exp(-lambda t), a first-order error
+    lambda^2 h t / 2 exp(-lambda t) <= 2 e^-2 h / t. The two runs differ by
+    ||theta_a - theta_b||_M <= sup_lambda |(1 - lambda h_a)^(t/h_a) - (1 - lambda h_b)^(t/h_b)|
+    ||theta_inf||_M, sup over [0, lambda_max], which is the tolerance (to first order,
+    2 e^-2 |h_a - h_b| / t).
+    """
+    pack = packings(1e-3)
+    copy_packing(pack, tmp_path)
+    dt0 = pack["case"].timestep
+    columns = ["x", "y", "z", "radius", "mass", "f_heat_theta[1]", "f_heat_theta[2]"]
+    runs = {}
+    for refine in (1, 10):
+        work = tmp_path / f"dt{refine}"
+        work.mkdir()
+        copy_packing(pack, work)
+        script = frozen_header(pack, dt0 / refine) + f"""
+fix             heat all heat/contact_conduction gradient {GRADIENT} capacity \
+{' '.join(str(c) for c in STIFF_CAPACITIES)}
+variable        substeps equal f_heat[3]
+thermo_style    custom step v_substeps
+thermo          {STIFF_EVERY * refine}
+{dump_command("d", "theta.dump", STIFF_EVERY * refine, columns)}
+run             {STIFF_SPAN * refine}
+"""
+        _, out = run_driver(work, script)
+        substeps = {r["substeps"] for r in thermo_rows(out) if r["Step"] > 0}
+        runs[refine] = (read_snapshots(work / "theta.dump", pack["grains"]), substeps)
+
+    net = Network(runs[1][0][0])
+    mass = runs[1][0][0]["mass"]
+    lam, _ = net.modes()
+    lam_max = lam[-1]
+    steady = net.steady_theta(GRADIENT)
+    norm_steady = mass_norm(steady, mass)
+    rate = net.max_rate()
+    # the fix sub-cycles as its law says: 38 and 4 sub-steps for tau = 1e-3
+    n_sub = {(c, refine): euler_substeps(dt0 / refine, rate / c)
+             for c in STIFF_CAPACITIES for refine in (1, 10)}
+    for refine in (1, 10):
+        assert runs[refine][1] == {max(n_sub[(c, refine)] for c in STIFF_CAPACITIES)}
+    assert n_sub[(1e-3, 1)] > 10
+    grid = np.linspace(0.0, 1.0, 200001)
+    for k, c in enumerate(STIFF_CAPACITIES):
+        key = f"f_heat_theta[{k + 1}]"
+        h = {refine: dt0 / refine / n_sub[(c, refine)] for refine in (1, 10)}
+        assert max(h[r] * rate / c for r in h) <= 0.5
+        previous = {refine: norm_steady for refine in (1, 10)}
+        for snap_a, snap_b in zip(runs[1][0][1:], runs[10][0][1:]):
+            assert snap_b["step"] == 10 * snap_a["step"]
+            t = snap_a["step"] * dt0
+            for refine, snap in ((1, snap_a), (10, snap_b)):
+                phi = snap[key] - steady
+                assert np.isfinite(snap[key]).all()
+                # maximum principle and M-norm contraction of the departure from steady state
+                assert phi.max() <= -steady.min() + 1e-12
+                assert phi.min() >= -steady.max() - 1e-12
+                norm = mass_norm(phi, mass)
+                assert norm <= previous[refine] * (1 + 1e-12)
+                previous[refine] = norm
+            lam_grid = grid * lam_max / c
+            amp = {r: (1.0 - lam_grid * h[r])**(t / h[r]) for r in h}
+            tolerance = np.abs(amp[1] - amp[10]).max() * norm_steady
+            first_order = 2 * math.exp(-2) * abs(h[1] - h[10]) / t * norm_steady
+            diff = mass_norm(snap_a[key] - snap_b[key], mass)
+            print(f"tau {c:g} t {t:.4f}: |theta_dt - theta_dt/10|_M {diff:.3e} <= "
+                  f"{tolerance:.3e} (first order {first_order:.3e}); relaxed "
+                  f"{previous[1] / norm_steady:.3e}")
+            assert diff <= tolerance * (1 + 1e-6) + 1e-12 * norm_steady
+
+
+# --- 4. against LIGGGHTS's own fix heat/gran/conduction ----------------------------------------
+
+STOCK_CAPACITY = 0.1
+
+
+def lens_conductance(net, k_stock):
+    """fix heat/gran/conduction's conductance (contact_area overlap, equal k): 2 k sqrt(A),
+    A = pi rho^2 the area of the lens where the two spheres intersect, as in its source:
+    A = -pi/4 (r - Ri - Rj)(r + Ri - Rj)(r - Ri + Rj)(r + Ri + Rj) / r^2."""
+    r, ri, rj = net.distance, net.r_i, net.r_j
+    area = -math.pi / 4 * (r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj) / r**2
+    return 4.0 * k_stock * k_stock / (2.0 * k_stock) * np.sqrt(area)
+
+
+def euler_evolution(net, weights, u0, h, steps):
+    """theta after `steps` explicit steps h of m_i c dtheta_i/dt = sum_j w_ij (theta_j - theta_i)
+    (G = 0): M^-1/2 V (1 - h lambda / c)^n V^T M^1/2 u0, exact to round-off."""
+    lam, vec = net.modes(weights)
+    s = np.sqrt(net.mass)
+    return (vec @ ((1.0 - h * lam / STOCK_CAPACITY)**steps * (vec.T @ (s * u0)))) / s
+
+
+def stock_comparison(workdir, pack):
+    """Our fix (G = 0) and the stock one side by side on the frozen packing, both from
+    T = sin(2 pi (y - ylo) / H), for about one decay time of that profile."""
+    copy_packing(pack, workdir)
+    net0 = pack["network"]
+    c = STOCK_CAPACITY
+    dt = 0.2 * c / net0.max_rate()          # h r = 0.2: no sub-steps, the stock fix is stable
+    y = net0.y
+    u = np.sin(2 * math.pi * (y - net0.lo[1]) / net0.height)
+    rayleigh = (u @ net0.laplacian() @ u) / (c * (net0.mass * u * u).sum())
+    steps = int(round(1.0 / (rayleigh * dt)))
+    k_stock = 1.0 / math.sqrt(2 * math.pi)
+    columns = ["x", "y", "z", "radius", "mass", "f_Temp", "f_ours_theta"]
+    script = frozen_header(pack, dt) + f"""
+fix             ftco all property/global thermalConductivity peratomtype {k_stock:.17g}
+fix             ftca all property/global thermalCapacity peratomtype {c}
+fix             heattransfer all heat/gran/conduction initial_temperature 0.0
+fix             ours all heat/contact_conduction gradient 0.0 capacity {c}
+run             0
+variable        start atom sin(2.0*PI*(y-ylo)/ly)
+set             group all property/atom Temp v_start
+set             group all property/atom ours_theta v_start
+variable        substeps equal f_ours[2]
+thermo_style    custom step v_substeps
+thermo          {steps}
+{dump_command("d", "temp.dump", steps, columns)}
+run             {steps}
+"""
+    _, out = run_driver(workdir, script)
+    assert {r["substeps"] for r in thermo_rows(out) if r["Step"] > 0} == {1}
+    first, last = read_snapshots(workdir / "temp.dump", pack["grains"])
+    return first, last, dt, steps, k_stock
+
+
+def test_matches_the_stock_heat_gran_conduction_to_order_delta_over_r(driver, tmp_path,
+                                                                       packings):
+    """LIGGGHTS's fix heat/gran/conduction has conductance 2 k sqrt(A) (equal k), A = pi rho^2
+    the geometric lens of the two overlapping spheres, rho^2 = (S^2 - r^2)(r^2 - (Ri - Rj)^2) /
+    (4 r^2) with S = Ri + Rj, r = S - delta: rho^2 = 2 R* delta (1 + O(delta/R)), twice the
+    Hertz a^2 = R* delta. So its conductance is 2 sqrt(2 pi) k a (1 + eps_c), and with
+    k_stock = k / sqrt(2 pi) it is the paper's 2 k a up to eps_c = rho / (sqrt(2) a) - 1
+    = -(delta/4)(S / (Ri Rj) - 3 / S) + O(delta^2) (-delta / 8R for equal grains): < 0, first
+    order in delta / R.
+    Bound: with both laws on the same network, explicit steps h, the same start u0 and G = 0
+    (the stock fix has no mean gradient), the Duhamel formula for the difference, the form
+    bound |<x, (A_s - A_o) y>_M| <= eps_max ||A_o^1/2 x|| ||A_o^1/2 y|| and
+    sup sqrt(lambda) (1 - lambda h)^n <= (2 e n h)^-1/2 give
+    ||T_stock - T_ours||_M <= eps_max / sqrt(1 - eps_max) (pi / 2e + 2 sqrt(h lambda_max /
+    (2 e (n - 1)))) ||u0 - <u0>||_M: of order delta/R, shrinking with the overlaps (kappa^2/3).
+    Both fields are also checked against their own law's exact Euler evolution computed here,
+    so the measured difference is the predicted one, not only below the bound.
+    Shrinking: both runs last one decay time of the profile (its Rayleigh quotient), so to
+    first order the relative difference is proportional to eps (its mean and its spread over
+    the contacts); the kappa = 1e-4 packing (overlaps ~ kappa^2/3 smaller) must show the ratio
+    of the mean eps, within 50 % (the two packings differ in how eps is spread over them).
+    """
+    measured = {}
+    for kappa in (1e-3, 1e-4):
+        work = tmp_path / f"kappa{kappa:g}"
+        work.mkdir()
+        pack = packings(kappa)
+        first, last, h, steps, k_stock = stock_comparison(work, pack)
+        net = Network(first)
+        mass = first["mass"]
+        u0 = first["f_Temp"]
+        np.testing.assert_array_equal(first["f_ours_theta"], u0)
+        stock_g = lens_conductance(net, k_stock)
+        eps = stock_g / net.g - 1.0
+        s, rij = net.r_i + net.r_j, net.r_i * net.r_j
+        eps_lead = -net.overlap / 4 * (s / rij - 3 / s)
+        eps_max = float(np.abs(eps).max())
+        # the two laws, evolved exactly here, and what each fix did
+        ours_pred = euler_evolution(net, net.g, u0, h, steps)
+        stock_pred = euler_evolution(net, stock_g, u0, h, steps)
+        spread = mass_norm(u0 - (mass * u0).sum() / mass.sum(), mass)
+        assert mass_norm(last["f_ours_theta"] - ours_pred, mass) < 1e-10 * spread
+        assert mass_norm(last["f_Temp"] - stock_pred, mass) < 1e-10 * spread
+        diff = mass_norm(last["f_Temp"] - last["f_ours_theta"], mass)
+        lam_max = net.modes()[0][-1] / STOCK_CAPACITY
+        bound = eps_max / math.sqrt(1 - eps_max) * (
+            math.pi / (2 * math.e) + 2 * math.sqrt(h * lam_max / (2 * math.e * (steps - 1))))
+        decayed = mass_norm(last["f_ours_theta"] - (mass * u0).sum() / mass.sum(), mass)
+        measured[kappa] = (diff / spread, float(-eps.mean()))
+        print(f"kappa {kappa:g}: {len(eps)} contacts, delta/d mean {net.overlap.mean():.4f} "
+              f"max {net.overlap.max():.4f}; eps mean {eps.mean():.3e} max |eps| {eps_max:.3e} "
+              f"(leading order off by {np.abs(eps - eps_lead).max():.1e}); "
+              f"|T_stock - T_ours|_M / |u0| = {diff / spread:.3e} <= bound {bound:.3e}; "
+              f"profile decayed to {decayed / spread:.3f}; {steps} steps of {h:.4g}")
+        assert bound < 0.05                        # the order: a few delta/R
+        assert diff / spread <= bound
+        assert np.all(eps < 0)
+        # eps is first order in delta/R: the remainder is second order (-eps^2/2 for equal
+        # grains, measured up to -1.03 eps^2 with the +-20 % polydispersity)
+        assert np.all(np.abs(eps - eps_lead) <= 2 * eps_lead**2)
+    # the difference shrinks with the overlaps, in proportion to eps (first order)
+    ratio = measured[1e-4][0] / measured[1e-3][0]
+    eps_ratio = measured[1e-4][1] / measured[1e-3][1]
+    print(f"difference ratio kappa 1e-4 / 1e-3: {ratio:.3f}; mean eps ratio {eps_ratio:.3f}")
+    assert ratio < 0.5
+    assert ratio == pytest.approx(eps_ratio, rel=0.5)
