@@ -29,9 +29,13 @@ SERVO_MASS = 0.1
 SERVO_EVERY = 10
 
 DENSITY = 6.0 / math.pi  # m = 1 for d = 1
-# Heat starts on the sheared flow after this strain (the steady windows of our 5000-grain runs
-# start between 0.2 and 1.2 strain, README); STRAIN is then run with heat.
-HEAT_AFTER_STRAIN = 2.0
+# Every case shears this much strain before its measured STRAIN (the steady windows of our
+# 5000-grain runs start between 0.2 and 1.2 strain, README); heat starts after it. The
+# warmed-up state is kept and reused by every case of the same mechanics (cases/run_case.py).
+WARMUP_STRAIN = 2.0
+# Conduction is applied every HEAT_EVERY steps over the steps since the last one (fix
+# heat/contact_conduction `every`); the error this costs is measured in `make accuracy`.
+HEAT_EVERY = 10
 # Contact torques (fixes/fix_contact_torques.h); the paper has rolling and twisting.
 TORQUES = ("none", "rolling", "rolling_twisting")
 

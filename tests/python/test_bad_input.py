@@ -71,12 +71,12 @@ def test_a_diverging_run_reports_liggghts_error_and_keeps_finished_cases(tmp_pat
     case = P.CaseParameters(inertial_number=0.1, grains=200, strain=1.0, steps_per_contact=10.0)
     work = tmp_path / "boom.partial"
     work.mkdir()
-    rc.write_inputs(str(work), case, 1, 1.0)
-    text = (work / "in.case").read_text()
-    (work / "in.case").write_text(text.replace(f"variable        dt equal {case.timestep:.12g}",
-                                               f"variable        dt equal {50 * case.timestep}"))
+    rc.write_prepare(str(work), case, rc.Options())
+    text = (work / "in.prepare").read_text()
+    (work / "in.prepare").write_text(text.replace(f"variable        dt equal {case.timestep:.12g}",
+                                                  f"variable        dt equal {50 * case.timestep}"))
     with pytest.raises(rc.CaseError, match="LIGGGHTS stopped"):
-        rc.run_liggghts(str(work), rc.command(1), case, "boom")
+        rc.run_liggghts(str(work), rc.command(1, "in.prepare"))
 
 
 def bad_fix(tmp_path, fix_args):

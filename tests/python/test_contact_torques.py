@@ -232,13 +232,14 @@ def test_unknown_torque_switch_is_refused(tmp_path):
 
 def test_sheared_flow_with_torques_is_the_same_on_one_and_two_ranks(tmp_path):
     """As the test of the bare cell (test_servo_cell.py), with both torques on: any contact
-    whose history is handed between ranks with a wrong sign shows up at once."""
+    whose history is handed between ranks with a wrong sign shows up at once. Compared over the
+    warm-up, which runs in one process (no restart in between)."""
     from mechanics_summary import read_timeseries
     from test_servo_cell import run_case as run_small
-    case = ["--I", "0.1", "--N", "300", "--strain", "0.3", "--seed", "3",
-            "--torques", "rolling_twisting"]
-    a = read_timeseries(run_small(tmp_path, 1, case) / "timeseries.dat")
-    b = read_timeseries(run_small(tmp_path, 2, case) / "timeseries.dat")
+    case = ["--I", "0.1", "--N", "300", "--strain", "0.1", "--seed", "3",
+            "--torques", "rolling_twisting", "--warmup-strain", "0.3"]
+    a = read_timeseries(run_small(tmp_path, 1, case) / "timeseries.prepare.dat")
+    b = read_timeseries(run_small(tmp_path, 2, case) / "timeseries.prepare.dat")
     assert len(a["strain"]) > 20
     for key in ("height", "nu", "sigma_yy", "sigma_xy", "z"):
         np.testing.assert_allclose(b[key], a[key], rtol=1e-8)

@@ -12,7 +12,9 @@ from mechanics_summary import read_timeseries
 from stats import block_standard_error
 
 # The cell's own mechanics, without contact torques (tested in test_contact_torques.py).
-CASE = ["--I", "0.1", "--N", "300", "--strain", "10", "--seed", "3", "--torques", "none"]
+# A short warm-up: the 1 vs 2 rank comparison needs the early, round-off-close trajectory.
+CASE = ["--I", "0.1", "--N", "300", "--strain", "10", "--seed", "3", "--torques", "none",
+        "--warmup-strain", "0"]
 
 
 def run_case(tmp_path, ranks, case=CASE):
@@ -30,7 +32,7 @@ def one_rank(tmp_path_factory):
 
 
 def test_compression_settles_on_the_target_stress(one_rank):
-    rows = thermo_rows((one_rank / "stdout.txt").read_text())
+    rows = thermo_rows((one_rank / "stdout.prepare.txt").read_text())
     compression = [r for r in rows if "servo[3]" in r]
     last = compression[-1]
     assert last["servo[3]"] == pytest.approx(1.0, abs=5e-3)   # sigma_yy / sigma_target
