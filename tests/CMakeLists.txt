@@ -16,7 +16,10 @@ set(PYTHON_TESTS
   test_servo_cell
   test_contact_torques
   test_heat_conduction
-  test_bad_input)
+  test_heat_physics
+  test_bad_input
+  test_checkpoints
+  test_vtk_views)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
