@@ -6,6 +6,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
 #include "force.h"
@@ -191,6 +192,9 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
   const int nlocal = atom->nlocal;
   const double *rmass = atom->rmass;
   flux_.assign(static_cast<size_t>(nlocal) * nfields, 0.0);
+  // Grains start at theta = 0 and exchange heat along the profile: a fluctuation beyond the
+  // whole span G H of the profile means a broken run (no bound when G = 0).
+  const double bound = gradient_ != 0.0 ? std::fabs(gradient_) * domain->yprd : HUGE_VAL;
   for (int s = 0; s < substeps_max; s++) {
     // ghosts carry the owners' theta of the previous (sub-)step
     theta_->do_forward_comm();
@@ -212,15 +216,16 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
         double &t = theta_at(i, k);
         t += interval / substeps[k] * flux_[static_cast<size_t>(i) * nfields + k] /
              (capacity_[k] * rmass[i]);
-        if (!std::isfinite(t)) bad = k;
+        if (!std::isfinite(t) || std::fabs(t) > bound) bad = k;
       }
       if (bad >= 0) {
-        char msg[256];
+        char msg[320];
         std::snprintf(msg, sizeof(msg),
-                      "fix %s: the temperature of grain %d (field %d, capacity %g) became "
-                      "%g at step %ld; check the time step and the grains' positions",
+                      "fix %s: the temperature fluctuation theta = T - G y of grain %d (field "
+                      "%d, capacity %g) became %g at step %ld, beyond G H = %g that mixing can "
+                      "reach; check the time step and the grains' positions",
                       id, atom->tag[i], bad + 1, capacity_[bad], theta(i, bad),
-                      static_cast<long>(update->ntimestep));
+                      static_cast<long>(update->ntimestep), bound);
         error->one(FLERR, msg);
       }
     }

@@ -26,12 +26,14 @@ namespace {
 const int VOIGT_YY = 1;
 const int VOIGT_XY = 3;
 const int Y = 1;
+// Largest factor by which H may change during a sheared run before the run is stopped.
+const double MAX_HEIGHT_CHANGE = 1.5;
 }  // namespace
 
 FixStressServo::FixStressServo(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), sigma_target_(0.0), areal_mass_(0.0), shear_rate_(0.0), damp_rate_(0.0),
     servo_every_(1), cell_{0.0, 0.0}, sigma_yy_(0.0), sigma_yy_kinetic_(0.0), shear_stress_(0.0),
-    kinetic_energy_(0.0), tilt_increment_(0.0), strain_(0.0), move_pending_(0),
+    kinetic_energy_(0.0), tilt_increment_(0.0), strain_(0.0), setup_height_(0.0), move_pending_(0),
     virial_id_(nullptr),
     virial_(nullptr)
 {
@@ -107,6 +109,7 @@ void FixStressServo::init()
 void FixStressServo::setup(int /*vflag*/)
 {
   cell_.height = domain->boxhi[Y] - domain->boxlo[Y];
+  setup_height_ = cell_.height;
   // Modify::init() schedules every compute on the setup step, so the setup forces normally
   // carry the virial: the outputs are then valid from the first row on.
   if (update->vflag_global == update->ntimestep) measure_stress();
@@ -174,6 +177,20 @@ void FixStressServo::end_of_step()
   cell_ = dryconv::servo_kick(cell_, sigma_yy_, sigma_target_, areal_mass_, damp_rate_,
                               servo_every_ * dt);
   const double next_height = dryconv::servo_drift(cell_, servo_every_ * dt).height;
+  // While shearing, a dense cell breathes by a fraction of a percent: a height 1.5 times off
+  // its value at the start of the run means an exploding or collapsing packing.
+  const bool runaway = shear_rate_ != 0.0 && (next_height > MAX_HEIGHT_CHANGE * setup_height_ ||
+                                              next_height * MAX_HEIGHT_CHANGE < setup_height_);
+  if (runaway || !std::isfinite(sigma_yy_)) {
+    char msg[320];
+    std::snprintf(msg, sizeof(msg),
+                  "the cell height went from %g at the start of the run to %g at step %ld "
+                  "(sigma_yy = %g, target %g): the packing is exploding or collapsing; use a "
+                  "smaller time step (larger steps per contact), a smaller I or a larger 'mass'",
+                  setup_height_, next_height, static_cast<long>(update->ntimestep), sigma_yy_,
+                  sigma_target_);
+    dryconv::fix_fail(error, this, msg);
+  }
   if (!(next_height > 0.0) || !std::isfinite(next_height)) {
     char msg[256];
     std::snprintf(msg, sizeof(msg),

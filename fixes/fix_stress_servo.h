@@ -52,6 +52,7 @@ class FixStressServo : public Fix {
   dryconv::CellHeight cell_;
   double sigma_yy_, sigma_yy_kinetic_, shear_stress_, kinetic_energy_;
   double tilt_increment_, strain_;
+  double setup_height_;  // H when the run started (the runaway check)
   int move_pending_;  // 1: the height moves at the start of the next step
 
   char *virial_id_;
