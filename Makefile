@@ -5,13 +5,15 @@ PYTHON := /usr/bin/python3
 BUILD  := build
 JOBS   := $(shell nproc 2>/dev/null || echo 2)
 
-# Case parameters (see README.md): inertial number, thermal number(s), grains, shear strain,
-# MPI ranks, stiffness number sigma_yy/E, seed of the initial packing, servo mass per area in
-# m/d^2, contact torques (none, rolling, rolling_twisting), strain between VTK dumps.
+# Case parameters (see README.md): inertial number, thermal number(s), preset (quick: N=2000,
+# STRAIN=5; paper: N=5000, STRAIN=10, cases/params.py), grains and measured shear strain (empty:
+# the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing, servo mass
+# per area in m/d^2, contact torques (none, rolling, rolling_twisting), strain between VTK dumps.
 I          ?= 1e-2
 tau        ?=
-N          ?= 2000
-STRAIN     ?= 5
+PRESET     ?= quick
+N          ?=
+STRAIN     ?=
 NP         ?= 1
 KAPPA      ?= 1e-3
 SEED       ?= 1
@@ -20,7 +22,8 @@ TORQUES    ?= rolling_twisting
 VTK_STRAIN ?= 1
 
 .DEFAULT_GOAL := help
-.PHONY: help deps configure build case test bench rheology rheology-runs figures clean
+.PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
+        campaign campaign-runs campaign-slurm accuracy
 
 ## help: list the targets
 help:
@@ -41,9 +44,9 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN=]
 case: build
-	@$(PYTHON) cases/run_case.py --I='$(I)' --tau='$(tau)' --N='$(N)' --strain='$(STRAIN)' \
+	@$(PYTHON) cases/run_case.py --I='$(I)' --tau='$(tau)' --preset='$(PRESET)' --N='$(N)' --strain='$(STRAIN)' \
 	  --np='$(NP)' --kappa='$(KAPPA)' --seed='$(SEED)' --servo-mass='$(M)' \
 	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)'
 
@@ -76,6 +79,38 @@ rheology-runs: $(RHEOLOGY_RUNS)
 $(RHEOLOGY_RUNS): rheology/%:
 	@$(PYTHON) cases/run_case.py --I=$(word 1,$(subst /, ,$*)) --torques=$(word 2,$(subst /, ,$*)) \
 	  --kappa=$(word 3,$(subst /, ,$*)) --N=5000 --strain=$(RHEOLOGY_STRAIN_$(word 1,$(subst /, ,$*)))
+
+# The paper's campaign (tools/campaign.py): one case per I with all its tau, run in parallel
+# by make's own job server; finished cases are kept and interrupted ones resume, so running it
+# again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and the ranks.
+CAMPAIGN_I     ?= 3e-3 1e-2 3e-2 1e-1
+CAMPAIGN_TAU   ?= 1e-2 3e-2 1e-1 3e-1 1e0 3e0 1e1 3e1 1e2 3e2 1e3 3e3 1e4 3e4 1e5
+CAMPAIGN_NP    ?= 1
+CAMPAIGN_PRESET ?= paper
+CASES_DIR      ?= cases
+CAMPAIGN_ARGS   = --I='$(CAMPAIGN_I)' --tau='$(CAMPAIGN_TAU)' --preset='$(CAMPAIGN_PRESET)' \
+                  --N='$(N)' --strain='$(STRAIN)' --np='$(CAMPAIGN_NP)' --cases-dir='$(abspath $(CASES_DIR))'
+CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) - 1 ))))
+.PHONY: $(CAMPAIGN_RUNS)
+
+## campaign: the paper's grid, 4 I x 15 tau, 5000 grains (PRESET paper); then the figures
+campaign: build
+	@$(MAKE) --no-print-directory -j $(JOBS) campaign-runs
+	@$(MAKE) --no-print-directory figures CASES_DIR='$(CASES_DIR)'
+
+campaign-runs: $(CAMPAIGN_RUNS)
+
+$(CAMPAIGN_RUNS): campaign/%:
+	@$(PYTHON) tools/campaign.py run $* $(CAMPAIGN_ARGS)
+
+## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it)
+campaign-slurm:
+	@$(PYTHON) tools/campaign.py slurm $(CAMPAIGN_ARGS) --hours='$(or $(HOURS),24)' \
+	  --partition='$(SLURM_PARTITION)'
+
+## accuracy: what accuracy costs in time (tools/accuracy.py; table and plot in postprocess/figures)
+accuracy: build
+	@$(PYTHON) tools/accuracy.py
 
 ## figures: rebuild postprocess/figures/ (rheology, Figure 2) from the cases that exist
 figures:

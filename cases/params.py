@@ -36,6 +36,10 @@ WARMUP_STRAIN = 2.0
 # Conduction is applied every HEAT_EVERY steps over the steps since the last one (fix
 # heat/contact_conduction `every`); the error this costs is measured in `make accuracy`.
 HEAT_EVERY = 10
+# Presets of `make case PRESET=...` and the campaign: grains and measured strain (after the
+# warm-up). quick: a few minutes on a laptop; paper: the paper's protocol, 5000 grains and 100
+# snapshots 0.1 strain apart (README, "Accuracy" for what the quick one costs in error).
+PRESETS = {"quick": {"grains": 2000, "strain": 5.0}, "paper": {"grains": 5000, "strain": 10.0}}
 # Contact torques (fixes/fix_contact_torques.h); the paper has rolling and twisting.
 TORQUES = ("none", "rolling", "rolling_twisting")
 

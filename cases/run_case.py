@@ -109,8 +109,12 @@ def parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--I", required=True, help="inertial number, (0, 1]")
     ap.add_argument("--tau", default="", help="thermal number(s), space separated")
-    ap.add_argument("--N", default="2000", help="number of grains")
-    ap.add_argument("--strain", default="5", help="measured shear strain, after the warm-up")
+    ap.add_argument("--preset", default="quick", help="defaults of N and STRAIN: "
+                    + ", ".join(f"{k} (N={v['grains']}, STRAIN={v['strain']:g})"
+                                for k, v in P.PRESETS.items()))
+    ap.add_argument("--N", default="", help="number of grains (default: the preset's)")
+    ap.add_argument("--strain", default="", help="measured shear strain, after the warm-up "
+                    "(default: the preset's)")
     ap.add_argument("--np", default="1", help="MPI ranks")
     ap.add_argument("--kappa", default="1e-3", help="sigma_yy / E, (0, 0.1)")
     ap.add_argument("--seed", default="1", help="seed of the initial packing")
@@ -135,6 +139,11 @@ def parse(argv):
     ap.add_argument("--cases-dir", default=HERE, help="where case folders go")
     ap.add_argument("--name", default="", help="folder name (default: from the parameters)")
     a = ap.parse_args(argv)
+    if a.preset not in P.PRESETS:
+        raise CaseError(f"PRESET={a.preset!r} is not known: use one of {', '.join(P.PRESETS)}")
+    preset = P.PRESETS[a.preset]
+    a.N = a.N or str(preset["grains"])
+    a.strain = a.strain or f"{preset['strain']:g}"
     taus = [number("tau", t) for t in a.tau.split()]
     case = P.CaseParameters(
         inertial_number=number("I", a.I), kappa=number("KAPPA", a.kappa),
@@ -380,6 +389,9 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt"):
     if proc.returncode != 0:
         errors = [l for l in last_lines if l.startswith("ERROR")]
         reason = errors[0] if errors else "\n".join(last_lines[-5:])
+        if "Lost atoms" in reason:
+            reason += ("\n  Grains left the cell: the run diverged. Use a smaller time step "
+                       "(--steps-per-contact 100), or check KAPPA and I.")
         raise CaseError(f"LIGGGHTS stopped (exit {proc.returncode}) in {work}:\n  {reason}\n"
                         f"The full output is in {os.path.join(work, stdout)}.")
     return time.time() - start

@@ -19,6 +19,7 @@ set(PYTHON_TESTS
   test_heat_physics
   test_bad_input
   test_checkpoints
+  test_campaign
   test_vtk_views)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}

@@ -1,0 +1,72 @@
+"""The campaign (tools/campaign.py through `make campaign-runs`): killed in the middle, it
+resumes without redoing finished work and ends with the same results as a run never killed;
+the Slurm job array it writes runs the same cases."""
+
+import os
+import signal
+import subprocess
+import time
+
+from conftest import PYTHON, ROOT, mpi_env
+
+GRID = ["CAMPAIGN_I=0.1 0.05", "CAMPAIGN_TAU=1 100", "N=200", "STRAIN=2",
+        "CAMPAIGN_PRESET=quick"]
+OUTPUTS = ("timeseries.dat", "fluxes.dat", "transients.dat", "summary.json")
+
+
+def make_campaign(cases_dir, **popen):
+    cmd = ["make", "-s", "-C", ROOT, "-j1", "campaign-runs", *GRID, f"CASES_DIR={cases_dir}"]
+    if popen:
+        return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                env=mpi_env(), start_new_session=True)
+    return subprocess.run(cmd, capture_output=True, text=True, env=mpi_env(), timeout=600)
+
+
+def finished(cases_dir):
+    return sorted(p.name for p in cases_dir.iterdir() if (p / "summary.json").exists())
+
+
+def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
+    whole = tmp_path / "whole"
+    done = make_campaign(whole)
+    assert done.returncode == 0, done.stdout + done.stderr
+    names = finished(whole)
+    assert len(names) == 2 and all("_tau1-100_" in n for n in names)
+
+    killed = tmp_path / "killed"
+    proc = make_campaign(killed, popen=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if list(killed.glob("*.partial/part1.done")):
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(finished(killed)) < 2, "the campaign ended before the kill"
+    again = make_campaign(killed)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert finished(killed) == names
+    for name in names:
+        for out in OUTPUTS[:3]:
+            assert (killed / name / out).read_bytes() == (whole / name / out).read_bytes()
+    # a third run redoes nothing
+    third = make_campaign(killed)
+    assert third.stdout.count("already finished") == 2
+
+
+def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
+    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *GRID,
+                          f"CASES_DIR={tmp_path}"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    script = (open(os.path.join(ROOT, "campaign.sbatch")).read())
+    os.remove(os.path.join(ROOT, "campaign.sbatch"))
+    assert "#SBATCH --array=0-1" in script
+    assert subprocess.run(["bash", "-n"], input=script, text=True).returncode == 0
+    # the array task command, as Slurm would run it for task 1 (the larger I comes second)
+    line = [l for l in script.splitlines() if l.startswith("exec ")][0]
+    listing = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list",
+                              "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
+                              "--N", "200", "--strain", "2", "--cases-dir", str(tmp_path)],
+                             capture_output=True, text=True).stdout.splitlines()
+    assert "--I=0.05" in listing[0] and "--I=0.1" in listing[1]
+    assert "--I '0.1 0.05'" in line and "--N 200" in line and f"--cases-dir {tmp_path}" in line

@@ -1,0 +1,115 @@
+"""The paper's campaign: one case per inertial number, all thermal numbers of that I in one run.
+
+    /usr/bin/python3 tools/campaign.py list                 the cases, one command line each
+    /usr/bin/python3 tools/campaign.py run INDEX [--np N]   run case INDEX (0 = the longest)
+    /usr/bin/python3 tools/campaign.py slurm [--np N] [--hours H] [--partition P]
+                                                            write campaign.sbatch, a job array
+
+`make campaign` runs the cases in parallel on the local cores through make's own job server;
+on a cluster, `sbatch campaign.sbatch` runs the same cases as a Slurm job array. Either way a
+case already finished is kept and an interrupted one resumes from its last checkpoint
+(cases/run_case.py), so rerunning the campaign redoes nothing that is done.
+Grid (Rognon & Einav, PRL 105, 218301 (2010), Fig. 2): I in {3e-3, 1e-2, 3e-2, 1e-1}, tau from
+1e-2 to 1e5 with two points per decade; the grid and preset can be changed with options (the
+Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, PRESET, N, STRAIN).
+"""
+
+import argparse
+import os
+import shlex
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(ROOT, "cases"))
+import params as P  # noqa: E402
+import run_case  # noqa: E402
+
+INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
+THERMAL_NUMBERS = " ".join(f"{m}e{e}" for e in range(-2, 5) for m in (1, 3)) + " 1e5"
+
+
+def options(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("action", choices=("list", "run", "slurm"))
+    ap.add_argument("index", nargs="?", type=int)
+    ap.add_argument("--I", default=INERTIAL_NUMBERS, help="inertial numbers, space separated")
+    ap.add_argument("--tau", default=THERMAL_NUMBERS, help="thermal numbers, space separated")
+    ap.add_argument("--preset", default="paper", help="quick or paper (cases/params.py)")
+    ap.add_argument("--N", default="", help="grains (default: the preset's)")
+    ap.add_argument("--strain", default="", help="measured strain (default: the preset's)")
+    ap.add_argument("--np", default="1", help="MPI ranks per case")
+    ap.add_argument("--cases-dir", default=os.path.join(ROOT, "cases"))
+    ap.add_argument("--hours", default="24", help="Slurm time limit per case")
+    ap.add_argument("--partition", default="", help="Slurm partition")
+    return ap.parse_args(argv)
+
+
+def case_arguments(opts):
+    """The run_case.py arguments of every case, the slowest (smallest I) first."""
+    values = []
+    for text in opts.I.split():
+        try:
+            values.append((float(text), text))
+        except ValueError:
+            raise run_case.CaseError(f"CAMPAIGN_I: {text!r} is not a number") from None
+    cases = []
+    for _, text in sorted(values):
+        args = [f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
+                f"--np={opts.np}", f"--cases-dir={opts.cases_dir}"]
+        if opts.N:
+            args.append(f"--N={opts.N}")
+        if opts.strain:
+            args.append(f"--strain={opts.strain}")
+        cases.append(args)
+    return cases
+
+
+def slurm_script(opts, cases):
+    lines = ["#!/bin/bash",
+             "# Written by tools/campaign.py: the campaign as a Slurm job array, one task per I.",
+             "#SBATCH --job-name=dryconv-campaign",
+             f"#SBATCH --array=0-{len(cases) - 1}",
+             f"#SBATCH --ntasks={opts.np}",
+             f"#SBATCH --time={int(float(opts.hours))}:00:00",
+             "#SBATCH --output=cases/campaign-%a.out"]
+    if opts.partition:
+        lines.append(f"#SBATCH --partition={opts.partition}")
+    lines += ["set -euo pipefail",
+              f"cd {shlex.quote(ROOT)}",
+              "# a finished case is kept, an interrupted one resumes: resubmitting is safe",
+              f"exec /usr/bin/python3 tools/campaign.py run \"$SLURM_ARRAY_TASK_ID\" "
+              f"--np \"$SLURM_NTASKS\" --I {shlex.quote(opts.I)} --tau {shlex.quote(opts.tau)} "
+              f"--preset {shlex.quote(opts.preset)}"
+              + (f" --N {shlex.quote(opts.N)}" if opts.N else "")
+              + (f" --strain {shlex.quote(opts.strain)}" if opts.strain else "")
+              + f" --cases-dir {shlex.quote(opts.cases_dir)}", ""]
+    return "\n".join(lines)
+
+
+def main(argv):
+    opts = options(argv)
+    try:
+        cases = case_arguments(opts)
+    except run_case.CaseError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if opts.action == "list":
+        for args in cases:
+            print("/usr/bin/python3 cases/run_case.py " + " ".join(shlex.quote(a) for a in args))
+        return 0
+    if opts.action == "slurm":
+        path = os.path.join(ROOT, "campaign.sbatch")
+        with open(path, "w") as f:
+            f.write(slurm_script(opts, cases))
+        print(f"wrote {path}: submit it with `sbatch campaign.sbatch` "
+              f"({len(cases)} array tasks of {opts.np} rank(s) each)")
+        return 0
+    if opts.index is None or not 0 <= opts.index < len(cases):
+        print(f"error: campaign case index must be 0 ... {len(cases) - 1}", file=sys.stderr)
+        return 2
+    return run_case.main(cases[opts.index])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
