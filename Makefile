@@ -112,10 +112,16 @@ campaign-slurm:
 accuracy: build
 	@$(PYTHON) tools/accuracy.py
 
-## figures: rebuild postprocess/figures/ (rheology, Figure 2) from the cases that exist
+## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
+# (each script says so and goes on when it finds nothing to draw, e.g. no heat case yet)
+FIGURE_SCRIPTS = "fig_rheology.py '$(CASES_DIR)'" "fig2_fluxes.py '$(CASES_DIR)' postprocess/figures" \
+                 "fig3_transients.py --cases-dir '$(CASES_DIR)'" \
+                 "summary_table.py --cases-dir '$(CASES_DIR)'" "case_page.py --cases-dir '$(CASES_DIR)'" \
+                 "fig_vtk_views.py"
 figures:
-	@$(PYTHON) postprocess/fig_rheology.py > /dev/null
-	@$(PYTHON) postprocess/fig2_fluxes.py
+	@failed=0; for s in $(FIGURE_SCRIPTS); do \
+	  eval $(PYTHON) postprocess/$$s || failed=$$((failed + 1)); done; \
+	  [ $$failed -eq 0 ] || echo "figures: $$failed script(s) had nothing to draw or failed (see above)"
 
 ## clean: remove the build tree (case folders under cases/ are kept)
 clean:

@@ -542,6 +542,16 @@ def finish(work, case, opts, sched, record):
     return summary
 
 
+def draw_page(case_dir):
+    """The case's one-page picture (postprocess/case_page.py); a plotting failure is reported
+    but never costs the finished case."""
+    try:
+        from case_page import draw_case_page
+        draw_case_page(case_dir)
+    except Exception as err:  # noqa: BLE001 - the case itself is done and kept
+        print(f"warning: {case_dir}/case.png was not drawn: {err}", file=sys.stderr)
+
+
 def main(argv):
     try:
         case, opts, cases_dir, name = parse(argv)
@@ -573,8 +583,8 @@ def main(argv):
             shutil.copy(os.path.join(prepared, "prepared.restart"),
                         os.path.join(work, "part0.restart"))
             shutil.copy(os.path.join(prepared, "in.prepare"), os.path.join(work, "in.prepare"))
-            for name in ("timeseries.prepare.dat", "stdout.prepare.txt", "log.prepare"):
-                shutil.copy(os.path.join(prepared, name), os.path.join(work, name))
+            for copied in ("timeseries.prepare.dat", "stdout.prepare.txt", "log.prepare"):
+                shutil.copy(os.path.join(prepared, copied), os.path.join(work, copied))
         record.update(prepared=os.path.relpath(prepared, cases_dir), start_step=start["start_step"],
                       start_strain=start["start_strain"], parts=sched.parts,
                       production_steps=sched.production)
@@ -595,6 +605,7 @@ def main(argv):
             json.dump(summary, f, indent=2)
         shutil.rmtree(final, ignore_errors=True)
         os.rename(work, final)
+        draw_page(final)
         print(f"[{name}] done in {time.time() - started:.0f} s: mu = {summary['mu']:.4f} +/- "
               f"{summary['mu_err']:.4f}, nu = {summary['nu']:.4f} +/- {summary['nu_err']:.4f}, "
               f"profile R^2 = {summary['profile_r2']:.4f} -> {final}/summary.json")

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paths import CASES, FIGURES, finished_summaries  # noqa: E402
+from paths import CASES, FIGURES, finished_summaries, up_to_date_with_cases  # noqa: E402
 
 MARKERS = {3e-3: "D", 1e-2: "^", 3e-2: "o", 1e-1: "s"}
 
@@ -74,15 +74,20 @@ def plot(by_i, path):
 
 
 def main(argv):
+    force = "--force" in argv
+    argv = [a for a in argv if a != "--force"]
     cases_dir = argv[1] if len(argv) > 1 else CASES
     out_dir = argv[2] if len(argv) > 2 else FIGURES
+    path = os.path.join(out_dir, "fig2.png")
+    if not force and up_to_date_with_cases([path], cases_dir, os.path.abspath(__file__)):
+        print(f"fig2_fluxes: {path} is up to date")
+        return 0
     by_i = load(cases_dir)
     if not by_i:
         print(f"fig2_fluxes: no finished case with thermal numbers under {cases_dir}; run "
               "`make case tau=...` first", file=sys.stderr)
         return 1
     os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "fig2.png")
     plot(by_i, path)
     print(f"fig2_fluxes: wrote {path} ({sum(len(v) for v in by_i.values())} points, "
           f"I = {', '.join(f'{i:g}' for i, _ in sorted(by_i))})")

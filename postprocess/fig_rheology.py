@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paths import CASES, FIGURES, finished_summaries  # noqa: E402
+from paths import CASES, FIGURES, finished_summaries, up_to_date_with_cases  # noqa: E402
 
 JOP = dict(mu_s=0.38, mu_2=0.64, i_0=0.279)
 COLUMNS = ("torques", "kappa", "N", "servo_mass", "I", "strain_avg", "mu", "mu_err", "nu", "nu_err", "z",
@@ -92,7 +92,13 @@ def plot(rows, path):
 
 
 def main(argv):
+    force = "--force" in argv
+    argv = [a for a in argv if a != "--force"]
     cases_dir = argv[1] if len(argv) > 1 else CASES
+    outputs = [os.path.join(FIGURES, "rheology.png")]
+    if not force and up_to_date_with_cases(outputs, cases_dir, os.path.abspath(__file__)):
+        print(f"fig_rheology: {outputs[0]} is up to date")
+        return 0
     rows = load(cases_dir)
     if not rows:
         print(f"fig_rheology: no finished mechanical case under {cases_dir}; run `make case` "

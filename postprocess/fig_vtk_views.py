@@ -39,7 +39,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import vtk_legacy  # noqa: E402
-from paths import CASES, FIGURES  # noqa: E402
+from paths import CASES, FIGURES, newer_than  # noqa: E402
 
 SLAB = 2.5            # slab thickness in mean diameters: thin enough to see single chains
 LONG = 1.5            # a contact longer than this (in d) after folding is a bug: dropped
@@ -359,11 +359,8 @@ def plot(data, path, taus, thickness=SLAB):
 # --- command line ------------------------------------------------------------------------------
 
 def up_to_date(png, case_dir, step):
-    if not os.path.exists(png):
-        return False
-    inputs = [f for f in dump_files(case_dir, step).values() if os.path.exists(f)]
-    inputs += [os.path.join(case_dir, "params.json")] + SOURCES
-    return os.path.getmtime(png) > max(os.path.getmtime(f) for f in inputs)
+    inputs = list(dump_files(case_dir, step).values())
+    return newer_than([png], inputs + [os.path.join(case_dir, "params.json")] + SOURCES)
 
 
 def main(argv=None):

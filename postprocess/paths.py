@@ -17,3 +17,19 @@ def finished_summaries(cases_dir):
             continue
         with open(path) as f:
             yield json.load(f)
+
+
+def newer_than(outputs, inputs):
+    """True when every output exists and is newer than every input that exists: `make figures`
+    then skips it (the scripts pass their own source among the inputs)."""
+    if not all(os.path.exists(p) for p in outputs):
+        return False
+    times = [os.path.getmtime(f) for f in inputs if os.path.exists(f)]
+    return not times or min(os.path.getmtime(p) for p in outputs) > max(times)
+
+
+def up_to_date_with_cases(outputs, cases_dir, script):
+    """Outputs drawn from every case's summary.json: fresh when newer than each summary, the
+    cases folder itself (a case added or removed) and the drawing script."""
+    inputs = glob.glob(os.path.join(cases_dir, "*", "summary.json")) + [cases_dir, script]
+    return newer_than(outputs, inputs)

@@ -20,7 +20,8 @@ set(PYTHON_TESTS
   test_bad_input
   test_checkpoints
   test_campaign
-  test_vtk_views)
+  test_vtk_views
+  test_figures)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

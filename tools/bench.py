@@ -8,7 +8,9 @@ Measures steps/s of 5000 grains in a dense sheared state on 1 and 2 MPI ranks:
   servo    as shear, plus our stress/servo fix holding sigma_yy (virial every step)
   rolling  as shear, plus fix contact/torques with rolling resistance only
   torques  as shear, plus fix contact/torques with rolling and twisting resistance
-  heat1, heat4, heat8   as shear, plus our fix heat/contact_conduction with 1, 4 or 8 fields
+  heat1, heat4, heat8, heat15   as shear, plus our fix heat/contact_conduction with 1, 4, 8
+           or 15 fields from tau = 0.01 (conduction every HEAT_EVERY steps, as the cases run it);
+           heat8_every1 the same at every step; slow8 eight fields from tau = 1
   fluxes   as heat1, plus compute heat/fluxes defined but not written (it must cost nothing)
   stockheat  as shear, plus LIGGGHTS's own fix heat/gran/conduction (one field)
 Each configuration runs REPEATS times interleaved; the best time is kept (the machine is noisy).
@@ -91,14 +93,24 @@ def inputs():
         "stockheat": (run_case.DRIVER, tri + STOCK_HEAT + SHEAR.format(rate=CASE.shear_rate) +
                       f"run {STEPS}\n"),
     }
-    for fields in (1, 4, 8):
-        capacities = " ".join(f"{10.0 ** (k - 2):g}" for k in range(fields))
-        heat = f"fix heat all heat/contact_conduction gradient 1 capacity {capacities}\n"
-        runs[f"heat{fields}"] = (run_case.DRIVER, tri + heat + SHEAR.format(rate=CASE.shear_rate)
-                                 + f"run {STEPS}\n")
-        if fields == 1:
+    shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
+    # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need sub-steps), conduction every
+    # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7
+    for name, fields, first, every in (("heat1", 1, -2, P.HEAT_EVERY),
+                                       ("heat4", 4, -2, P.HEAT_EVERY),
+                                       ("heat8", 8, -2, P.HEAT_EVERY),
+                                       ("heat8_every1", 8, -2, 1),
+                                       ("slow8", 8, 0, P.HEAT_EVERY),
+                                       ("heat15", 15, -2, P.HEAT_EVERY)):
+        exponents = [first + k for k in range(fields)] if fields < 15 else \
+            [-2 + k / 2 for k in range(15)]   # the campaign's grid, two per decade
+        capacities = " ".join(f"{10.0 ** e:.6g}" for e in exponents)
+        heat = (f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
+                f"every {every}\n")
+        runs[name] = (run_case.DRIVER, tri + heat + shear)
+        if name == "heat1":
             runs["fluxes"] = (run_case.DRIVER, tri + heat + "compute fluxes all heat/fluxes heat\n"
-                              + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n")
+                              + shear)
     return runs
 
 
@@ -172,7 +184,9 @@ def main():
         "same plus `fix stress/servo` (every step, and every 10 steps as the cases run it); "
         "rolling, torques: the same as shear plus `fix contact/torques` with rolling only, or "
         "rolling and twisting; heatN: plus our `fix heat/contact_conduction` with N fields "
-        "(capacities 0.01, 0.1, ...: the smallest needs sub-steps); fluxes: heat1 plus "
+        f"(capacities 0.01, 0.1, ...: the smallest need sub-steps; heat15: 0.01 ... 1e5, two "
+        f"per decade, as the campaign), conduction every {P.HEAT_EVERY} steps as the cases run "
+        "it; heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
         "`compute heat/fluxes`, never written; stockheat: plus LIGGGHTS's "
         "`fix heat/gran/conduction` (ratio = time / shear).",
         "",
@@ -189,7 +203,11 @@ def main():
               f"| servo as the cases run it (every 10 steps) | < 3 % | {cost('servo10')} |",
               f"| servo every step | (none) | {cost('servo')} |",
               f"| rolling and twisting torques | < 25 % | {cost('torques')} |",
-              f"| 8 heat fields | <= 10 % | {cost('heat8')} |",
+              f"| 8 heat fields, tau = 0.01 ... 1e5, every {P.HEAT_EVERY} steps | <= 10 % | "
+              f"{cost('heat8')} |",
+              f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
+              f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
+              f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",
               "| compute heat/fluxes on steps where nothing is written | none | " +
               ", ".join(f"{100 * (best[('fluxes', r)] / best[('heat1', r)] - 1):+.1f} %"
                         for r in (1, 2)) + " (against heat1) |",

@@ -1,0 +1,150 @@
+"""The figure and table scripts (postprocess/fig3_transients.py, case_page.py, summary_table.py)
+on one real short case with heat: each writes its output, leaves an up-to-date output alone,
+and redraws it with --force."""
+
+import csv
+import json
+import os
+
+import numpy as np
+import pytest
+
+import case_page
+import fig3_transients
+import heat_summary
+import summary_table
+from conftest import DRIVER
+
+TAUS = [1.0, 10.0, 100.0]
+
+
+@pytest.fixture(scope="module")
+def case(tmp_path_factory):
+    if not os.access(DRIVER, os.X_OK):
+        pytest.fail(f"driver {DRIVER} not built: run `make build`")
+    import run_case
+    cases = tmp_path_factory.mktemp("cases")
+    assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
+                          "--torques=none", "--warmup-strain=0.5", "--cases-dir", str(cases),
+                          "--name", "small"]) == 0
+    return cases / "small"
+
+
+def png_ok(path):
+    data = path.read_bytes()
+    return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20000
+
+
+def check_stale_logic(path, run):
+    """A second run leaves the output alone; --force rewrites it."""
+    stamp = path.stat().st_mtime_ns
+    assert run([]) == 0
+    assert path.stat().st_mtime_ns == stamp
+    os.utime(path, ns=(stamp - 10**9, stamp - 10**9))   # so that a rewrite is seen
+    assert run(["--force"]) == 0
+    assert path.stat().st_mtime_ns > stamp - 10**9
+
+
+def test_transients_are_read_with_their_names(case):
+    names, data = heat_summary.read_transients(str(case), TAUS)
+    assert names == heat_summary.column_names(TAUS)
+    # a row every series interval over the measured strain, i.e. 10x the flux snapshots
+    _, fluxes = heat_summary.read_fluxes(str(case), TAUS)
+    assert len(data) >= 9 * len(fluxes)
+    assert np.all(np.diff(data[:, 1]) > 0)
+    # transients.tsv: the same table, named like fluxes.tsv
+    tsv = np.loadtxt(case / "transients.tsv", skiprows=2)
+    assert (case / "transients.tsv").read_text().split("\n", 1)[0].split("\t") == names
+    assert np.allclose(tsv, data, rtol=1e-9)
+    params = json.loads((case / "params.json").read_text())
+    assert data[0, 1] > params["start_strain"]
+
+
+def test_fig3_of_the_case(case, tmp_path):
+    out = tmp_path / "figures"
+    assert fig3_transients.chosen_taus(TAUS) == TAUS
+    assert fig3_transients.chosen_taus([0.01, 0.1, 1, 10, 100, 1e3, 1e4]) == [1, 100, 1e4]
+    with pytest.raises(ValueError, match="not one of"):
+        fig3_transients.chosen_taus(TAUS, [3.0])
+
+    def run(extra):
+        return fig3_transients.main(["--case", str(case), "--out", str(out)] + extra)
+
+    assert run([]) == 0
+    png = out / "fig3.png"
+    assert png_ok(png)
+    check_stale_logic(png, run)
+    # other tau make it stale too: the picture records what it was drawn from
+    stamp = png.stat().st_mtime_ns
+    assert run(["--tau", "1", "100"]) == 0
+    assert png.stat().st_mtime_ns != stamp
+    # the case is at I = 0.1: a search for the paper's I = 1e-2 finds nothing
+    assert fig3_transients.main(["--cases-dir", str(case.parent), "--out", str(out)]) == 1
+
+
+def test_fig3_falls_back_to_the_flux_snapshots(case, tmp_path):
+    """An older case without transients.dat: drawn from fluxes.dat (every 0.1 strain)."""
+    old = tmp_path / "old"
+    old.mkdir()
+    for name in ("params.json", "summary.json", "fluxes.dat"):
+        (old / name).write_bytes((case / name).read_bytes())
+    data = fig3_transients.load(str(old))
+    assert data["source"] == "fluxes.dat" and len(data["x"]) == 10
+    assert fig3_transients.main(["--case", str(old), "--out", str(tmp_path)]) == 0
+    assert png_ok(tmp_path / "fig3.png")
+
+
+def test_case_page(case, tmp_path):
+    assert case_page.draw_case_page(str(case)) == str(case / "case.png")
+    assert png_ok(case / "case.png")
+    check_stale_logic(case / "case.png", lambda extra: case_page.main([str(case)] + extra))
+    # a mechanics-only case: its mechanics panels only
+    mech = tmp_path / "mech"
+    mech.mkdir()
+    for name in ("timeseries.dat", "timeseries.prepare.dat"):
+        (mech / name).write_bytes((case / name).read_bytes())
+    summary = json.loads((case / "summary.json").read_text())
+    del summary["heat"]
+    params = json.loads((case / "params.json").read_text())
+    params["tau"] = summary["tau"] = []
+    (mech / "summary.json").write_text(json.dumps(summary))
+    (mech / "params.json").write_text(json.dumps(params))
+    assert case_page.main(["--cases-dir", str(tmp_path), "--out", str(tmp_path / "pages")]) == 0
+    assert png_ok(tmp_path / "pages" / "case_mech.png")
+    assert (tmp_path / "pages" / "case_mech.png").stat().st_size < \
+        (case / "case.png").stat().st_size
+
+
+def test_summary_table(case, tmp_path):
+    out = tmp_path / "tables"
+
+    def run(extra):
+        return summary_table.main(["--cases-dir", str(case.parent), "--out", str(out)] + extra)
+
+    assert run([]) == 0
+    summary = json.loads((case / "summary.json").read_text())
+    with open(out / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["tau"]) for r in rows] == TAUS           # one row per tau, and no more:
+    assert all(r["case"] == "small" for r in rows)           # not the prepared/ warm-up
+    for row, heat in zip(rows, summary["heat"]):
+        for name, key in (("q_cond_qs", "q_cond"), ("q_cond_err_qs", "q_cond_err"),
+                          ("q_conv_qs", "q_conv"), ("q_conv_err_qs", "q_conv_err"),
+                          ("q_conv_eq3_qs", "q_conv_eq3"), ("Nu", "Nu"), ("Nu_err", "Nu_err"),
+                          ("std_theta_gradTd", "std_theta")):
+            assert float(row[name]) == heat[key], name
+        assert [float(row["heat_strain_from"]), float(row["heat_strain_to"])] == \
+            heat["strain_avg"]
+        assert int(row["snapshots"]) == heat["snapshots"]
+        assert float(row["conv_fraction"]) == pytest.approx(
+            heat["q_conv"] / (heat["q_conv"] + heat["q_cond"]), rel=1e-12)
+        for key in ("I", "kappa", "mu", "mu_err", "nu", "nu_err", "z", "wall_s"):
+            assert float(row[key]) == summary[key], key
+        assert int(row["N"]) == summary["N"] and row["torques"] == "none"
+    # numpy reads it as it is
+    table = np.genfromtxt(out / "summary.csv", delimiter=",", names=True, dtype=None,
+                          encoding=None)
+    assert list(table["tau"]) == TAUS
+    md = (out / "summary.md").read_text()
+    assert md.count("\n| small |") == 3
+    check_stale_logic(out / "summary.csv", run)
