@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fig3_transients as f3  # noqa: E402
 import mechanics_summary  # noqa: E402
-from paths import CASES  # noqa: E402
+from paths import CASES, case_folders  # noqa: E402
 
 SOURCES = [os.path.abspath(__file__), os.path.abspath(mechanics_summary.__file__)] + f3.SOURCES
 KEY = "case page"
@@ -209,7 +209,7 @@ def main(argv=None):
     ap.add_argument("--out", help="write DIR/case_<name>.png instead of CASE_DIR/case.png")
     ap.add_argument("--force", action="store_true", help="redraw up-to-date pages too")
     args = ap.parse_args(argv)
-    cases = args.cases or [f for d in args.cases_dir for f in f3.case_folders(d)]
+    cases = args.cases or [f for d in args.cases_dir for f in case_folders(d)]
     if not cases:
         print(f"case_page: no finished case under {', '.join(args.cases_dir)}",
               file=sys.stderr)

@@ -21,7 +21,6 @@ Usage: /usr/bin/python3 postprocess/fig3_transients.py [--case DIR] [--tau T1 T2
 """
 
 import argparse
-import glob
 import json
 import math
 import os
@@ -37,7 +36,7 @@ from PIL import Image  # noqa: E402  (matplotlib's own PNG dependency)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import heat_summary  # noqa: E402
-from paths import CASES, FIGURES, newer_than  # noqa: E402
+from paths import CASES, FIGURES, newer_than, case_folders  # noqa: E402
 
 PAPER_I = 1e-2
 PAPER_TAUS = (1.0, 100.0, 1e4)
@@ -48,17 +47,6 @@ COLORS = {"q_conv": "C3", "q_conv_eq3": "#f4a582", "q_cond": "C0", "std_theta": 
 
 
 # --- finding and reading cases -----------------------------------------------------------------
-
-def case_folders(cases_dir):
-    """Finished case folders: those with a summary.json, except runs still in .partial and the
-    shared warm-ups under prepared/ (they hold prepared.json, never summary.json)."""
-    for path in sorted(glob.glob(os.path.join(cases_dir, "*", "summary.json"))):
-        folder = os.path.dirname(path)
-        name = os.path.basename(folder)
-        if name.endswith(".partial") or name == "prepared":
-            continue
-        yield folder
-
 
 def read_json(case_dir, name):
     with open(os.path.join(case_dir, name)) as f:

@@ -39,7 +39,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import vtk_legacy  # noqa: E402
-from paths import CASES, FIGURES, newer_than  # noqa: E402
+from paths import CASES, FIGURES, case_folders, newer_than  # noqa: E402
 
 SLAB = 2.5            # slab thickness in mean diameters: thin enough to see single chains
 LONG = 1.5            # a contact longer than this (in d) after folding is a bug: dropped
@@ -68,12 +68,9 @@ def dump_files(case_dir, step):
 
 
 def heat_cases(cases_dir):
-    """Finished case folders (as paths.finished_summaries picks them) that ran heat."""
-    for path in sorted(glob.glob(os.path.join(cases_dir, "*", "summary.json"))):
-        folder = os.path.dirname(path)
-        if folder.endswith(".partial"):
-            continue
-        with open(path) as f:
+    """Finished case folders (paths.case_folders) that ran heat."""
+    for folder in case_folders(cases_dir):
+        with open(os.path.join(folder, "summary.json")) as f:
             if json.load(f).get("heat"):
                 yield folder
 

@@ -23,14 +23,13 @@ Usage: /usr/bin/python3 postprocess/summary_table.py [--cases-dir DIR ...] [--ou
 """
 
 import argparse
-import glob
 import json
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paths import CASES, FIGURES, ROOT, newer_than  # noqa: E402
+from paths import CASES, FIGURES, ROOT, newer_than, case_folders  # noqa: E402
 
 NAN = float("nan")
 # (CSV name, summary key or function of (summary, heat entry)); heat entry None without heat
@@ -51,16 +50,6 @@ COLUMNS = [
 ]
 HEAT_KEYS = {"tau", "q_cond", "q_cond_err", "q_conv", "q_conv_err", "q_conv_eq3",
              "q_conv_eq3_err", "Nu", "Nu_err", "std_theta", "snapshots"}
-
-
-def case_folders(cases_dir):
-    """Finished case folders under cases_dir, one level down, in name order."""
-    for path in sorted(glob.glob(os.path.join(cases_dir, "*", "summary.json"))):
-        folder = os.path.dirname(path)
-        name = os.path.basename(folder)
-        if name.endswith(".partial") or name == "prepared":
-            continue
-        yield folder
 
 
 def label(folder):

@@ -22,7 +22,6 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "cases"))
-import params as P  # noqa: E402
 import run_case  # noqa: E402
 
 INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
