@@ -24,6 +24,7 @@ using namespace LAMMPS_NS;
 
 namespace {
 const int Y = 1;
+const double THETA_SPANS = 100.0;  // |theta| above this many G H stops the run
 }
 
 FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg) :
@@ -192,9 +193,11 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
   const int nlocal = atom->nlocal;
   const double *rmass = atom->rmass;
   flux_.assign(static_cast<size_t>(nlocal) * nfields, 0.0);
-  // Grains start at theta = 0 and exchange heat along the profile: a fluctuation beyond the
-  // whole span G H of the profile means a broken run (no bound when G = 0).
-  const double bound = gradient_ != 0.0 ? std::fabs(gradient_) * domain->yprd : HUGE_VAL;
+  // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),
+  // which diffusion can take beyond G H in a long run (seen: 15.7 d in a 15.7 d cell after 9
+  // strain at I = 3e-3, tau = 1e5). Only a blown-up run gets to THETA_SPANS cell heights.
+  const double bound =
+      gradient_ != 0.0 ? THETA_SPANS * std::fabs(gradient_) * domain->yprd : HUGE_VAL;
   for (int s = 0; s < substeps_max; s++) {
     // ghosts carry the owners' theta of the previous (sub-)step
     theta_->do_forward_comm();
@@ -222,10 +225,11 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
         char msg[320];
         std::snprintf(msg, sizeof(msg),
                       "fix %s: the temperature fluctuation theta = T - G y of grain %d (field "
-                      "%d, capacity %g) became %g at step %ld, beyond G H = %g that mixing can "
-                      "reach; check the time step and the grains' positions",
+                      "%d, capacity %g) became %g at step %ld, beyond %g = %g G H that no "
+                      "mixing reaches: the run blew up; check the time step and the grains' "
+                      "positions",
                       id, atom->tag[i], bad + 1, capacity_[bad], theta(i, bad),
-                      static_cast<long>(update->ntimestep), bound);
+                      static_cast<long>(update->ntimestep), bound, THETA_SPANS);
         error->one(FLERR, msg);
       }
     }
