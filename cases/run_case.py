@@ -27,6 +27,8 @@ import subprocess
 import sys
 import time
 
+import numpy as np
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
@@ -287,8 +289,13 @@ def heat_block(case):
     flux_vars = "".join(f"variable        flux_{k} equal c_fluxes[{k}]\n"
                         for k in range(1, count + 1))
     row = "${step} ${strain} " + " ".join(f"${{flux_{k}}}" for k in range(1, count + 1))
+    n = len(case.tau)
+    budget_vars = "".join(f"variable        heat_{k} equal f_heat[{k}]\n" for k in range(1, n + 1))
+    budget_vars += f"variable        advected equal f_heat[{n + 2}]\n"
+    budget_row = " ".join(f"${{heat_{k}}}" for k in range(1, n + 1)) + " ${advected}"
     return (template("heat.in").replace("@FLUX_VARIABLES@\n", flux_vars)
-            .replace("@FLUX_ROW@", row))
+            .replace("@FLUX_ROW@", row).replace("@BUDGET_VARIABLES@\n", budget_vars)
+            .replace("@BUDGET_ROW@", budget_row))
 
 
 def prepare_input(case, opts, sched, grain_volume):
@@ -520,6 +527,20 @@ def run_production(work, case, opts, sched, start, progress):
     return wall
 
 
+def heat_budget_error(work, case, height):
+    """Largest drift of total_k - c_k advected within a part (budget.dat), over the heat of
+    the whole profile's span, c_k N G H (m ~ 1, G = 1): round-off says ~1e-12."""
+    rows = np.loadtxt(os.path.join(work, "budget.dat"), comments="#", ndmin=2)
+    worst = 0.0
+    for part in np.unique(rows[:, 0]):
+        block = rows[rows[:, 0] == part]
+        for k, tau in enumerate(case.tau):
+            balance = block[:, 2 + k] - tau * block[:, -1]
+            worst = max(worst, float(np.abs(balance - balance[0]).max() /
+                                     (tau * case.grains * height)))
+    return worst
+
+
 def finish(work, case, opts, sched, record):
     """Join the parts' outputs into the case's files and write summary.json."""
     parts = sched.parts
@@ -531,6 +552,7 @@ def finish(work, case, opts, sched, record):
     if case.tau:
         join_parts(work, "fluxes.{}.dat", "fluxes.dat", parts)
         join_parts(work, "transients.{}.dat", "transients.dat", parts)
+        join_parts(work, "budget.{}.dat", "budget.dat", parts)
     os.replace(os.path.join(work, f"part{parts}.restart"), os.path.join(work, "sheared.restart"))
     for path in glob.glob(os.path.join(work, "part*.restart")) + \
             glob.glob(os.path.join(work, "part*.done")):
@@ -538,6 +560,7 @@ def finish(work, case, opts, sched, record):
     summary = summarize(work, record)
     if case.tau:
         summary["heat"] = summarize_heat(work, case.tau)
+        summary["heat_budget_error"] = heat_budget_error(work, case, summary["height"])
     summary["lost_atoms"] = lost_atoms(work, case.grains)
     return summary
 
