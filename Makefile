@@ -23,7 +23,7 @@ VTK_STRAIN ?= 1
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy
+        campaign campaign-runs campaign-slurm accuracy soak
 
 ## help: list the targets
 help:
@@ -111,6 +111,10 @@ campaign-slurm:
 ## accuracy: what accuracy costs in time (tools/accuracy.py; table and plot in postprocess/figures)
 accuracy: build
 	@$(PYTHON) tools/accuracy.py
+
+## soak: the hard cases run long and checked (tools/soak.py; table in postprocess/figures/soak.md)
+soak: build
+	@$(PYTHON) tools/soak.py
 
 ## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
 # (each script says so and goes on when it finds nothing to draw, e.g. no heat case yet)

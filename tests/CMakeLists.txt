@@ -20,6 +20,7 @@ set(PYTHON_TESTS
   test_bad_input
   test_checkpoints
   test_campaign
+  test_hard_cases
   test_vtk_views
   test_figures)
 foreach(name IN LISTS PYTHON_TESTS)

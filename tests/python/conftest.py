@@ -9,6 +9,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "cases"))
 sys.path.insert(0, os.path.join(ROOT, "postprocess"))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
 
 DRIVER = os.environ.get("DRYCONV_DRIVER", os.path.join(ROOT, "build", "dryconv"))
 PYTHON = "/usr/bin/python3"

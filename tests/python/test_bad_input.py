@@ -100,3 +100,16 @@ def bad_fix(tmp_path, fix_args):
 def test_stress_servo_names_the_bad_keyword(driver, tmp_path, fix_args, message):
     line = bad_fix(tmp_path, fix_args)
     assert "stress/servo" in line and message in line, line
+
+
+def test_a_servo_that_diverges_stops_with_what_where_and_what_to_change(tmp_path):
+    """A servo mass 100 times too light: the height overshoots, grains overlap, the stress is
+    no longer finite; fix stress/servo stops the run naming the step and the remedies, and the
+    output written so far stays in the .partial folder."""
+    proc = run_case("--I", "0.1", "--N", "200", "--strain", "0.5", "--servo-mass", "1e-3",
+                    "--cases-dir", str(tmp_path))
+    assert proc.returncode == 2
+    assert "fix stress/servo" in proc.stderr and "at step" in proc.stderr
+    assert "use a smaller time step" in proc.stderr and "a larger 'mass'" in proc.stderr
+    kept = list(tmp_path.glob("prepared/*.partial/stdout.prepare.txt"))
+    assert kept and "Step" in kept[0].read_text()
