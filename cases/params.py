@@ -36,6 +36,10 @@ WARMUP_STRAIN = 2.0
 # Conduction is applied every HEAT_EVERY steps over the steps since the last one (fix
 # heat/contact_conduction `every`); the error this costs is measured in `make accuracy`.
 HEAT_EVERY = 10
+# A contact overlapping by more than this fraction of d_ij stops the run (compute coordination
+# max_overlap): the Hertz law means nothing there. The softest hard case, kappa = 1e-2, reached
+# 0.35 d_ij (tests/python/test_energy.py); kappa = 1e-3 about 0.15.
+MAX_OVERLAP = 0.5
 # Presets of `make case PRESET=...` and the campaign: grains and measured strain (after the
 # warm-up). quick: a few minutes on a laptop; paper: the paper's protocol, 5000 grains and 100
 # snapshots 0.1 strain apart (README, "Accuracy" for what the quick one costs in error).

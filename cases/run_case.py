@@ -238,6 +238,7 @@ def variables(case, opts, sched, part, grain_volume):
         "grain_volume": grain_volume,
         "servo_mass": case.servo_mass,
         "servo_every": P.SERVO_EVERY,
+        "max_overlap": P.MAX_OVERLAP,
         "torques_on": int(case.torques != "none"),
         "rolling": "yes" if case.torques != "none" else "no",
         "twisting": "yes" if case.torques == "rolling_twisting" else "no",

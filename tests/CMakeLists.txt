@@ -21,6 +21,7 @@ set(PYTHON_TESTS
   test_checkpoints
   test_campaign
   test_hard_cases
+  test_energy
   test_vtk_views
   test_figures)
 foreach(name IN LISTS PYTHON_TESTS)

@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 from conftest import granular_header, PYTHON, ROOT, mpi_env, run_driver
@@ -113,3 +114,22 @@ def test_a_servo_that_diverges_stops_with_what_where_and_what_to_change(tmp_path
     assert "use a smaller time step" in proc.stderr and "a larger 'mass'" in proc.stderr
     kept = list(tmp_path.glob("prepared/*.partial/stdout.prepare.txt"))
     assert kept and "Step" in kept[0].read_text()
+
+
+@pytest.mark.parametrize("bound, stops", [(0.2, True), (0.4, False)])
+def test_an_overlap_beyond_the_bound_stops_the_run_naming_the_grains(driver, tmp_path, bound,
+                                                                     stops):
+    """Two grains pressed by 0.3 of their diameter: compute coordination max_overlap stops the
+    run above the bound, naming both grains and the step, and lets it go below."""
+    positions = np.array([[3.0, 3.0, 3.0], [3.0, 3.7, 3.0]])
+    packing.write_data_file(tmp_path / "pair.data", positions, np.ones(2), (8, 8, 8), P.DENSITY)
+    script = granular_header("pair.data", 341.25, 1e-4) + \
+        f"compute z all coordination max_overlap {bound}\nthermo_style custom step c_z\nrun 1\n"
+    code, out = run_driver(tmp_path, script, check=False)
+    if stops:
+        assert code != 0
+        line = [l for l in out.splitlines() if l.startswith("ERROR")][0]
+        assert "grains 1 and 2 overlap by 0.3 of their diameter" in line and "at step 0" in line
+        assert "too soft" in line
+    else:
+        assert code == 0, out[-2000:]
