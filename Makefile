@@ -95,7 +95,10 @@ CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)
 
 ## campaign: the paper's grid, 4 I x 15 tau, 5000 grains (PRESET paper); then the figures
 campaign: build
-	@$(MAKE) --no-print-directory -j $(JOBS) campaign-runs
+	@echo "start $$(date -u +%FT%TZ) $$(date +%s) make campaign" >> '$(CASES_DIR)/campaign-wall.log'
+	@$(MAKE) --no-print-directory -j $(JOBS) campaign-runs; status=$$?; \
+	  echo "end $$(date -u +%FT%TZ) $$(date +%s) exit $$status" >> '$(CASES_DIR)/campaign-wall.log'; \
+	  exit $$status
 	@$(MAKE) --no-print-directory figures CASES_DIR='$(CASES_DIR)'
 
 campaign-runs: $(CAMPAIGN_RUNS)

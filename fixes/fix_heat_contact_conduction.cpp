@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "atom.h"
 #include "comm.h"
@@ -63,6 +64,7 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
+  comm_forward = static_cast<int>(capacity_.size());  // the most a sub-step sends per grain
 }
 
 // One field is stored as a "scalar" property/atom, several as a "vector" (post_create).
@@ -198,14 +200,23 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
   // strain at I = 3e-3, tau = 1e5). Only a blown-up run gets to THETA_SPANS cell heights.
   const double bound =
       gradient_ != 0.0 ? THETA_SPANS * std::fabs(gradient_) * domain->yprd : HUGE_VAL;
+  // Fields by decreasing number of sub-steps: at sub-step s only the first `active` of them
+  // move (the stiff ones), so only they are sent to ghosts and summed over the contacts.
+  std::vector<int> order(nfields);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return substeps[a] > substeps[b]; });
   for (int s = 0; s < substeps_max; s++) {
+    int active = 0;
+    while (active < nfields && substeps[order[active]] > s) active++;
     // ghosts carry the owners' theta of the previous (sub-)step
-    theta_->do_forward_comm();
+    comm_fields_.assign(order.begin(), order.begin() + active);
+    comm->forward_comm_fix(this);
     std::fill(flux_.begin(), flux_.end(), 0.0);
     for (size_t c = 0; c < contact_i_.size(); c++) {
       const int i = contact_i_[c], j = contact_j_[c];
-      for (int k = 0; k < nfields; k++) {
-        if (s >= substeps[k]) continue;
+      for (int a = 0; a < active; a++) {
+        const int k = order[a];
         const double q = contact_g_[c] * dryconv::contact_temperature_difference(
                                              gradient_, contact_dy_[c], theta(i, k), theta(j, k));
         flux_[static_cast<size_t>(i) * nfields + k] += q;
@@ -214,8 +225,8 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
     }
     int bad = -1;
     for (int i = 0; i < nlocal; i++) {
-      for (int k = 0; k < nfields; k++) {
-        if (s >= substeps[k]) continue;
+      for (int a = 0; a < active; a++) {
+        const int k = order[a];
         double &t = theta_at(i, k);
         t += interval / substeps[k] * flux_[static_cast<size_t>(i) * nfields + k] /
              (capacity_[k] * rmass[i]);
@@ -268,6 +279,23 @@ void FixHeatContactConduction::write_restart(FILE *fp)
 void FixHeatContactConduction::restart(char *buf)
 {
   last_conduction_step_ = static_cast<bigint>(reinterpret_cast<double *>(buf)[0]);
+}
+
+// Forward communication of the fields in comm_fields_ only (the ones a sub-step moves).
+int FixHeatContactConduction::pack_comm(int n, int *list, double *buf, int /*pbc_flag*/,
+                                        int * /*pbc*/)
+{
+  int m = 0;
+  for (int a = 0; a < n; a++)
+    for (int k : comm_fields_) buf[m++] = theta(list[a], k);
+  return static_cast<int>(comm_fields_.size());  // this Comm wants the values per grain
+}
+
+void FixHeatContactConduction::unpack_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k : comm_fields_) theta_at(i, k) = buf[m++];
 }
 
 void FixHeatContactConduction::refresh_ghosts()

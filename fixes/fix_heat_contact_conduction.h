@@ -41,6 +41,8 @@ class FixHeatContactConduction : public Fix {
   void post_force(int vflag) override;
   double compute_vector(int index) override;
   void write_restart(FILE *fp) override;
+  int pack_comm(int n, int *list, double *buf, int pbc_flag, int *pbc) override;
+  void unpack_comm(int n, int first, double *buf) override;
   void restart(char *buf) override;
 
   // Read access for compute heat/fluxes: the contacts of the last step and the fields.
@@ -77,6 +79,7 @@ class FixHeatContactConduction : public Fix {
   std::vector<int> contact_i_, contact_j_;
   std::vector<double> contact_g_, contact_dy_;
   std::vector<double> flux_;             // per owned grain and field, reused
+  std::vector<int> comm_fields_;         // the fields the next forward communication sends
   std::vector<double> conductance_sum_;  // per owned grain, reused
   bigint contacts_step_;                 // the step whose contacts the list holds
   bigint last_conduction_step_;

@@ -213,10 +213,40 @@ def main():
                         for r in (1, 2)) + " (against heat1) |",
               f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | "
               f"{cost('stockheat')} |", ""]
+    lines += campaign_section()
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))
 
 
+CAMPAIGN_TITLE = "## The paper campaign"
+
+
+def campaign_section():
+    """The cost of the paper campaign's finished cases (tools/campaign.py times)."""
+    sys.path.insert(0, HERE)
+    import campaign
+    opts = campaign.options(["times"])
+    return [CAMPAIGN_TITLE, "",
+            f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
+            "the measured parts in core-seconds (LIGGGHTS loop times, one rank each, two cases "
+            "at a time on the two cores), and the wall clock of each invocation. Command: "
+            "`make campaign`; this section is rewritten by `make bench` or by "
+            "`/usr/bin/python3 tools/bench.py --campaign-only`.", "",
+            campaign.times(opts, campaign.case_arguments(opts)), ""]
+
+
+def rewrite_campaign_section():
+    path = os.path.join(ROOT, "BENCHMARKS.md")
+    with open(path) as f:
+        text = f.read()
+    head = text.split(CAMPAIGN_TITLE)[0].rstrip("\n") + "\n\n"
+    with open(path, "w") as f:
+        f.write(head + "\n".join(campaign_section()))
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["--campaign-only"]:
+        rewrite_campaign_section()
+    else:
+        main()

@@ -4,6 +4,8 @@
     /usr/bin/python3 tools/campaign.py run INDEX [--np N]   run case INDEX (0 = the longest)
     /usr/bin/python3 tools/campaign.py slurm [--np N] [--hours H] [--partition P]
                                                             write campaign.sbatch, a job array
+    /usr/bin/python3 tools/campaign.py times                the cost of the finished cases, as
+                                                            Markdown (make bench adds it)
 
 `make campaign` runs the cases in parallel on the local cores through make's own job server;
 on a cluster, `sbatch campaign.sbatch` runs the same cases as a Slurm job array. Either way a
@@ -30,7 +32,7 @@ THERMAL_NUMBERS = " ".join(f"{m}e{e}" for e in range(-2, 5) for m in (1, 3)) + "
 
 def options(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("action", choices=("list", "run", "slurm"))
+    ap.add_argument("action", choices=("list", "run", "slurm", "times"))
     ap.add_argument("index", nargs="?", type=int)
     ap.add_argument("--I", default=INERTIAL_NUMBERS, help="inertial numbers, space separated")
     ap.add_argument("--tau", default=THERMAL_NUMBERS, help="thermal numbers, space separated")
@@ -86,6 +88,48 @@ def slurm_script(opts, cases):
     return "\n".join(lines)
 
 
+def times(opts, cases):
+    """Markdown table of the finished cases of this campaign: warm-up and measured parts, from
+    the prepared state's record and the parts' LIGGGHTS loop times (core-seconds, 1 rank)."""
+    import glob
+    import json
+    import re
+    rows = ["| I | grains | tau fields | steps | warm-up s | measured parts s | total s |",
+            "|---|---|---|---|---|---|---|"]
+    total = 0.0
+    for args in cases:
+        values = dict(a.split("=", 1) for a in args)
+        found = [d for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
+                 if not d.endswith(".partial/params.json")]
+        for path in sorted(found):
+            with open(path) as f:
+                params = json.load(f)
+            if (params["inertial_number"] != float(values["--I"]) or
+                    params["tau"] != [float(t) for t in opts.tau.split()]):
+                continue
+            case_dir = os.path.dirname(path)
+            with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
+                warm = json.load(f)["wall_s"]
+            with open(os.path.join(case_dir, "stdout.txt")) as f:
+                parts = sum(float(t) for t in re.findall(r"Loop time of ([0-9.eE+-]+)", f.read()))
+            total += warm + parts
+            rows.append(f"| {params['inertial_number']:g} | {params['grains']} | "
+                        f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
+                        f"{parts:.0f} | {warm + parts:.0f} |")
+    rows.append(f"| all | | | | | | {total:.0f} core-s |")
+    # wall clock of each `make campaign` (the Makefile logs its start and end)
+    log = os.path.join(opts.cases_dir, "campaign-wall.log")
+    if os.path.exists(log):
+        rows.append("")
+        with open(log) as f:
+            words = [line.split() for line in f if line.strip()]
+        for start, end in zip(words, words[1:]):
+            if start[0] == "start" and end[0] == "end":
+                rows.append(f"- `make campaign` from {start[1]}: "
+                            f"{(int(end[2]) - int(start[2])) / 60:.1f} min, {' '.join(end[3:])}")
+    return "\n".join(rows)
+
+
 def main(argv):
     opts = options(argv)
     try:
@@ -96,6 +140,9 @@ def main(argv):
     if opts.action == "list":
         for args in cases:
             print("/usr/bin/python3 cases/run_case.py " + " ".join(shlex.quote(a) for a in args))
+        return 0
+    if opts.action == "times":
+        print(times(opts, cases))
         return 0
     if opts.action == "slurm":
         path = os.path.join(ROOT, "campaign.sbatch")

@@ -52,6 +52,12 @@ def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
     # a third run redoes nothing
     third = make_campaign(killed)
     assert third.stdout.count("already finished") == 2
+    # and the cost table of make bench lists both cases
+    table = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "times",
+                            "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
+                            "--cases-dir", str(killed)], capture_output=True, text=True)
+    assert table.returncode == 0, table.stderr
+    assert table.stdout.count("| 200 | 2 |") == 2
 
 
 def test_the_slurm_array_runs_the_campaign_cases(tmp_path):

@@ -11,7 +11,7 @@ import pytest
 
 import params as P
 from conftest import granular_header, run_driver
-from test_heat_physics import Network, compress, read_data_file
+from test_heat_physics import Network, compress, data_section, read_data_file
 
 GRAINS = 300
 SNAPSHOTS = 5
@@ -22,15 +22,7 @@ TOLERANCE = 2e-3
 
 def velocities(path):
     """vx vy vz wx wy wz by atom id from the Velocities section of a data file."""
-    lines = path.read_text().splitlines()
-    start = lines.index("Velocities") + 2
-    rows = []
-    for line in lines[start:]:
-        if not line.strip():
-            break
-        rows.append(line.split()[:7])
-    a = np.array(rows, dtype=float)
-    return a[np.argsort(a[:, 0])][:, 1:]
+    return data_section(path.read_text().splitlines(), "Velocities")[:, 1:]
 
 
 def total_energy(path, youngs):

@@ -72,6 +72,18 @@ def dump_command(name, path, every, columns):
             f"dump_modify     {name} format \"{fmt}\"\n")
 
 
+def data_section(lines, name):
+    """The first 7 columns of a section ("Atoms", "Velocities") of a data file, by atom id."""
+    start = lines.index(name) + 2
+    rows = []
+    for line in lines[start:]:
+        if not line.strip():
+            break
+        rows.append(line.split()[:7])
+    a = np.array(rows, dtype=float)
+    return a[np.argsort(a[:, 0])]
+
+
 def read_data_file(path):
     """Positions, radii, masses and box of a LIGGGHTS data file (atom_style granular)."""
     lines = path.read_text().splitlines()
@@ -83,14 +95,7 @@ def read_data_file(path):
                 box[axis] = (float(w[0]), float(w[1]))
         if line.endswith("xy xz yz"):
             tilt = tuple(float(v) for v in w[:3])
-    start = lines.index("Atoms") + 2
-    rows = []
-    for line in lines[start:]:
-        if not line.strip():
-            break
-        rows.append(line.split()[:7])
-    a = np.array(rows, dtype=float)
-    a = a[np.argsort(a[:, 0])]
+    a = data_section(lines, "Atoms")
     d = a[:, 2]
     return {"id": a[:, 0], "radius": 0.5 * d, "mass": a[:, 3] * math.pi / 6.0 * d**3,
             "x": a[:, 4], "y": a[:, 5], "z": a[:, 6],
