@@ -204,11 +204,12 @@ def mass_norm(values, mass):
 
 # --- the shared packings -----------------------------------------------------------------------
 
-def compress(workdir, kappa, grains):
+def compress(workdir, kappa, grains, polydispersity=P.POLYDISPERSITY):
     """A dilute packing of `grains` grains closed by our servo to sigma_yy = 1 at stiffness kappa
     and damped as a case's compression (2 (H0 - W) / damp + 20 t_i), written by write_data
     (full precision)."""
-    case = P.CaseParameters(inertial_number=0.1, grains=grains, kappa=kappa, seed=SEED)
+    case = P.CaseParameters(inertial_number=0.1, grains=grains, kappa=kappa, seed=SEED,
+                            polydispersity=polydispersity)
     positions, diameters, box = packing.dilute_packing(grains, case.cell_width,
                                                        case.polydispersity, SEED)
     packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
