@@ -69,7 +69,7 @@ RHEOLOGY_RUNS   := $(foreach i,$(RHEOLOGY_I),$(foreach t,none rolling_twisting,r
                    rheology/1e-2/rolling_twisting/1e-4
 .PHONY: $(RHEOLOGY_RUNS)
 
-## rheology: mu(I), nu(I), z(I) with and without torques (5000 grains; ~25 min on 2 cores)
+## rheology: mu(I), nu(I), z(I) with and without torques (5000 grains; ~30 min on 2 cores)
 rheology: build
 	@$(MAKE) --no-print-directory -j $(JOBS) rheology-runs
 	@$(PYTHON) postprocess/fig_rheology.py

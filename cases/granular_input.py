@@ -1,5 +1,5 @@
 """The LIGGGHTS set-up of the paper's grains, as text, for the small inputs that tests and
-benchmarks write (the cases themselves use cases/templates/mechanics.in, which does the same)."""
+benchmarks write (the cases themselves use cases/templates/setup.in, which does the same)."""
 
 import params as P
 

@@ -333,7 +333,7 @@ def part_input(case, opts, sched, k, grain_volume):
     return variable_lines(values) + text
 
 
-def command(ranks, input_file="in.case", log="log.liggghts"):
+def command(ranks, input_file, log="log.liggghts"):
     if not os.access(DRIVER, os.X_OK):
         raise CaseError(f"the driver {DRIVER} is not built: run `make build` (or `make case`, "
                         "which builds it)")
@@ -582,7 +582,7 @@ def main(argv):
         name = name or case_name(case, opts)
         final = os.path.join(cases_dir, name)
         work = final + ".partial"
-        command(opts.ranks)   # a missing build is reported before anything is written
+        command(opts.ranks, "in.prepare")   # a missing build is reported before any writing
         record = dict(case.as_dict(), **opts.as_dict())
         if os.path.exists(os.path.join(final, "summary.json")):
             with open(os.path.join(final, "params.json")) as f:
