@@ -16,6 +16,7 @@ interrupted run never touches an earlier finished case.
 """
 
 import argparse
+import dataclasses
 import fcntl
 import glob
 import json
@@ -350,6 +351,14 @@ def mpi_environment():
     return env
 
 
+LOOP_TIME = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
+
+
+def loop_times(text):
+    """(seconds, steps) of every run in a LIGGGHTS output."""
+    return [(float(t), int(n)) for t, n in LOOP_TIME.findall(text)]
+
+
 THERMO_ROW = re.compile(r"^\s*(\d+)\s+(\d+)\s+([-+0-9.eE]+)")
 
 
@@ -457,10 +466,8 @@ def prepared_state(case, opts, cases_dir, progress):
 
 
 def same_parameters(a, b):
-    keys = ("inertial_number", "kappa", "grains", "seed", "strain", "servo_mass",
-            "steps_per_contact", "polydispersity", "torques", "tau", "np", "vtk_strain",
-            "heat_every", "checkpoint_strain", "transient_strain", "flux_strain", "skin",
-            "warmup_strain")
+    """Same inputs: every field of CaseParameters and of Options (not the derived values)."""
+    keys = [f.name for f in dataclasses.fields(P.CaseParameters)] + list(Options().as_dict())
     return all(a.get(k) == b.get(k) for k in keys)
 
 
@@ -547,9 +554,8 @@ def finish(work, case, opts, sched, record):
     parts = sched.parts
     join_parts(work, "timeseries.{}.dat", "timeseries.dat", parts)
     join_parts(work, "profile.{}.dat", "profile.dat", parts)
-    for name in ("stdout.part{}.txt", "log.part{}"):
-        join_parts(work, name, "stdout.txt" if name.startswith("stdout") else "log.liggghts",
-                   parts)
+    join_parts(work, "stdout.part{}.txt", "stdout.txt", parts)
+    join_parts(work, "log.part{}", "log.liggghts", parts)
     if case.tau:
         join_parts(work, "fluxes.{}.dat", "fluxes.dat", parts)
         join_parts(work, "transients.{}.dat", "transients.dat", parts)
@@ -606,8 +612,8 @@ def main(argv):
             os.makedirs(os.path.join(work, "post"))
             shutil.copy(os.path.join(prepared, "prepared.restart"),
                         os.path.join(work, "part0.restart"))
-            shutil.copy(os.path.join(prepared, "in.prepare"), os.path.join(work, "in.prepare"))
-            for copied in ("timeseries.prepare.dat", "stdout.prepare.txt", "log.prepare"):
+            for copied in ("in.prepare", "timeseries.prepare.dat", "stdout.prepare.txt",
+                           "log.prepare"):
                 shutil.copy(os.path.join(prepared, copied), os.path.join(work, copied))
         record.update(prepared=os.path.relpath(prepared, cases_dir), start_step=start["start_step"],
                       start_strain=start["start_strain"], parts=sched.parts,

@@ -35,7 +35,6 @@ import csv
 import json
 import math
 import os
-import re
 import subprocess
 import sys
 import time
@@ -46,14 +45,15 @@ sys.path.insert(0, os.path.join(ROOT, "cases"))
 
 import numpy as np  # noqa: E402
 
-from heat_summary import PER_FIELD, column_names  # noqa: E402
+from heat_summary import PER_FIELD, read_fluxes  # noqa: E402
+from paths import FIGURES  # noqa: E402
+from run_case import loop_times  # noqa: E402
 from mechanics_summary import read_timeseries, steady_window  # noqa: E402
 from stats import block_standard_error, mser_truncation  # noqa: E402
 
 PYTHON = "/usr/bin/python3"
 RUNNER = os.path.join(ROOT, "cases", "run_case.py")
 CASES_DIR = os.path.join(ROOT, "cases", "accuracy")
-FIGURES = os.path.join(ROOT, "postprocess", "figures")
 TAUS = (1.0, 100.0)
 # The outputs compared: (key, tau or None).
 OUTPUTS = [("mu", None), ("nu", None)] + [(k, t) for k in ("q_cond", "q_conv", "Nu") for t in TAUS]
@@ -182,16 +182,6 @@ def run_all(jobs):
 
 # --- reading a case -------------------------------------------------------------------------
 
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
-
-
-def read_fluxes_tsv(path):
-    data = np.loadtxt(path, comments="#", skiprows=1, ndmin=2)
-    if data.shape[1] != len(column_names(TAUS)):
-        raise ValueError(f"{path}: expected {len(column_names(TAUS))} columns")
-    return data
-
-
 class Case:
     """A finished case: its summary, and its averages recomputed from fluxes.tsv and
     timeseries.dat over the whole production run or its first `strain_max` strain."""
@@ -206,18 +196,15 @@ class Case:
             self.prepared_wall = json.load(f)["wall_s"]
         self.wall = self.summary["wall_s"]
         self.series = read_timeseries(os.path.join(self.dir, "timeseries.dat"))
-        self.fluxes = read_fluxes_tsv(os.path.join(self.dir, "fluxes.tsv"))
+        self.fluxes = read_fluxes(self.dir, TAUS)[1]
         self.start_strain = self.params["start_strain"]
         self.strain = self.params["production_steps"] * self.params["timestep"] * \
             self.params["shear_rate"]
-        self.loops, self.builds = [], 0
         with open(os.path.join(self.dir, "stdout.txt")) as f:
-            for line in f:
-                m = LOOP.match(line)
-                if m:
-                    self.loops.append((float(m.group(1)), int(m.group(2))))
-                elif line.startswith("Neighbor list builds"):
-                    self.builds += int(line.split()[-1])
+            text = f.read()
+        self.loops = loop_times(text)
+        self.builds = sum(int(line.split()[-1]) for line in text.splitlines()
+                          if line.startswith("Neighbor list builds"))
 
     def wall_at(self, strain):
         """Production wall time of the first `strain` (the parts' loop times, pro rata)."""

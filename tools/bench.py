@@ -114,9 +114,6 @@ def inputs():
     return runs
 
 
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps")
-
-
 def time_one(name, binary, script, ranks):
     path = os.path.join(WORK, f"in.{name}")
     with open(path, "w") as f:
@@ -126,10 +123,10 @@ def time_one(name, binary, script, ranks):
         cmd = ["mpirun", "-np", str(ranks)] + cmd
     out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True,
                          env=run_case.mpi_environment())
-    m = LOOP.search(out.stdout)
-    if out.returncode != 0 or not m:
+    loops = run_case.loop_times(out.stdout)
+    if out.returncode != 0 or not loops:
         sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
-    return float(m.group(1))
+    return loops[0][0]
 
 
 def machine():

@@ -93,7 +93,6 @@ def times(opts, cases):
     the prepared state's record and the parts' LIGGGHTS loop times (core-seconds, 1 rank)."""
     import glob
     import json
-    import re
     rows = ["| I | grains | tau fields | steps | warm-up s | measured parts s | total s |",
             "|---|---|---|---|---|---|---|"]
     total = 0.0
@@ -111,7 +110,7 @@ def times(opts, cases):
             with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
                 warm = json.load(f)["wall_s"]
             with open(os.path.join(case_dir, "stdout.txt")) as f:
-                parts = sum(float(t) for t in re.findall(r"Loop time of ([0-9.eE+-]+)", f.read()))
+                parts = sum(t for t, _ in run_case.loop_times(f.read()))
             total += warm + parts
             rows.append(f"| {params['inertial_number']:g} | {params['grains']} | "
                         f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
