@@ -8,7 +8,7 @@ writes postprocess/figures/fig2.png:
   bottom: q_conv / (q_conv + q_cond) against tau.
 Error bars are the block-averaged standard errors of summary.json.
 
-Usage: /usr/bin/python3 postprocess/fig2_fluxes.py [CASES_DIR]
+Usage: /usr/bin/python3 postprocess/fig2_fluxes.py [CASES_DIR [OUT_DIR]] [--force]
 """
 
 import os
@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paths import CASES, FIGURES, finished_summaries, up_to_date_with_cases  # noqa: E402
+from paths import figure_arguments, finished_summaries  # noqa: E402
 
 MARKERS = {3e-3: "D", 1e-2: "^", 3e-2: "o", 1e-1: "s"}
 
@@ -74,14 +74,12 @@ def plot(by_i, path):
 
 
 def main(argv):
-    force = "--force" in argv
-    argv = [a for a in argv if a != "--force"]
-    cases_dir = argv[1] if len(argv) > 1 else CASES
-    out_dir = argv[2] if len(argv) > 2 else FIGURES
-    path = os.path.join(out_dir, "fig2.png")
-    if not force and up_to_date_with_cases([path], cases_dir, os.path.abspath(__file__)):
-        print(f"fig2_fluxes: {path} is up to date")
+    dirs = figure_arguments(argv, "fig2_fluxes", lambda out: [os.path.join(out, "fig2.png")],
+                            os.path.abspath(__file__))
+    if dirs is None:
         return 0
+    cases_dir, out_dir = dirs
+    path = os.path.join(out_dir, "fig2.png")
     by_i = load(cases_dir)
     if not by_i:
         print(f"fig2_fluxes: no finished case with thermal numbers under {cases_dir}; run "

@@ -7,7 +7,7 @@ Reads every finished case under cases/ (cases/*/summary.json) and writes
 The reference curve is the mu(I) law of Jop, Forterre & Pouliquen, Nature 441, 727 (2006) for
 glass beads: mu = mu_s + (mu_2 - mu_s) / (I_0 / I + 1), mu_s = 0.38, mu_2 = 0.64, I_0 = 0.279.
 
-Usage: /usr/bin/python3 postprocess/fig_rheology.py [CASES_DIR]
+Usage: /usr/bin/python3 postprocess/fig_rheology.py [CASES_DIR [OUT_DIR]] [--force]
 """
 
 import os
@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paths import CASES, FIGURES, finished_summaries, up_to_date_with_cases  # noqa: E402
+from paths import figure_arguments, finished_summaries  # noqa: E402
 
 JOP = dict(mu_s=0.38, mu_2=0.64, i_0=0.279)
 COLUMNS = ("torques", "kappa", "N", "servo_mass", "I", "strain_avg", "mu", "mu_err", "nu", "nu_err", "z",
@@ -92,22 +92,20 @@ def plot(rows, path):
 
 
 def main(argv):
-    force = "--force" in argv
-    argv = [a for a in argv if a != "--force"]
-    cases_dir = argv[1] if len(argv) > 1 else CASES
-    outputs = [os.path.join(FIGURES, "rheology.png")]
-    if not force and up_to_date_with_cases(outputs, cases_dir, os.path.abspath(__file__)):
-        print(f"fig_rheology: {outputs[0]} is up to date")
+    dirs = figure_arguments(argv, "fig_rheology", lambda out: [os.path.join(out, "rheology.png")],
+                            os.path.abspath(__file__))
+    if dirs is None:
         return 0
+    cases_dir, out_dir = dirs
     rows = load(cases_dir)
     if not rows:
         print(f"fig_rheology: no finished mechanical case under {cases_dir}; run `make case` "
               "or `make rheology` first", file=sys.stderr)
         return 1
-    os.makedirs(FIGURES, exist_ok=True)
-    print(write_tables(rows, FIGURES))
-    plot(rows, os.path.join(FIGURES, "rheology.png"))
-    print(f"fig_rheology: wrote {os.path.join(FIGURES, 'rheology.png')}")
+    os.makedirs(out_dir, exist_ok=True)
+    print(write_tables(rows, out_dir))
+    plot(rows, os.path.join(out_dir, "rheology.png"))
+    print(f"fig_rheology: wrote {os.path.join(out_dir, 'rheology.png')}")
     return 0
 
 

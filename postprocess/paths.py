@@ -37,6 +37,20 @@ def newer_than(outputs, inputs):
     return not times or min(os.path.getmtime(p) for p in outputs) > max(times)
 
 
+def figure_arguments(argv, name, outputs_of, script):
+    """The command line of a figure drawn from every case (`NAME [CASES_DIR [OUT_DIR]]
+    [--force]`): (cases_dir, out_dir), or None when its outputs are fresh (said so)."""
+    force = "--force" in argv
+    argv = [a for a in argv if a != "--force"]
+    cases_dir = argv[1] if len(argv) > 1 else CASES
+    out_dir = argv[2] if len(argv) > 2 else FIGURES
+    outputs = outputs_of(out_dir)
+    if not force and up_to_date_with_cases(outputs, cases_dir, script):
+        print(f"{name}: {outputs[0]} is up to date")
+        return None
+    return cases_dir, out_dir
+
+
 def up_to_date_with_cases(outputs, cases_dir, script):
     """Outputs drawn from every case's summary.json: fresh when newer than each summary, the
     cases folder itself (a case added or removed) and the drawing script."""
