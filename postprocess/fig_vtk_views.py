@@ -40,6 +40,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import vtk_legacy  # noqa: E402
 from paths import CASES, FIGURES, case_folders, newer_than  # noqa: E402
+from mechanics_summary import read_timeseries  # noqa: E402
 
 SLAB = 2.5            # slab thickness in mean diameters: thin enough to see single chains
 LONG = 1.5            # a contact longer than this (in d) after folding is a bug: dropped
@@ -177,14 +178,14 @@ def load(case_dir, step=None):
 
 def strain_at(case_dir, step):
     """The shear strain at `step`, from timeseries.dat (step, strain, ...), if there is one."""
-    path = os.path.join(case_dir, "timeseries.dat")
     try:
-        table = np.loadtxt(path, comments="#", usecols=(0, 1), ndmin=2)
+        series = read_timeseries(os.path.join(case_dir, "timeseries.dat"))
     except (OSError, ValueError):
         return None
-    if len(table) == 0 or not table[0, 0] <= step <= table[-1, 0]:
+    steps, strain = series["step"], series["strain"]
+    if len(steps) == 0 or not steps[0] <= step <= steps[-1]:
         return None
-    return float(np.interp(step, table[:, 0], table[:, 1]))
+    return float(np.interp(step, steps, strain))
 
 
 def slab_mask(data, thickness):

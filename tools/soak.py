@@ -22,6 +22,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "cases"))
 sys.path.insert(0, os.path.join(ROOT, "postprocess"))
 import run_case  # noqa: E402
+from heat_summary import read_fluxes  # noqa: E402
 from mechanics_summary import read_timeseries  # noqa: E402
 from stats import block_standard_error  # noqa: E402
 
@@ -60,9 +61,8 @@ def check(case_dir):
     if summary["lost_atoms"]:
         failures.append(f"{summary['lost_atoms']} grains lost")
     finite = all(np.isfinite(series[k]).all() for k in series)
-    if os.path.exists(os.path.join(case_dir, "fluxes.dat")):
-        finite &= bool(np.isfinite(np.loadtxt(os.path.join(case_dir, "fluxes.dat"),
-                                              comments="#", ndmin=2)).all())
+    if summary.get("heat"):
+        finite &= bool(np.isfinite(read_fluxes(case_dir, summary["tau"])[1]).all())
     seen["finite"] = finite
     if not finite:
         failures.append("a NaN or infinity in the outputs")
