@@ -193,56 +193,92 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
 {
   const int nfields = static_cast<int>(capacity_.size());
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const double *rmass = atom->rmass;
-  flux_.assign(static_cast<size_t>(nlocal) * nfields, 0.0);
-  // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),
-  // which diffusion can take beyond G H in a long run (seen: 15.7 d in a 15.7 d cell after 9
-  // strain at I = 3e-3, tau = 1e5). Only a blown-up run gets to THETA_SPANS cell heights.
-  const double bound =
-      gradient_ != 0.0 ? THETA_SPANS * std::fabs(gradient_) * domain->yprd : HUGE_VAL;
+
+  // The network of this update in flat arrays: pairs of two owned grains first (both sides
+  // updated here), then pairs with a ghost j (the rank owning j updates it from its own list,
+  // newton off).
+  net_i_.clear();
+  net_j_.clear();
+  net_g_.clear();
+  net_dy_.clear();
+  for (int pass = 0; pass < 2; pass++) {
+    for (size_t c = 0; c < contact_i_.size(); c++) {
+      if ((contact_j_[c] < nlocal) != (pass == 0)) continue;
+      net_i_.push_back(contact_i_[c]);
+      net_j_.push_back(contact_j_[c]);
+      net_g_.push_back(contact_g_[c]);
+      net_dy_.push_back(contact_dy_[c]);
+    }
+    if (pass == 0) net_owned_pairs_ = net_i_.size();
+  }
+  inverse_mass_.resize(nlocal);
+  for (int i = 0; i < nlocal; i++) inverse_mass_[i] = 1.0 / rmass[i];
+
+  // Each field in its own contiguous column over owned grains and ghosts; ghosts are filled
+  // by the forward communication at each sub-step (pack_comm reads these columns).
+  work_.resize(static_cast<size_t>(nfields) * nall);
+  for (int k = 0; k < nfields; k++) {
+    double *w = &work_[static_cast<size_t>(k) * nall];
+    for (int i = 0; i < nlocal; i++) w[i] = theta(i, k);
+  }
+  work_stride_ = nall;
+  flux_.resize(nlocal);
+
   // Fields by decreasing number of sub-steps: at sub-step s only the first `active` of them
   // move (the stiff ones), so only they are sent to ghosts and summed over the contacts.
   std::vector<int> order(nfields);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return substeps[a] > substeps[b]; });
+  const size_t npairs = net_i_.size();
   for (int s = 0; s < substeps_max; s++) {
     int active = 0;
     while (active < nfields && substeps[order[active]] > s) active++;
-    // ghosts carry the owners' theta of the previous (sub-)step
     comm_fields_.assign(order.begin(), order.begin() + active);
-    comm->forward_comm_fix(this);
-    std::fill(flux_.begin(), flux_.end(), 0.0);
-    for (size_t c = 0; c < contact_i_.size(); c++) {
-      const int i = contact_i_[c], j = contact_j_[c];
-      for (int a = 0; a < active; a++) {
-        const int k = order[a];
-        const double q = contact_g_[c] * dryconv::contact_temperature_difference(
-                                             gradient_, contact_dy_[c], theta(i, k), theta(j, k));
-        flux_[static_cast<size_t>(i) * nfields + k] += q;
-        if (j < nlocal) flux_[static_cast<size_t>(j) * nfields + k] -= q;
+    comm->forward_comm_fix(this);  // ghosts carry the owners' theta of the previous sub-step
+    for (int a = 0; a < active; a++) {
+      const int k = order[a];
+      double *w = &work_[static_cast<size_t>(k) * nall];
+      double *f = flux_.data();
+      std::fill(flux_.begin(), flux_.end(), 0.0);
+      for (size_t c = 0; c < net_owned_pairs_; c++) {
+        const int i = net_i_[c], j = net_j_[c];
+        const double q = net_g_[c] * dryconv::contact_temperature_difference(
+                                         gradient_, net_dy_[c], w[i], w[j]);
+        f[i] += q;
+        f[j] -= q;
       }
+      for (size_t c = net_owned_pairs_; c < npairs; c++) {
+        const int i = net_i_[c], j = net_j_[c];
+        f[i] += net_g_[c] *
+                dryconv::contact_temperature_difference(gradient_, net_dy_[c], w[i], w[j]);
+      }
+      const double step = interval / substeps[k] / capacity_[k];
+      for (int i = 0; i < nlocal; i++) w[i] += step * inverse_mass_[i] * f[i];
     }
-    int bad = -1;
+  }
+
+  // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),
+  // which diffusion can take beyond G H in a long run (seen: 15.7 d in a 15.7 d cell after 9
+  // strain at I = 3e-3, tau = 1e5). Only a blown-up run gets to THETA_SPANS cell heights.
+  const double bound =
+      gradient_ != 0.0 ? THETA_SPANS * std::fabs(gradient_) * domain->yprd : HUGE_VAL;
+  for (int k = 0; k < nfields; k++) {
+    const double *w = &work_[static_cast<size_t>(k) * nall];
     for (int i = 0; i < nlocal; i++) {
-      for (int a = 0; a < active; a++) {
-        const int k = order[a];
-        double &t = theta_at(i, k);
-        t += interval / substeps[k] * flux_[static_cast<size_t>(i) * nfields + k] /
-             (capacity_[k] * rmass[i]);
-        if (!std::isfinite(t) || std::fabs(t) > bound) bad = k;
-      }
-      if (bad >= 0) {
-        char msg[320];
-        std::snprintf(msg, sizeof(msg),
-                      "fix %s: the temperature fluctuation theta = T - G y of grain %d (field "
-                      "%d, capacity %g) became %g at step %ld, beyond %g = %g G H that no "
-                      "mixing reaches: the run blew up; check the time step and the grains' "
-                      "positions",
-                      id, atom->tag[i], bad + 1, capacity_[bad], theta(i, bad),
-                      static_cast<long>(update->ntimestep), bound, THETA_SPANS);
-        error->one(FLERR, msg);
-      }
+      theta_at(i, k) = w[i];
+      if (std::isfinite(w[i]) && std::fabs(w[i]) <= bound) continue;
+      char msg[320];
+      std::snprintf(msg, sizeof(msg),
+                    "fix %s: the temperature fluctuation theta = T - G y of grain %d (field "
+                    "%d, capacity %g) became %g at step %ld, beyond %g = %g G H that no "
+                    "mixing reaches: the run blew up; check the time step and the grains' "
+                    "positions",
+                    id, atom->tag[i], k + 1, capacity_[k], w[i],
+                    static_cast<long>(update->ntimestep), bound, THETA_SPANS);
+      error->one(FLERR, msg);
     }
   }
 }
@@ -281,13 +317,14 @@ void FixHeatContactConduction::restart(char *buf)
   last_conduction_step_ = static_cast<bigint>(reinterpret_cast<double *>(buf)[0]);
 }
 
-// Forward communication of the fields in comm_fields_ only (the ones a sub-step moves).
+// Forward communication, during conduct(), of the work columns of the fields in comm_fields_
+// (the ones a sub-step moves).
 int FixHeatContactConduction::pack_comm(int n, int *list, double *buf, int /*pbc_flag*/,
                                         int * /*pbc*/)
 {
   int m = 0;
   for (int a = 0; a < n; a++)
-    for (int k : comm_fields_) buf[m++] = theta(list[a], k);
+    for (int k : comm_fields_) buf[m++] = work_[static_cast<size_t>(k) * work_stride_ + list[a]];
   return static_cast<int>(comm_fields_.size());  // this Comm wants the values per grain
 }
 
@@ -295,7 +332,7 @@ void FixHeatContactConduction::unpack_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k : comm_fields_) theta_at(i, k) = buf[m++];
+    for (int k : comm_fields_) work_[static_cast<size_t>(k) * work_stride_ + i] = buf[m++];
 }
 
 void FixHeatContactConduction::refresh_ghosts()

@@ -78,7 +78,14 @@ class FixHeatContactConduction : public Fix {
   // and y_j - y_i of the touching image.
   std::vector<int> contact_i_, contact_j_;
   std::vector<double> contact_g_, contact_dy_;
-  std::vector<double> flux_;             // per owned grain and field, reused
+  // conduct()'s network and work columns (reused): pairs, owned-owned first
+  std::vector<int> net_i_, net_j_;
+  std::vector<double> net_g_, net_dy_;
+  size_t net_owned_pairs_ = 0;
+  std::vector<double> inverse_mass_;
+  std::vector<double> work_;  // field k of grain i (owned or ghost) at k * work_stride_ + i
+  size_t work_stride_ = 0;
+  std::vector<double> flux_;             // per owned grain, reused
   std::vector<int> comm_fields_;         // the fields the next forward communication sends
   std::vector<double> conductance_sum_;  // per owned grain, reused
   bigint contacts_step_;                 // the step whose contacts the list holds

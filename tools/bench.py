@@ -15,6 +15,8 @@ Measures steps/s of 5000 grains in a dense sheared state on 1 and 2 MPI ranks:
   stockheat  as shear, plus LIGGGHTS's own fix heat/gran/conduction (one field)
 Each configuration runs REPEATS times interleaved; the best time is kept (the machine is noisy).
 Costs are ratios of times measured in the same run of this script.
+`tools/bench.py --compare heat8,slow8 [RANKS]` times only those (and shear) and prints the
+ratios, writing nothing: for a quick look while changing a fix.
 """
 
 import datetime
@@ -127,6 +129,26 @@ def time_one(name, binary, script, ranks):
     if out.returncode != 0 or not loops:
         sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
     return loops[0][0]
+
+
+def compare(names, ranks):
+    """A quick look while developing: best of REPEATS interleaved runs of the named
+    configurations (plus shear) on `ranks` ranks, printed as ratios to shear; writes nothing."""
+    os.makedirs(WORK, exist_ok=True)
+    prepare()
+    runs = inputs()
+    names = ["shear"] + [n for n in names if n != "shear"]
+    unknown = [n for n in names if n not in runs]
+    if unknown:
+        sys.exit(f"bench: unknown configuration(s) {', '.join(unknown)}; known: {', '.join(runs)}")
+    best = {}
+    for _ in range(REPEATS):
+        for name in names:
+            t = time_one(name, *runs[name], ranks)
+            best[name] = min(best.get(name, t), t)
+    for name in names:
+        print(f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
+              f"time / shear {best[name] / best['shear']:.3f}")
 
 
 def machine():
@@ -245,5 +267,8 @@ def rewrite_campaign_section():
 if __name__ == "__main__":
     if sys.argv[1:] == ["--campaign-only"]:
         rewrite_campaign_section()
+    elif sys.argv[1:2] == ["--compare"] and len(sys.argv) in (3, 4):
+        # e.g. --compare heat8,slow8 2
+        compare(sys.argv[2].split(","), int(sys.argv[3]) if len(sys.argv) == 4 else 1)
     else:
         main()
