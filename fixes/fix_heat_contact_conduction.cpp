@@ -125,7 +125,12 @@ void FixHeatContactConduction::advect()
   double advected = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     const double dtheta = dryconv::advected_theta_change(shift, v[i][Y]);
-    for (int k = 0; k < nfields; k++) theta_at(i, k) += dtheta;
+    if (nfields == 1) {
+      theta_->vector_atom[i] += dtheta;
+    } else {
+      double *row = theta_->array_atom[i];
+      for (int k = 0; k < nfields; k++) row[k] += dtheta;
+    }
     advected += rmass[i] * dtheta;
   }
   advected_per_capacity_ += advected;
@@ -133,21 +138,42 @@ void FixHeatContactConduction::advect()
 
 void FixHeatContactConduction::collect_contacts()
 {
+  // Pairs of two owned grains first, then pairs with a ghost j: conduct() updates both sides
+  // of the first and only i of the others (the rank owning j has the pair too, newton off).
   double **x = atom->x;
   const double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
   contact_i_.clear();
   contact_j_.clear();
   contact_g_.clear();
   contact_dy_.clear();
+  ghost_contacts_.clear();
   contacts_step_ = update->ntimestep;
-  dryconv::for_each_overlap(pair_->list, x, radius, [&](int i, int j, double rsq, double radsum) {
-    const double reff = radius[i] * radius[j] / radsum;
-    const double a = dryconv::hertz_contact_radius(reff, radsum - std::sqrt(rsq));
-    contact_i_.push_back(i);
-    contact_j_.push_back(j);
-    contact_g_.push_back(dryconv::smooth_contact_conductance(conductivity_, a));
-    contact_dy_.push_back(x[j][1] - x[i][1]);  // y_j - y_i of the touching image
-  });
+  int **touched = pair_->listgranhistory ? pair_->listgranhistory->firstneigh : nullptr;
+  dryconv::for_each_overlap(
+      pair_->list, x, radius,
+      [&](int i, int j, double rsq, double radsum) {
+        const double reff = radius[i] * radius[j] / radsum;
+        const double a = dryconv::hertz_contact_radius(reff, radsum - std::sqrt(rsq));
+        const double g = dryconv::smooth_contact_conductance(conductivity_, a);
+        const double dy = x[j][1] - x[i][1];  // y_j - y_i of the touching image
+        if (j < nlocal) {
+          contact_i_.push_back(i);
+          contact_j_.push_back(j);
+          contact_g_.push_back(g);
+          contact_dy_.push_back(dy);
+        } else {
+          ghost_contacts_.push_back({i, j, g, dy});
+        }
+      },
+      touched);
+  owned_pairs_ = contact_i_.size();
+  for (const GhostContact &c : ghost_contacts_) {
+    contact_i_.push_back(c.i);
+    contact_j_.push_back(c.j);
+    contact_g_.push_back(c.g);
+    contact_dy_.push_back(c.dy);
+  }
 }
 
 void FixHeatContactConduction::ensure_current_contacts()
@@ -163,21 +189,9 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   last_conduction_step_ = update->ntimestep;
   if (interval <= 0.0) return;
   collect_contacts();
+  prepare_work_columns();
 
-  // Largest sum_j g_ij / m_i over the grains sets the sub-steps of each field.
-  const int nlocal = atom->nlocal;
-  const double *rmass = atom->rmass;
-  conductance_sum_.assign(nlocal, 0.0);
-  for (size_t c = 0; c < contact_i_.size(); c++) {
-    conductance_sum_[contact_i_[c]] += contact_g_[c];
-    if (contact_j_[c] < nlocal) conductance_sum_[contact_j_[c]] += contact_g_[c];
-  }
-  double local_rate = 0.0;
-  for (int i = 0; i < nlocal; i++)
-    local_rate = std::max(local_rate, conductance_sum_[i] / rmass[i]);
-  double rate = 0.0;
-  MPI_Allreduce(&local_rate, &rate, 1, MPI_DOUBLE, MPI_MAX, world);
-
+  const double rate = fastest_grain_rate();
   std::vector<int> substeps(capacity_.size());
   int substeps_max = 1;
   for (size_t k = 0; k < capacity_.size(); k++) {
@@ -188,43 +202,96 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   substeps_used_ = substeps_max;
 }
 
+void FixHeatContactConduction::prepare_work_columns()
+{
+  // Work columns: one per field over owned grains and ghosts (ghosts are filled by forward
+  // communication: pack_comm reads these columns), then scratch for the owned grains' rates.
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int nfields = static_cast<int>(capacity_.size());
+  inverse_mass_.resize(nlocal);
+  for (int i = 0; i < nlocal; i++) inverse_mass_[i] = 1.0 / atom->rmass[i];
+  work_stride_ = nall;
+  work_.assign(static_cast<size_t>(nfields + 1) * nall, 0.0);
+  for (int k = 0; k < nfields; k++) {
+    double *w = &work_[static_cast<size_t>(k) * nall];
+    for (int i = 0; i < nlocal; i++) w[i] = theta(i, k);
+  }
+}
+
+double FixHeatContactConduction::fastest_grain_rate()
+{
+  // max_i sum_j g_ij / m_i (per unit capacity) sets the sub-steps (heat_conduction_law.h)
+  const int nlocal = atom->nlocal;
+  const int rates = static_cast<int>(capacity_.size());
+  double *r = &work_[static_cast<size_t>(rates) * work_stride_];
+  for (size_t c = 0; c < contact_i_.size(); c++) {
+    r[contact_i_[c]] += contact_g_[c];
+    if (c < owned_pairs_) r[contact_j_[c]] += contact_g_[c];
+  }
+  double local = 0.0;
+  for (int i = 0; i < nlocal; i++) local = std::max(local, r[i] * inverse_mass_[i]);
+  double rate = 0.0;
+  MPI_Allreduce(&local, &rate, 1, MPI_DOUBLE, MPI_MAX, world);
+  return rate;
+}
+
+// One explicit sub-step of N fields at once (each field's arithmetic is the same as alone, so
+// several fields give the same numbers as single-field runs): the contact fluxes
+// g (T_j - T_i), then theta_i += dt_s sum_j flux / (c m_i).
+template <int N>
+void FixHeatContactConduction::conduction_substep(const int *fields, double interval,
+                                                  const std::vector<int> &substeps)
+{
+  const int nlocal = atom->nlocal;
+  double *w[N], *f[N];  // flux_ is zero on entry and left zero
+  for (int a = 0; a < N; a++) {
+    w[a] = &work_[static_cast<size_t>(fields[a]) * work_stride_];
+    f[a] = &flux_[static_cast<size_t>(a) * nlocal];
+  }
+  // The contacts of a grain i are consecutive (collect_contacts keeps the list's order): its
+  // flux is summed in a register and stored once per grain, not once per contact.
+  const double gradient = gradient_;
+  const int *ci = contact_i_.data(), *cj = contact_j_.data();
+  const double *cg = contact_g_.data(), *cdy = contact_dy_.data();
+  const size_t npairs = contact_i_.size();
+  size_t c = 0;
+  while (c < npairs) {
+    const int i = ci[c];
+    const bool owned_j = c < owned_pairs_;
+    const size_t end = owned_j ? owned_pairs_ : npairs;
+    double sum[N], wi[N];
+    for (int a = 0; a < N; a++) {
+      sum[a] = 0.0;
+      wi[a] = w[a][i];
+    }
+    for (; c < end && ci[c] == i; c++) {
+      const int j = cj[c];
+      for (int a = 0; a < N; a++) {
+        const double q =
+            cg[c] * dryconv::contact_temperature_difference(gradient, cdy[c], wi[a], w[a][j]);
+        sum[a] += q;
+        if (owned_j) f[a][j] -= q;
+      }
+    }
+    for (int a = 0; a < N; a++) f[a][i] += sum[a];
+  }
+  for (int a = 0; a < N; a++) {
+    const int k = fields[a];
+    const double step = interval / substeps[k] / capacity_[k];
+    for (int i = 0; i < nlocal; i++) {
+      w[a][i] += step * inverse_mass_[i] * f[a][i];
+      f[a][i] = 0.0;
+    }
+  }
+}
+
 void FixHeatContactConduction::conduct(double interval, int substeps_max,
                                        const std::vector<int> &substeps)
 {
   const int nfields = static_cast<int>(capacity_.size());
   const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const double *rmass = atom->rmass;
-
-  // The network of this update in flat arrays: pairs of two owned grains first (both sides
-  // updated here), then pairs with a ghost j (the rank owning j updates it from its own list,
-  // newton off).
-  net_i_.clear();
-  net_j_.clear();
-  net_g_.clear();
-  net_dy_.clear();
-  for (int pass = 0; pass < 2; pass++) {
-    for (size_t c = 0; c < contact_i_.size(); c++) {
-      if ((contact_j_[c] < nlocal) != (pass == 0)) continue;
-      net_i_.push_back(contact_i_[c]);
-      net_j_.push_back(contact_j_[c]);
-      net_g_.push_back(contact_g_[c]);
-      net_dy_.push_back(contact_dy_[c]);
-    }
-    if (pass == 0) net_owned_pairs_ = net_i_.size();
-  }
-  inverse_mass_.resize(nlocal);
-  for (int i = 0; i < nlocal; i++) inverse_mass_[i] = 1.0 / rmass[i];
-
-  // Each field in its own contiguous column over owned grains and ghosts; ghosts are filled
-  // by the forward communication at each sub-step (pack_comm reads these columns).
-  work_.resize(static_cast<size_t>(nfields) * nall);
-  for (int k = 0; k < nfields; k++) {
-    double *w = &work_[static_cast<size_t>(k) * nall];
-    for (int i = 0; i < nlocal; i++) w[i] = theta(i, k);
-  }
-  work_stride_ = nall;
-  flux_.resize(nlocal);
+  const int nall = static_cast<int>(work_stride_);
 
   // Fields by decreasing number of sub-steps: at sub-step s only the first `active` of them
   // move (the stiff ones), so only they are sent to ghosts and summed over the contacts.
@@ -232,32 +299,17 @@ void FixHeatContactConduction::conduct(double interval, int substeps_max,
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return substeps[a] > substeps[b]; });
-  const size_t npairs = net_i_.size();
+  flux_.assign(static_cast<size_t>(std::min(nfields, 4)) * nlocal, 0.0);
   for (int s = 0; s < substeps_max; s++) {
     int active = 0;
     while (active < nfields && substeps[order[active]] > s) active++;
     comm_fields_.assign(order.begin(), order.begin() + active);
     comm->forward_comm_fix(this);  // ghosts carry the owners' theta of the previous sub-step
-    for (int a = 0; a < active; a++) {
-      const int k = order[a];
-      double *w = &work_[static_cast<size_t>(k) * nall];
-      double *f = flux_.data();
-      std::fill(flux_.begin(), flux_.end(), 0.0);
-      for (size_t c = 0; c < net_owned_pairs_; c++) {
-        const int i = net_i_[c], j = net_j_[c];
-        const double q = net_g_[c] * dryconv::contact_temperature_difference(
-                                         gradient_, net_dy_[c], w[i], w[j]);
-        f[i] += q;
-        f[j] -= q;
-      }
-      for (size_t c = net_owned_pairs_; c < npairs; c++) {
-        const int i = net_i_[c], j = net_j_[c];
-        f[i] += net_g_[c] *
-                dryconv::contact_temperature_difference(gradient_, net_dy_[c], w[i], w[j]);
-      }
-      const double step = interval / substeps[k] / capacity_[k];
-      for (int i = 0; i < nlocal; i++) w[i] += step * inverse_mass_[i] * f[i];
-    }
+    // the active fields in groups of 4, 2, 1: one pass over the contacts per group
+    int a = 0;
+    for (; a + 4 <= active; a += 4) conduction_substep<4>(&order[a], interval, substeps);
+    for (; a + 2 <= active; a += 2) conduction_substep<2>(&order[a], interval, substeps);
+    for (; a < active; a++) conduction_substep<1>(&order[a], interval, substeps);
   }
 
   // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),
@@ -322,17 +374,21 @@ void FixHeatContactConduction::restart(char *buf)
 int FixHeatContactConduction::pack_comm(int n, int *list, double *buf, int /*pbc_flag*/,
                                         int * /*pbc*/)
 {
-  int m = 0;
-  for (int a = 0; a < n; a++)
-    for (int k : comm_fields_) buf[m++] = work_[static_cast<size_t>(k) * work_stride_ + list[a]];
-  return static_cast<int>(comm_fields_.size());  // this Comm wants the values per grain
+  const int nsend = static_cast<int>(comm_fields_.size());
+  for (int f = 0; f < nsend; f++) {
+    const double *column = &work_[static_cast<size_t>(comm_fields_[f]) * work_stride_];
+    for (int a = 0; a < n; a++) buf[a * nsend + f] = column[list[a]];
+  }
+  return nsend;  // this Comm wants the values per grain
 }
 
 void FixHeatContactConduction::unpack_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  for (int i = first; i < first + n; i++)
-    for (int k : comm_fields_) work_[static_cast<size_t>(k) * work_stride_ + i] = buf[m++];
+  const int nsend = static_cast<int>(comm_fields_.size());
+  for (int f = 0; f < nsend; f++) {
+    double *column = &work_[static_cast<size_t>(comm_fields_[f]) * work_stride_ + first];
+    for (int a = 0; a < n; a++) column[a] = buf[a * nsend + f];
+  }
 }
 
 void FixHeatContactConduction::refresh_ghosts()

@@ -64,7 +64,11 @@ class FixHeatContactConduction : public Fix {
   double &theta_at(int i, int k);
   void advect();
   void collect_contacts();
+  void prepare_work_columns();
+  double fastest_grain_rate();
   void conduct(double interval, int substeps_max, const std::vector<int> &substeps);
+  template <int N>
+  void conduction_substep(const int *fields, double interval, const std::vector<int> &substeps);
 
   double gradient_;
   double conductivity_;
@@ -75,19 +79,21 @@ class FixHeatContactConduction : public Fix {
   class PairGran *pair_;
 
   // The contacts of this step: owned grain i, its partner j (owned or ghost), the conductance
-  // and y_j - y_i of the touching image.
+  // and y_j - y_i of the touching image; the owned_pairs_ first have an owned j.
   std::vector<int> contact_i_, contact_j_;
   std::vector<double> contact_g_, contact_dy_;
-  // conduct()'s network and work columns (reused): pairs, owned-owned first
-  std::vector<int> net_i_, net_j_;
-  std::vector<double> net_g_, net_dy_;
-  size_t net_owned_pairs_ = 0;
+  size_t owned_pairs_ = 0;
+  struct GhostContact {
+    int i, j;
+    double g, dy;
+  };
+  std::vector<GhostContact> ghost_contacts_;  // collect_contacts()'s scratch
   std::vector<double> inverse_mass_;
-  std::vector<double> work_;  // field k of grain i (owned or ghost) at k * work_stride_ + i
+  // field k of grain i (owned or ghost) at k * work_stride_ + i; then scratch for the rates
+  std::vector<double> work_;
   size_t work_stride_ = 0;
-  std::vector<double> flux_;             // per owned grain, reused
+  std::vector<double> flux_;             // per owned grain and field of a sub-step, reused
   std::vector<int> comm_fields_;         // the fields the next forward communication sends
-  std::vector<double> conductance_sum_;  // per owned grain, reused
   bigint contacts_step_;                 // the step whose contacts the list holds
   bigint last_conduction_step_;
   int substeps_used_;

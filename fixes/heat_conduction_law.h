@@ -33,9 +33,12 @@ inline double advected_theta_change(double shift, double vy)
 }
 
 // Explicit sub-steps for one mechanical step dt: the update theta_i += dt_s sum_j g (T_j-T_i) /
-// (c m_i) keeps every new temperature a convex combination of old ones (no over-shoot, no
-// oscillation: a discrete maximum principle) when dt_s max_i(sum_j g_ij / (c m_i)) <= 1; we
-// take half of that bound, which also keeps the first-order error below rate*dt_s/2 = 1/4.
+// (c m_i) keeps every new temperature a convex combination of old ones (no over-shoot: a
+// discrete maximum principle) when dt_s max_i(r_i) <= 1, r_i = sum_j g_ij / (c m_i). We take
+// half of that bound so that no mode oscillates either: every mode rate lambda of the network
+// is at most 2 max_i r_i (Gershgorin's theorem on the rows of M^-1 L), so each mode's factor
+// 1 - dt_s lambda per sub-step stays in [0, 1] (at dt_s r = 1 two equal grains would swap
+// temperatures at every sub-step, forever).
 inline int conduction_substeps(double dt, double max_rate)
 {
   const double limit = 0.5;

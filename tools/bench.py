@@ -13,6 +13,8 @@ Measures steps/s of 5000 grains in a dense sheared state on 1 and 2 MPI ranks:
            heat8_every1 the same at every step; slow8 eight fields from tau = 1
   fluxes   as heat1, plus compute heat/fluxes defined but not written (it must cost nothing)
   stockheat  as shear, plus LIGGGHTS's own fix heat/gran/conduction (one field)
+  case     the mechanics the cases run: torques on, servo every 10 steps
+  case_heat8, case_heat15   as case, plus heat8's or heat15's fields (cost read against case)
 Each configuration runs REPEATS times interleaved; the best time is kept (the machine is noisy).
 Costs are ratios of times measured in the same run of this script.
 `tools/bench.py --compare heat8,slow8 [RANKS]` times only those (and shear) and prints the
@@ -96,6 +98,7 @@ def inputs():
                       f"run {STEPS}\n"),
     }
     shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
+    heated = {}
     # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need sub-steps), conduction every
     # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7
     for name, fields, first, every in (("heat1", 1, -2, P.HEAT_EVERY),
@@ -113,7 +116,23 @@ def inputs():
         if name == "heat1":
             runs["fluxes"] = (run_case.DRIVER, tri + heat + "compute fluxes all heat/fluxes heat\n"
                               + shear)
+        if name in ("heat8", "heat15"):
+            heated[name] = heat
+    # case: the mechanics the cases run (torques on, servo every 10 steps); case_heatN: plus
+    # the same heat fields, so their cost is read against the mechanics a user actually pays
+    servo10 = SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10) + \
+        f"run {STEPS}\n"
+    runs["case"] = (run_case.DRIVER, tri + TORQUES + servo10)
+    for name, heat in heated.items():
+        runs[f"case_{name}"] = (run_case.DRIVER, tri + TORQUES + heat + servo10)
     return runs
+
+
+def reference(name):
+    """The configuration a ratio is taken against."""
+    if name in ("stock", "driver"):
+        return "stock"
+    return "case" if name.startswith("case_") else "shear"
 
 
 def time_one(name, binary, script, ranks):
@@ -133,11 +152,11 @@ def time_one(name, binary, script, ranks):
 
 def compare(names, ranks):
     """A quick look while developing: best of REPEATS interleaved runs of the named
-    configurations (plus shear) on `ranks` ranks, printed as ratios to shear; writes nothing."""
+    configurations (and their references) on `ranks` ranks, printed as ratios; writes nothing."""
     os.makedirs(WORK, exist_ok=True)
     prepare()
     runs = inputs()
-    names = ["shear"] + [n for n in names if n != "shear"]
+    names = list(dict.fromkeys([reference(n) for n in names] + names))
     unknown = [n for n in names if n not in runs]
     if unknown:
         sys.exit(f"bench: unknown configuration(s) {', '.join(unknown)}; known: {', '.join(runs)}")
@@ -147,8 +166,9 @@ def compare(names, ranks):
             t = time_one(name, *runs[name], ranks)
             best[name] = min(best.get(name, t), t)
     for name in names:
+        ref = reference(name)
         print(f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
-              f"time / shear {best[name] / best['shear']:.3f}")
+              f"time / {ref} {best[name] / best[ref]:.3f}")
 
 
 def machine():
@@ -186,13 +206,13 @@ def main():
         "",
         "## Mechanics: driver, servo and contact torques",
         "",
-        "| configuration | ranks | steps/s | particle-steps/s | time / stock or / shear |",
+        "| configuration | ranks | steps/s | particle-steps/s | time / reference |",
         "|---|---|---|---|---|",
     ]
     for ranks in (1, 2):
         for name in runs:
             t = best[(name, ranks)]
-            ref = best[("stock", ranks)] if name in ("stock", "driver") else best[("shear", ranks)]
+            ref = best[(reference(name), ranks)]
             lines.append(f"| {name} | {ranks} | {STEPS / t:.0f} | {GRAINS * STEPS / t:.3g} | "
                          f"{t / ref:.3f} |")
     lines += [
@@ -207,14 +227,16 @@ def main():
         f"per decade, as the campaign), conduction every {P.HEAT_EVERY} steps as the cases run "
         "it; heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
         "`compute heat/fluxes`, never written; stockheat: plus LIGGGHTS's "
-        "`fix heat/gran/conduction` (ratio = time / shear).",
+        "`fix heat/gran/conduction` (ratio = time / shear); case: the mechanics the cases run "
+        "(torques on, servo every 10 steps); case_heat8, case_heat15: plus heat8's or heat15's "
+        "fields (ratio = time / case).",
         "",
     ]
     lines += ["## Against the targets of the issues", "",
               "| what | target | measured here (1 rank, 2 ranks) |", "|---|---|---|"]
 
     def cost(name):
-        return ", ".join(f"{100 * (best[(name, r)] / best[('shear', r)] - 1):.1f} %"
+        return ", ".join(f"{100 * (best[(name, r)] / best[(reference(name), r)] - 1):.1f} %"
                          for r in (1, 2))
     driver = ", ".join(f"{100 * (best[('driver', r)] / best[('stock', r)] - 1):+.1f} %"
                        for r in (1, 2))
@@ -224,9 +246,13 @@ def main():
               f"| rolling and twisting torques | < 25 % | {cost('torques')} |",
               f"| 8 heat fields, tau = 0.01 ... 1e5, every {P.HEAT_EVERY} steps | <= 10 % | "
               f"{cost('heat8')} |",
+              f"| the same 8 fields over the mechanics the cases run (torques, servo) | <= 10 % | "
+              f"{cost('case_heat8')} |",
               f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
               f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
               f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",
+              f"| the campaign's 15 fields over the case mechanics | (none) | "
+              f"{cost('case_heat15')} |",
               "| compute heat/fluxes on steps where nothing is written | none | " +
               ", ".join(f"{100 * (best[('fluxes', r)] / best[('heat1', r)] - 1):+.1f} %"
                         for r in (1, 2)) + " (against heat1) |",

@@ -602,6 +602,8 @@ run             {STIFF_SPAN * refine}
         key = f"f_heat_theta[{k + 1}]"
         h = {refine: dt0 / refine / n_sub[(c, refine)] for refine in (1, 10)}
         assert max(h[r] * rate / c for r in h) <= 0.5
+        # no mode oscillates: the fastest mode's factor 1 - lambda_max h / c stays >= 0
+        assert max(h[r] * lam_max / c for r in h) <= 1.0 + 1e-12
         previous = {refine: norm_steady for refine in (1, 10)}
         for snap_a, snap_b in zip(runs[1][0][1:], runs[10][0][1:]):
             assert snap_b["step"] == 10 * snap_a["step"]
