@@ -6,7 +6,9 @@ writes postprocess/figures/fig2.png:
           with q_conv of Eq. (3) as lines; the paper's trends q_cond = 0.1 q_s and
           q_conv = 1e-2 q_s tau as dashed reference lines;
   bottom: q_conv / (q_conv + q_cond) against tau.
-Error bars are the block-averaged standard errors of summary.json.
+Error bars are the block-averaged standard errors of summary.json; where several seeds of the
+same (I, N) exist (`make campaign CAMPAIGN_SEEDS="1 2 3"`), each point is their mean with the
+larger of their scatter and their combined block errors (stats.replica_mean).
 
 Usage: /usr/bin/python3 postprocess/fig2_fluxes.py [CASES_DIR [OUT_DIR]] [--force]
 """
@@ -22,19 +24,36 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from paths import figure_arguments, finished_summaries  # noqa: E402
+from stats import replica_mean  # noqa: E402
 
 MARKERS = {3e-3: "D", 1e-2: "^", 3e-2: "o", 1e-1: "s"}
 
 
+FLUXES = ("q_cond", "q_conv", "q_conv_eq3")
+
+
 def load(cases_dir):
-    """{(I, N): [heat entries sorted by tau]} over all finished cases with thermal numbers."""
-    by_i = {}
+    """{(I, N): [heat entries sorted by tau]} over all finished cases with thermal numbers;
+    the seeds of one (I, N, tau) merged into one entry (merge_replicas)."""
+    by_point = {}
     for s in finished_summaries(cases_dir):
         for h in s.get("heat", []):
-            by_i.setdefault((s["I"], s["N"]), []).append(h)
+            by_point.setdefault((s["I"], s["N"], h["tau"]), []).append(h)
+    by_i = {}
+    for (i, n, _), replicas in by_point.items():
+        by_i.setdefault((i, n), []).append(merge_replicas(replicas))
     for entries in by_i.values():
         entries.sort(key=lambda h: h["tau"])
     return by_i
+
+
+def merge_replicas(replicas):
+    """One heat entry from the entries of several seeds (one seed: itself)."""
+    merged = {"tau": replicas[0]["tau"], "replicas": len(replicas)}
+    for key in FLUXES:
+        merged[key], merged[key + "_err"], _ = replica_mean(
+            [h[key] for h in replicas], [h[key + "_err"] for h in replicas])
+    return merged
 
 
 def plot(by_i, path):
@@ -48,8 +67,10 @@ def plot(by_i, path):
         get = lambda key: np.array([h[key] for h in entries])  # noqa: E731
         top.errorbar(tau, get("q_cond"), yerr=get("q_cond_err"), ls="none", marker=marker,
                      mfc="white", color=color, capsize=2)
+        seeds = max(h["replicas"] for h in entries)
         top.errorbar(tau, get("q_conv"), yerr=get("q_conv_err"), ls="none", marker=marker,
-                     color=color, capsize=2, label=f"I = {i:g}, N = {grains}")
+                     color=color, capsize=2,
+                     label=f"I = {i:g}, N = {grains}" + (f", {seeds} seeds" if seeds > 1 else ""))
         positive = get("q_conv_eq3") > 0
         top.plot(tau[positive], get("q_conv_eq3")[positive], "-", color=color, lw=1)
         total = get("q_conv") + get("q_cond")

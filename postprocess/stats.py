@@ -57,3 +57,21 @@ def linear_fit(x, y):
     total = ((y - y.mean()) ** 2).sum()
     r2 = 1.0 - (residual**2).sum() / total if total > 0 else float("nan")
     return float(slope), float(intercept), float(r2)
+
+
+def replica_mean(values, errors):
+    """Mean of independent replicas (seeds) of one measurement and its standard error.
+
+    One replica: its own (block) error. Several: the larger of the replicas' scatter,
+    std / sqrt(n), and their combined block errors, sqrt(sum e^2) / n. The scatter is the
+    honest error where block averaging underestimates slow correlations (seen: 2-2.6 times at
+    I = 1e-2, README "Accuracy"); with two or three replicas it is itself noisy, hence the
+    larger of the two. Returns (mean, error, n)."""
+    v = np.asarray(values, dtype=float)
+    e = np.asarray(errors, dtype=float)
+    n = len(v)
+    if n == 1:
+        return float(v[0]), float(e[0]), 1
+    scatter = v.std(ddof=1) / np.sqrt(n)
+    blocks = np.sqrt((e**2).sum()) / n
+    return float(v.mean()), float(max(scatter, blocks)), n

@@ -13,7 +13,9 @@ case already finished is kept and an interrupted one resumes from its last check
 (cases/run_case.py), so rerunning the campaign redoes nothing that is done.
 Grid (Rognon & Einav, PRL 105, 218301 (2010), Fig. 2): I in {3e-3, 1e-2, 3e-2, 1e-1}, tau from
 1e-2 to 1e5 with two points per decade; the grid and preset can be changed with options (the
-Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, PRESET, N, STRAIN).
+Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, CAMPAIGN_SEEDS, PRESET, N, STRAIN). With several
+seeds (--seeds "1 2 3") every I runs once per seed, independent packings whose scatter gives
+Fig. 2 honest error bars (postprocess/stats.replica_mean).
 """
 
 import argparse
@@ -39,6 +41,8 @@ def options(argv):
     ap.add_argument("--preset", default="paper", help="quick or paper (cases/params.py)")
     ap.add_argument("--N", default="", help="grains (default: the preset's)")
     ap.add_argument("--strain", default="", help="measured strain (default: the preset's)")
+    ap.add_argument("--seeds", default="1", help="packing seeds, space separated: one case "
+                    "per I and seed")
     ap.add_argument("--np", default="1", help="MPI ranks per case")
     ap.add_argument("--cases-dir", default=os.path.join(ROOT, "cases"))
     ap.add_argument("--hours", default="24", help="Slurm time limit per case")
@@ -47,22 +51,27 @@ def options(argv):
 
 
 def case_arguments(opts):
-    """The run_case.py arguments of every case, the slowest (smallest I) first."""
+    """The run_case.py arguments of every case: the slowest (smallest I) first, each I's seeds
+    together."""
     values = []
     for text in opts.I.split():
         try:
             values.append((float(text), text))
         except ValueError:
             raise run_case.CaseError(f"CAMPAIGN_I: {text!r} is not a number") from None
+    seeds = opts.seeds.split()
+    if not seeds or not all(s.isdigit() and int(s) >= 1 for s in seeds):
+        raise run_case.CaseError(f"CAMPAIGN_SEEDS: {opts.seeds!r} must be positive integers")
     cases = []
     for _, text in sorted(values):
-        args = [f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
-                f"--np={opts.np}", f"--cases-dir={opts.cases_dir}"]
-        if opts.N:
-            args.append(f"--N={opts.N}")
-        if opts.strain:
-            args.append(f"--strain={opts.strain}")
-        cases.append(args)
+        for seed in seeds:
+            args = [f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
+                    f"--np={opts.np}", f"--seed={seed}", f"--cases-dir={opts.cases_dir}"]
+            if opts.N:
+                args.append(f"--N={opts.N}")
+            if opts.strain:
+                args.append(f"--strain={opts.strain}")
+            cases.append(args)
     return cases
 
 
@@ -81,6 +90,7 @@ def slurm_script(opts, cases):
               "# a finished case is kept, an interrupted one resumes: resubmitting is safe",
               f"exec /usr/bin/python3 tools/campaign.py run \"$SLURM_ARRAY_TASK_ID\" "
               f"--np \"$SLURM_NTASKS\" --I {shlex.quote(opts.I)} --tau {shlex.quote(opts.tau)} "
+              f"--seeds {shlex.quote(opts.seeds)} "
               f"--preset {shlex.quote(opts.preset)}"
               + (f" --N {shlex.quote(opts.N)}" if opts.N else "")
               + (f" --strain {shlex.quote(opts.strain)}" if opts.strain else "")
@@ -93,8 +103,8 @@ def times(opts, cases):
     the prepared state's record and the parts' LIGGGHTS loop times (core-seconds, 1 rank)."""
     import glob
     import json
-    rows = ["| I | grains | tau fields | steps | warm-up s | measured parts s | total s |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| I | seed | grains | tau fields | steps | warm-up s | measured parts s | total s |",
+            "|---|---|---|---|---|---|---|---|"]
     total = 0.0
     for args in cases:
         values = dict(a.split("=", 1) for a in args)
@@ -104,6 +114,7 @@ def times(opts, cases):
             with open(path) as f:
                 params = json.load(f)
             if (params["inertial_number"] != float(values["--I"]) or
+                    params["seed"] != int(values["--seed"]) or
                     params["tau"] != [float(t) for t in opts.tau.split()]):
                 continue
             case_dir = os.path.dirname(path)
@@ -112,10 +123,10 @@ def times(opts, cases):
             with open(os.path.join(case_dir, "stdout.txt")) as f:
                 parts = sum(t for t, _ in run_case.loop_times(f.read()))
             total += warm + parts
-            rows.append(f"| {params['inertial_number']:g} | {params['grains']} | "
+            rows.append(f"| {params['inertial_number']:g} | {params['seed']} | {params['grains']} | "
                         f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
                         f"{parts:.0f} | {warm + parts:.0f} |")
-    rows.append(f"| all | | | | | | {total:.0f} core-s |")
+    rows.append(f"| all | | | | | | | {total:.0f} core-s |")
     # wall clock of each `make campaign` (the Makefile logs its start and end)
     log = os.path.join(opts.cases_dir, "campaign-wall.log")
     if os.path.exists(log):

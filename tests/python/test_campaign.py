@@ -76,3 +76,26 @@ def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
                              capture_output=True, text=True).stdout.splitlines()
     assert "--I=0.05" in listing[0] and "--I=0.1" in listing[1]
     assert "--I '0.1 0.05'" in line and "--N 200" in line and f"--cases-dir {tmp_path}" in line
+
+
+def test_seeds_give_one_case_per_inertial_number_and_seed(tmp_path):
+    grid = ["--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick", "--seeds", "1 2",
+            "--cases-dir", str(tmp_path)]
+    listing = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list", *grid],
+                             capture_output=True, text=True).stdout.splitlines()
+    order = [(l.split("--I=")[1].split()[0], l.split("--seed=")[1].split()[0]) for l in listing]
+    assert order == [("0.05", "1"), ("0.05", "2"), ("0.1", "1"), ("0.1", "2")]
+    # make runs as many tasks, and the Slurm array has as many
+    dry = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", *GRID,
+                          "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}"],
+                         capture_output=True, text=True, timeout=60)
+    assert dry.stdout.count("tools/campaign.py run") == 4
+    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *GRID, "CAMPAIGN_SEEDS=1 2",
+                          f"CASES_DIR={tmp_path}"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    script = open(os.path.join(ROOT, "campaign.sbatch")).read()
+    os.remove(os.path.join(ROOT, "campaign.sbatch"))
+    assert "#SBATCH --array=0-3" in script and "--seeds '1 2'" in script
+    bad = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list", *grid[:-4],
+                          "--seeds", "one"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "CAMPAIGN_SEEDS" in bad.stderr

@@ -148,3 +148,20 @@ def test_summary_table(case, tmp_path):
     md = (out / "summary.md").read_text()
     assert md.count("\n| small |") == 3
     check_stale_logic(out / "summary.csv", run)
+
+
+def test_fig2_merges_the_seeds_of_one_point():
+    import fig2_fluxes
+    from stats import replica_mean
+    a = {"tau": 10.0, "q_cond": 0.17, "q_cond_err": 0.001, "q_conv": 0.04, "q_conv_err": 0.002,
+         "q_conv_eq3": 0.041, "q_conv_eq3_err": 0.002}
+    b = {"tau": 10.0, "q_cond": 0.16, "q_cond_err": 0.001, "q_conv": 0.05, "q_conv_err": 0.003,
+         "q_conv_eq3": 0.049, "q_conv_eq3_err": 0.003}
+    merged = fig2_fluxes.merge_replicas([a, b])
+    assert merged["tau"] == 10.0 and merged["replicas"] == 2
+    for key in fig2_fluxes.FLUXES:
+        mean, err, _ = replica_mean([a[key], b[key]], [a[key + "_err"], b[key + "_err"]])
+        assert merged[key] == mean and merged[key + "_err"] == err
+    assert merged["q_cond"] == pytest.approx(0.165)
+    assert merged["q_cond_err"] == pytest.approx(0.005)   # the scatter: 0.01/sqrt(2)/sqrt(2)
+    assert fig2_fluxes.merge_replicas([a]) == {**{k: a[k] for k in a}, "replicas": 1}

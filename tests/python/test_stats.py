@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stats import block_standard_error, linear_fit, mser_truncation
+from stats import block_standard_error, linear_fit, mser_truncation, replica_mean
 
 
 def ar1(n, phi, rng):
@@ -49,3 +49,37 @@ def test_linear_fit_recovers_slope_and_r2():
     x = np.linspace(0, 1, 11)
     slope, intercept, r2 = linear_fit(x, 2.0 * x - 1.0)
     assert (slope, intercept, r2) == pytest.approx((2.0, -1.0, 1.0))
+
+
+def test_one_replica_keeps_its_own_error():
+    assert replica_mean([0.3], [0.01]) == (0.3, 0.01, 1)
+
+
+def test_replica_error_takes_the_scatter_when_block_errors_are_too_small():
+    values, errors = [1.0, 1.2, 0.8], [1e-4] * 3
+    mean, err, n = replica_mean(values, errors)
+    assert (mean, n) == (pytest.approx(1.0), 3)
+    assert err == pytest.approx(np.std(values, ddof=1) / np.sqrt(3))
+
+
+def test_replica_error_keeps_the_block_errors_when_replicas_agree_by_chance():
+    mean, err, _ = replica_mean([2.0, 2.0], [0.3, 0.4])
+    assert mean == 2.0 and err == pytest.approx(0.25)   # sqrt(0.09 + 0.16) / 2
+
+
+def test_replica_error_covers_the_truth_although_each_block_error_is_2_6_times_too_small():
+    # Replicas with true scatter s, each reporting s / 2.6 (as block averaging did at
+    # I = 1e-2): the mean of 3 lies within 2 replica errors of the truth 84 % of the time
+    # here (Student t with 2 degrees of freedom gives 81.6 % for the scatter alone; the max
+    # with the block errors adds a little), against 2 * 0.385 = 0.77 true standard errors,
+    # P(|Z| < 0.77) = 56 %, with the combined block errors alone.
+    rng = np.random.default_rng(5)
+    s, trials = 1.0, 4000
+    inside = inside_blocks = 0
+    for _ in range(trials):
+        values = rng.normal(0.0, s, 3)
+        mean, err, _ = replica_mean(values, [s / 2.6] * 3)
+        inside += abs(mean) <= 2 * err
+        inside_blocks += abs(mean) <= 2 * np.sqrt(3) * (s / 2.6) / 3
+    assert 0.80 < inside / trials < 0.95
+    assert inside_blocks / trials < 0.65
