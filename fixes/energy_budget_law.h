@@ -1,0 +1,187 @@
+// Pure formulas of the energy budget of a granular contact (fix energy/budget).
+// Free functions so that unit tests can call them without a simulation.
+//
+// They restate what LIGGGHTS 3.8 computes for `pair_style gran model hertz tangential history`
+// (installed headers /usr/include/liggghts/normal_model_hertz.h, tangential_model_history.h,
+// surface_model_default.h, pair_gran_base.h; coefficients from global_properties.cpp of
+// CFDEMproject/LIGGGHTS-PUBLIC), so that the energy the fix books per contact is the energy the
+// pair's forces actually exchange.
+#ifndef DRYCONV_ENERGY_BUDGET_LAW_H
+#define DRYCONV_ENERGY_BUDGET_LAW_H
+
+#include <cmath>
+
+namespace dryconv {
+
+// --- coefficients ------------------------------------------------------------------------------
+
+// 1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j (global_properties.cpp, createYeff).
+inline double effective_youngs(double yi, double nui, double yj, double nuj)
+{
+  return 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
+}
+
+// Mindlin's 1/G* = 2 (2 - nu_i)(1 + nu_i)/Y_i + 2 (2 - nu_j)(1 + nu_j)/Y_j
+// (global_properties.cpp, createGeff; = (2 - nu_i)/G_i + (2 - nu_j)/G_j with G = Y/(2(1+nu))).
+inline double effective_shear(double yi, double nui, double yj, double nuj)
+{
+  return 1.0 / (2.0 * (2.0 - nui) * (1.0 + nui) / yi + 2.0 * (2.0 - nuj) * (1.0 + nuj) / yj);
+}
+
+// beta = ln(e) / sqrt(ln(e)^2 + pi^2) (global_properties.cpp, createBetaEff); <= 0, 0 for e = 1.
+inline double damping_beta(double restitution)
+{
+  const double log_e = std::log(restitution);
+  return log_e / std::sqrt(log_e * log_e + M_PI * M_PI);
+}
+
+// The Hertz contact of two spheres at overlap delta (normal_model_hertz.h):
+//   sqrt(R* delta) = a;  k_n = 4/3 Y* a  (F_n elastic = k_n delta = 4/3 Y* sqrt(R*) delta^3/2);
+//   k_t = S_t = 8 G* a;  S_n = 2 Y* a;
+//   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),  gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
+// (both >= 0 since beta <= 0), m* = m_i m_j / (m_i + m_j) (pair_gran_base.h).
+struct HertzContact {
+  double kn;       // F_n elastic / delta
+  double kt;       // tangential stiffness
+  double gamma_n;  // normal damping coefficient: F_n damping = -gamma_n v_n
+  double gamma_t;  // tangential damping coefficient: F_t damping = -gamma_t v_t,rel
+};
+
+inline HertzContact hertz_contact(double ystar, double gstar, double beta, double reff,
+                                  double meff, double overlap)
+{
+  const double sqrt_five_sixths = 0.91287092917527685576161630466800355658790782499663875;
+  const double a = std::sqrt(reff * overlap);
+  const double sn = 2.0 * ystar * a;
+  const double st = 8.0 * gstar * a;
+  HertzContact c;
+  c.kn = 4.0 / 3.0 * ystar * a;
+  c.kt = st;
+  c.gamma_n = -2.0 * sqrt_five_sixths * beta * std::sqrt(sn * meff);
+  c.gamma_t = -2.0 * sqrt_five_sixths * beta * std::sqrt(st * meff);
+  return c;
+}
+
+// Elastic energy of the Hertz normal spring: U = int_0^delta F(s) ds with F = k delta^3/2,
+// i.e. 2/5 F delta = 8/15 Y* sqrt(R*) delta^5/2.
+inline double hertz_elastic_energy(double elastic_force, double overlap)
+{
+  return 0.4 * elastic_force * overlap;
+}
+
+// --- one step of the incremental tangential spring (tangential_model_history.h) ----------------
+
+// The pair, each step (shearupdate), with xi the spring (history "shear"), v_t the tangential
+// relative velocity of the contact points, n the contact normal and F_n the normal force
+// INCLUDING its damping part:
+//   xi_a = xi_old + v_t dt;             (a: loaded)
+//   xi_b = xi_a - (xi_a . n) n;         (b: projected onto the new tangent plane, not rotated)
+//   if k_t |xi_b| > mu |F_n|:  xi = xi_b mu |F_n| / (k_t |xi_b|),  F_t = -k_t xi  (sliding: the
+//                                                                  damping is then dropped)
+//   else:                      xi = xi_b,  F_t = -k_t xi - gamma_t v_t       (the Coulomb test
+//                                                                  ignores the damping force)
+// Energy of the spring U_t = 1/2 k_t |xi|^2, with k_t the stiffness of this step. Over one step,
+// with f = k_t xi the spring force before (old) and after, the work the grains do on it is taken
+// as the trapezoid W = (f_old + f) / 2 . (v_t dt) (what velocity Verlet's half-kicks with the
+// two forces amount to), and W = Delta U_t + projection + sliding - source EXACTLY, with
+//   source     = 1/2 (k_t - k_t,old) xi . xi_old   the energy the spring gains because k_t
+//                                                  changes with the overlap at fixed xi: the
+//                                                  incremental spring is not conservative;
+//   projection = 1/2 (xi_a - xi_b) . (f + f_old) = 1/2 k_t,old (xi_old . n)^2 >= 0, lost by
+//                                                  projecting instead of rotating;
+//   sliding    = 1/2 (xi_b - xi) . (f + f_old)     the Coulomb slip times the mean spring force.
+// (Algebra: Delta U_t = 1/2 (xi - xi_old).(f + f_old) + source; v_t dt = xi_a - xi_old;
+// v_t . n = 0 because v_t is tangential.)
+struct SpringStep {
+  double xi[3];       // the spring after the step (what the pair stores)
+  bool sliding;
+  double work;        // W
+  double energy_change;  // Delta U_t
+  double source;
+  double projection;
+  double slide;
+};
+
+inline SpringStep spring_step(const double xi_old[3], double kt_old, const double vt[3],
+                              const double n[3], double dt, double kt, double mu,
+                              double normal_force)
+{
+  SpringStep s;
+  double xa[3], xb[3];
+  for (int d = 0; d < 3; d++) xa[d] = xi_old[d] + vt[d] * dt;
+  const double along = xa[0] * n[0] + xa[1] * n[1] + xa[2] * n[2];
+  for (int d = 0; d < 3; d++) xb[d] = xa[d] - along * n[d];
+  const double mag = std::sqrt(xb[0] * xb[0] + xb[1] * xb[1] + xb[2] * xb[2]);
+  const double shear_force = kt * mag;
+  const double friction_force = mu * std::fabs(normal_force);
+  s.sliding = shear_force > friction_force;
+  for (int d = 0; d < 3; d++) s.xi[d] = xb[d];
+  if (s.sliding) {
+    if (mag != 0.0) {
+      // the pair's arithmetic: F_t = -k_t xi_b ratio, then xi = -F_t / k_t
+      const double ratio = friction_force / shear_force;
+      for (int d = 0; d < 3; d++) s.xi[d] = -(-(kt * xb[d]) * ratio) / kt;
+    }
+  }
+  double f_sum[3], xi_dot_old = 0.0, u = 0.0, u_old = 0.0;
+  for (int d = 0; d < 3; d++) {
+    f_sum[d] = kt * s.xi[d] + kt_old * xi_old[d];
+    xi_dot_old += s.xi[d] * xi_old[d];
+    u += s.xi[d] * s.xi[d];
+    u_old += xi_old[d] * xi_old[d];
+  }
+  s.energy_change = 0.5 * kt * u - 0.5 * kt_old * u_old;
+  s.source = 0.5 * (kt - kt_old) * xi_dot_old;
+  s.work = 0.0;
+  s.projection = 0.0;
+  s.slide = 0.0;
+  for (int d = 0; d < 3; d++) {
+    s.work += 0.5 * f_sum[d] * vt[d] * dt;
+    s.projection += 0.5 * (xa[d] - xb[d]) * f_sum[d];
+    s.slide += 0.5 * (xb[d] - s.xi[d]) * f_sum[d];
+  }
+  return s;
+}
+
+// --- time integrals consistent with velocity Verlet --------------------------------------------
+
+// Velocity Verlet (fix nve/sphere) kicks with F^k over [t_k - dt/2, t_k + dt/2], so the kinetic
+// energy obeys exactly  K^{k+1/2} - K^{k-1/2} = dt sum_i F_i^k . v_i^k  with v^k the full-step
+// velocity, and  K^N - K^0 = dt [P^0/2 + P^1 + ... + P^{N-1} + P^N/2] + O(dt^2 |F|^2/m) at the
+// two ends, P^k = sum_i F_i^k . v_i^k. The work of each force is therefore booked with its
+// power at full steps, integrated by the trapezoidal rule. Several runs chain: each starts a
+// new trapezoid from its setup power.
+class TrapezoidIntegral {
+ public:
+  // A run starts: the setup power P^0 (whatever was integrated before is kept).
+  void start(double power, double dt)
+  {
+    banked_ = value();
+    sum_ = 0.0;
+    first_half_ = 0.5 * dt * power;
+    last_half_ = first_half_;
+  }
+  // A step ends with power P^k.
+  void add(double power, double dt)
+  {
+    sum_ += dt * power;
+    last_half_ = 0.5 * dt * power;
+  }
+  double value() const { return banked_ + sum_ - last_half_ + first_half_; }
+
+ private:
+  double banked_ = 0.0, sum_ = 0.0, first_half_ = 0.0, last_half_ = 0.0;
+};
+
+// Relative closure of a budget: (W_in - Delta E_stored - D) / |W_in| (0 when W_in = 0 and the
+// rest vanishes too).
+inline double relative_closure(double work_in, double stored_change, double dissipated)
+{
+  const double residual = work_in - stored_change - dissipated;
+  if (work_in == 0.0) return residual == 0.0 ? 0.0 : HUGE_VAL;
+  return residual / std::fabs(work_in);
+}
+
+}  // namespace dryconv
+
+#endif

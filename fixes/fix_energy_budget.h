@@ -1,0 +1,150 @@
+// fix ID all energy/budget [shear_rate G]
+//
+// The energy budget of the sheared, stress-controlled cell, every term measured on its own so
+// that its closure is a test: the work the cell's boundaries do on the grains equals the change
+// of the energy the grains store plus the energy their contacts dissipate,
+//
+//   W_shear + W_dil + W_remap + W_image + S_kt
+//       = Delta (K + U_n + U_t + U_r) + D_n + D_t + D_slide + D_proj + D_r.
+//
+// Fluctuating velocities are c = v - G (y - y_c) e_x (G the imposed shear rate, y_c the cell
+// centre), stored energies are evaluated at full steps (after final_integrate) and the powers
+// are integrated by the trapezoidal rule, which is what velocity Verlet's kicks amount to
+// (energy_budget_law.h). Per contact, the fix recomputes the forces of `pair_style gran model
+// hertz tangential history` from the same coefficients and replays the pair's tangential
+// spring step from the previous spring, which it keeps in 4 extra slots of the contact history
+// (so it must be defined before the first run). It costs nothing when absent.
+//
+// Global vector (f_ID[1..]), totals over the cell (not normalized), cumulative terms since the
+// first setup of the fix:
+//   1 W_shear  int G V sigma_xy dt, V sigma_xy = -sum_c F_x r_y - sum_i m c_x c_y (the contact
+//              virial with the x-force and the y-branch, plus the kinetic part)
+//   2 W_dil    -sum sigma_yy dV over the servo's height changes, sigma_yy (contact virial +
+//              kinetic) the mean of the full steps before and after the move
+//   3 W_remap  kinetic energy of the fluctuations changed by the cell's remapping between two
+//              steps (servo rescale of y; a grain wrapping through y gets v_y += dH/dt)
+//   4 W_image  work of the contact forces across y on the part of the image velocity shift
+//              that the grains' motion does not have: dH/dt in y (the servo moves grains by
+//              rescaling y, not through v; the elastic normal force is left out, its part is in
+//              U_n), tilt rate - G H in x
+//   5 K        kinetic energy of the fluctuations, translational + rotational (now)
+//   6 U_n      Hertz elastic energy, sum 2/5 F_n delta (now)
+//   7 U_t      tangential springs, sum 1/2 k_t |xi|^2 (now)
+//   8 U_r      rolling + twisting springs of fix contact/torques, f_torques[4] (now; 0 without)
+//   9 D_n      normal viscous damping
+//  10 D_t      tangential viscous damping
+//  11 D_slide  Coulomb sliding
+//  12 D_proj   spring energy lost by projecting xi onto the new tangent plane
+//  13 S_kt     energy the tangential springs gain when k_t changes with the overlap at fixed xi
+//  14 D_r      dashpots and caps of fix contact/torques, f_torques[5] since setup (0 without)
+//  15 residual [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
+//  16 W_in     [1]+[2]+[3]+[4]+[27]
+//  17 Delta E_stored  [5]+[6]+[7]+[8] - E_0
+//  18 D        [9]+[10]+[11]+[12]+[14]
+//  19 largest |F_pair - F_recomputed| / largest |F| of a grain, this step (the check that the
+//     fix books the pair's forces)
+//  20 largest mismatch of the replayed tangential spring, relative to mu |F_n| / k_t, this step
+//  21 1 when the torque terms 8 and 14 come from a fix contact/torques, 0 when there is none,
+//     -1 when there is one whose vector lacks them (then the budget misses its terms)
+//  22 W_dil,exact: the energy the servo's rescales put into the normal springs, per contact
+//     U_n(delta after) - U_n(delta before)
+//  23 work of the grains on the tangential springs, trapezoid of k_t xi . v_t (full steps)
+//  24 the same from the pair's spring steps, sum of (f_old + f)/2 . v_t dt (energy_budget_law.h)
+//  25 work of the grains on the elastic normal springs, trapezoid of -k_n delta v_n (full steps)
+//  26 U_n at the first setup (so that 25 compares with [6] - [26] - [22] - [27])
+//  27 W_lag    energy the Lees-Edwards images put into the normal springs by moving more (or
+//              less) than their image velocity says: fix deform tilts the box at the end of a
+//              step, so the first step of a run does not move the images (and a later run's
+//              setup moves them by one step at once)
+//  28 trapezoid of sum_i F_i . c_i + T_i . omega_i - G m c_x v_y (what velocity Verlet gives
+//     the fluctuations' kinetic energy, from the grains' total forces and torques)
+#ifndef DRYCONV_FIX_ENERGY_BUDGET_H
+#define DRYCONV_FIX_ENERGY_BUDGET_H
+
+#include <vector>
+
+#include "fix.h"
+
+#include "energy_budget_law.h"
+
+namespace LAMMPS_NS {
+
+class FixEnergyBudget : public Fix {
+ public:
+  FixEnergyBudget(class LAMMPS *lmp, int narg, char **arg);
+  int setmask() override;
+  void init() override;
+  void setup(int vflag) override;
+  void post_force(int vflag) override;
+  void end_of_step() override;
+  int n_history_extra() override;
+  bool history_args(char **args) override;
+  double compute_vector(int index) override;
+  int pack_comm(int n, int *list, double *buf, int pbc_flag, int *pbc) override;
+  void unpack_comm(int n, int first, double *buf) override;
+
+ private:
+  // Local (this rank's) sums; global values are their sums over ranks.
+  enum Local {
+    L_DIL, L_REMAP, L_K, L_UN, L_UT, L_SLIDE, L_PROJ, L_SOURCE, L_E0, L_DIL_EXACT,
+    L_SPRING_PAIR, L_UN0, L_LAG, L_COUNT
+  };
+  enum Power { P_SHEAR, P_IMAGE, P_DN, P_DT, P_SPRING, P_NORMAL, P_ATOMS, P_COUNT };
+  enum Max { M_FORCE_ERR, M_FORCE, M_SPRING_ERR, M_COUNT };
+
+  struct ContactRecord {
+    int i, j;
+    double share;       // 1, or 1/2 for a contact with a ghost (newton off: seen twice)
+    double n[3];        // unit normal (x_i - x_j)/r
+    double ri, rj;      // lever arms R - delta/2 (surface_model_default.h)
+    double elastic;     // elastic normal force k_n delta
+    double damp_n;      // normal damping force along n, -gamma_n v_n (half-step v)
+    double damp_t[3];   // tangential damping force, -gamma_t v_t (0 while sliding)
+    double spring[3];   // k_t xi (the spring's force on i is minus this)
+    double force[3];    // total pair force on i
+    int image_y;        // which y-image of the cell j is in (0 inside)
+  };
+
+  void contact_pass(bool advance);
+  void full_step_pass(bool setup);
+  void relative_velocity(const ContactRecord &c, const double *vi, const double *wi,
+                         const double *vj, const double *wj, double *vt, double &vn) const;
+  void gather();
+
+  double shear_rate_;
+  class PairGran *pair_;
+  int history_offset_;
+  int ntypes_;
+  struct Constants {
+    double ystar = 0.0, gstar = 0.0, beta = 0.0, mu = 0.0;
+  };
+  std::vector<Constants> constants_;
+  static double hertz_energy(const Constants &k, double reff, double overlap);
+  std::vector<ContactRecord> records_;
+  std::vector<double> full_velocity_;  // v, omega at full step of owned and ghost grains
+  double comm_h_rate_[6];              // image velocity rates used by the last forward comm
+
+  double local_[L_COUNT];
+  dryconv::TrapezoidIntegral power_[P_COUNT];
+  double power_now_[P_COUNT];
+  double max_[M_COUNT];
+  double virial_xy_, virial_yy_;       // this rank's sum_c F_x r_y, F_y r_y (this step)
+  double kinetic_pred_;                // this rank's K at the next half step, predicted
+  double sigma_yy_prev_local_;         // this rank's share of sigma_yy at the last full step
+  double height_prev_;
+  double pending_volume_change_;       // dV of a servo move since the last full step
+  double tilt_prev_;                   // the box tilt xy the ghosts had at the last pass
+  bool tilt_started_;
+  bool started_;
+
+  class Fix *torques_;
+  double torque_u0_, torque_d0_;
+  int torque_state_;
+
+  bigint gathered_step_;
+  double out_[28];
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
