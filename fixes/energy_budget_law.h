@@ -167,6 +167,8 @@ class TrapezoidIntegral {
     sum_ += dt * power;
     last_half_ = 0.5 * dt * power;
   }
+  // A correction of the integral already taken (e.g. of a past power, now known better).
+  void correct(double energy) { sum_ += energy; }
   double value() const { return banked_ + sum_ - last_half_ + first_half_; }
 
  private:

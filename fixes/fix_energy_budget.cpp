@@ -60,7 +60,7 @@ FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg) :
     comm_h_rate_{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, local_{0.0}, power_now_{0.0}, max_{0.0},
     virial_xy_(0.0), virial_yy_(0.0), kinetic_pred_(0.0), sigma_yy_prev_local_(0.0),
     height_prev_(0.0), pending_volume_change_(0.0), tilt_prev_(0.0), tilt_started_(false),
-    started_(false), torques_(nullptr),
+    started_(false), integrated_(false), correction_weight_(1.0), torques_(nullptr),
     torque_u0_(0.0), torque_d0_(0.0), torque_state_(0), gathered_step_(-1), out_{0.0}
 {
   static_assert(O_COUNT == 28, "the output list of the header");
@@ -148,6 +148,16 @@ void FixEnergyBudget::init()
   if (force->nktv2p != 1.0)
     dryconv::fix_fail(error, this, "expects units in which nktv2p = 1 (units si)");
 
+  // W_remap compares the kinetic energy after the next half step of fix nve/sphere with its
+  // prediction; without that integrator (a frozen packing) nothing moves between the two.
+  integrated_ = false;
+  for (int k = 0; k < modify->nfix; k++)
+    if (std::strcmp(modify->fix[k]->style, "nve/sphere") == 0) {
+      if (modify->fix[k]->igroup != 0)
+        dryconv::fix_fail(error, this, "expects fix nve/sphere on group all");
+      integrated_ = true;
+    }
+
   // The rolling and twisting springs of our contact torques, when there are some.
   torques_ = nullptr;
   for (int k = 0; k < modify->nfix; k++)
@@ -215,8 +225,34 @@ void FixEnergyBudget::contact_pass(bool advance)
   }
   tilt_prev_ = domain->xy;
   tilt_started_ = true;
+
   // The image velocities the ghosts got for this step's forces (fix deform may change h_rate
-  // at the end of the step): the full-step ghost velocities get the same.
+  // at the end of a step, the servo dH/dt at the start of one): the full-step ghost velocities
+  // of the last full-step pass took the shift of the forces before it, while the full-step
+  // velocity is the mean of the two half steps around it. When the shift changed, correct that
+  // pass's powers by the half change of the shift (they are linear in it).
+  if (advance && !records_.empty()) {
+    const double dh5 = 0.5 * (domain->h_rate[5] - comm_h_rate_[5]);
+    const double dh1 = 0.5 * (domain->h_rate[1] - comm_h_rate_[1]);
+    if (dh5 != 0.0 || dh1 != 0.0) {
+      double dp[P_COUNT] = {0.0};
+      for (const ContactRecord &c : records_) {
+        if (c.image_y == 0) continue;
+        // the ghost is j: the relative velocity v_i - v_j changes by -n (dh5, dh1, 0)
+        const double ds[3] = {-c.image_y * dh5, -c.image_y * dh1, 0.0};
+        const double ds_n = dot3(ds, c.n);
+        const double ds_t[3] = {ds[0] - ds_n * c.n[0], ds[1] - ds_n * c.n[1],
+                                ds[2] - ds_n * c.n[2]};
+        dp[P_DN] += c.share * (-c.damp_n * ds_n);
+        dp[P_DT] += c.share * (-dot3(c.damp_t, ds_t));
+        dp[P_SPRING] += c.share * dot3(c.spring, ds_t);
+        dp[P_NORMAL] += c.share * (-c.elastic * ds_n);
+        const double nonelastic_y = c.force[Y] - c.elastic * c.n[Y];
+        dp[P_IMAGE] += c.share * (c.force[X] * (-ds[X]) + nonelastic_y * (-ds[Y]));
+      }
+      for (int k = 0; k < P_COUNT; k++) power_[k].correct(correction_weight_ * dt * dp[k]);
+    }
+  }
   for (int d = 0; d < 6; d++) comm_h_rate_[d] = domain->h_rate[d];
 
   const bool moved = advance && height != height_prev_;
@@ -229,7 +265,7 @@ void FixEnergyBudget::contact_pass(bool advance)
   if (advance) {
     double kinetic = 0.0;
     for (int i = 0; i < nlocal; i++) {
-      const double y_mid = x[i][Y] - 0.5 * dt * v[i][Y];
+      const double y_mid = x[i][Y] - (integrated_ ? 0.5 * dt * v[i][Y] : 0.0);
       const double cx = v[i][X] - shear_rate_ * (y_mid - y_centre);
       kinetic += 0.5 * rmass[i] * (cx * cx + v[i][Y] * v[i][Y] + v[i][Z] * v[i][Z]);
     }
@@ -461,11 +497,12 @@ void FixEnergyBudget::full_step_pass(bool setup)
     p_atoms += f[i][X] * cx + f[i][Y] * v[i][Y] + f[i][Z] * v[i][Z] + dot3(torque[i], omega[i]) -
                g * m * cx * v[i][Y];
     mcycy += m * v[i][Y] * v[i][Y];
-    // the half step that fix nve/sphere will make, as the reference of W_remap
-    const double half = 0.5 * dt / m;
+    // the half step that fix nve/sphere will make (none without it), as the reference of
+    // W_remap
+    const double half = integrated_ ? 0.5 * dt / m : 0.0;
     const double vh[3] = {v[i][X] + half * f[i][X], v[i][Y] + half * f[i][Y],
                           v[i][Z] + half * f[i][Z]};
-    const double cxh = vh[X] - g * (x[i][Y] + 0.5 * dt * vh[Y] - y_centre);
+    const double cxh = vh[X] - g * (x[i][Y] + (integrated_ ? 0.5 * dt * vh[Y] : 0.0) - y_centre);
     kinetic_pred += 0.5 * m * (cxh * cxh + vh[Y] * vh[Y] + vh[Z] * vh[Z]);
   }
   kinetic_pred_ = kinetic_pred;
@@ -484,6 +521,7 @@ void FixEnergyBudget::full_step_pass(bool setup)
   power_now_[P_SPRING] = p_spring;
   power_now_[P_NORMAL] = p_normal;
   power_now_[P_ATOMS] = p_atoms;
+  correction_weight_ = setup ? 0.5 : 1.0;
   for (int k = 0; k < P_COUNT; k++) {
     if (setup)
       power_[k].start(power_now_[k], dt);
@@ -552,7 +590,8 @@ void FixEnergyBudget::gather()
   o[O_DR] = torque_d;
   o[O_LAG] = global[L_LAG];
   o[O_ATOM_POWER] = p[P_ATOMS];
-  o[O_WIN] = o[O_SHEAR] + o[O_DIL] + o[O_REMAP] + o[O_IMAGE] + o[O_LAG];
+  o[O_DIL_EXACT] = global[L_DIL_EXACT];
+  o[O_WIN] = o[O_SHEAR] + o[O_DIL_EXACT] + o[O_REMAP] + o[O_IMAGE] + o[O_LAG];
   o[O_STORED] = o[O_K] + o[O_UN] + o[O_UT] + o[O_UR] - (global[L_E0] + torque_u0_);
   o[O_DISSIPATED] = o[O_DN] + o[O_DT] + o[O_SLIDE] + o[O_PROJ] + o[O_DR];
   o[O_RESIDUAL] = o[O_WIN] + o[O_SOURCE] - o[O_STORED] - o[O_DISSIPATED];

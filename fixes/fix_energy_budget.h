@@ -4,8 +4,12 @@
 // that its closure is a test: the work the cell's boundaries do on the grains equals the change
 // of the energy the grains store plus the energy their contacts dissipate,
 //
-//   W_shear + W_dil + W_remap + W_image + S_kt
-//       = Delta (K + U_n + U_t + U_r) + D_n + D_t + D_slide + D_proj + D_r.
+//   W_shear + W_dil + W_remap + W_image + W_lag + S_kt
+//       = Delta (K + U_n + U_t + U_r) + D_n + D_t + D_slide + D_proj + D_r,
+//
+// with W_dil the energy the servo's rescales of y put into the normal springs, measured per
+// contact ([22]); -int sigma_yy dV ([2]) is the same to the viscous, tangential and kinetic
+// parts of sigma_yy, which a rescale of positions does not work against.
 //
 // Fluctuating velocities are c = v - G (y - y_c) e_x (G the imposed shear rate, y_c the cell
 // centre), stored energies are evaluated at full steps (after final_integrate) and the powers
@@ -38,7 +42,7 @@
 //  13 S_kt     energy the tangential springs gain when k_t changes with the overlap at fixed xi
 //  14 D_r      dashpots and caps of fix contact/torques, f_torques[5] since setup (0 without)
 //  15 residual [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
-//  16 W_in     [1]+[2]+[3]+[4]+[27]
+//  16 W_in     [1]+[22]+[3]+[4]+[27]
 //  17 Delta E_stored  [5]+[6]+[7]+[8] - E_0
 //  18 D        [9]+[10]+[11]+[12]+[14]
 //  19 largest |F_pair - F_recomputed| / largest |F| of a grain, this step (the check that the
@@ -136,6 +140,8 @@ class FixEnergyBudget : public Fix {
   double tilt_prev_;                   // the box tilt xy the ghosts had at the last pass
   bool tilt_started_;
   bool started_;
+  bool integrated_;                    // fix nve/sphere moves the grains
+  double correction_weight_;           // trapezoid weight (in dt) of the last full-step power
 
   class Fix *torques_;
   double torque_u0_, torque_d0_;
