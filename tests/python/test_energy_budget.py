@@ -298,3 +298,29 @@ def test_torque_terms_close_the_budget_with_contact_torques(tmp_path, packing):
     assert last["D_r"] > 0.0 and last["U_r"] > 0.0
     for r in rows[1:]:
         assert abs(closure(r)) < TOL_NO_SERVO
+
+
+def test_budget_of_chained_runs_through_the_case_tool(tmp_path, packing):
+    """The lines of tools/energy_budget.py in a servo cell run as two runs (a case's parts
+    chain runs the same way): the budget carries across the second setup, where fix deform puts
+    the images one step ahead at once (W_lag), and the tool reads and judges it."""
+    import energy_budget
+    copy(packing, tmp_path)
+    dt = packing["case"].timestep
+    steps = strain_steps(dt, 1.0)
+    fix, printer = energy_budget.template_lines("budget", steps // ROWS, "part1",
+                                                str(SHEAR_RATE))
+    script = shear_input(packing, dt, steps // 2, True)
+    script = script.replace(f"fix             eb all energy/budget shear_rate {SHEAR_RATE}\n",
+                            fix + "variable        step equal step\n" + printer)
+    script = script.replace(f"thermo_style    custom step {budget_columns()}\n", "")
+    script += f"run             {steps // 2}\n"
+    run_driver(tmp_path, script)
+    parts = energy_budget.closure(tmp_path)
+    assert list(parts) == ["part1"]
+    c = parts["part1"]
+    print(energy_budget.table(parts))
+    budget = energy_budget.read_budget(tmp_path / "energy_budget.part1.dat")
+    assert len(budget["step"]) == ROWS           # both runs wrote
+    assert c["healthy"] and c["closure"] < TOL_SERVO
+    assert c["last"]["W_in"] > 50.0 and abs(c["last"]["W_lag"]) > 0.0
