@@ -324,3 +324,41 @@ def test_budget_of_chained_runs_through_the_case_tool(tmp_path, packing):
     assert len(budget["step"]) == ROWS           # both runs wrote
     assert c["healthy"] and c["closure"] < TOL_SERVO
     assert c["last"]["W_in"] > 50.0 and abs(c["last"]["W_lag"]) > 0.0
+
+
+def test_oblique_collision_of_two_grains_books_what_the_grains_lose(tmp_path):
+    """Two spinning grains hit obliquely (friction 0.4, e = 0.8), stick, slide and separate:
+    no boundary work, so what the grains lose, -Delta K, must be what the contact dissipated
+    (the springs end empty). Measured |residual| / D: 3.3e-3 at 2 dt, 1.1e-3 at dt, 3.3e-4 at
+    dt/2, 1.4e-4 at dt/4 (dt = t_c/50); run at dt/2, tolerance 1e-3. (The spring energy a
+    contact takes along when it opens, booked in S_kt, is small here: the contact opens sliding,
+    at mu F_n -> 0; leaving it out gave 4.7e-4 at dt/2.)"""
+    import packing as pk
+    case = P.CaseParameters(inertial_number=0.1, grains=300, kappa=1e-3)
+    positions = np.array([[3.0, 3.0, 3.0], [4.1, 3.3, 3.0]])
+    pk.write_data_file(tmp_path / "pair.data", positions, np.array([1.0, 1.1]), (8, 8, 8),
+                       P.DENSITY)
+    dt = 0.5 * case.timestep
+    steps = int(round(2.0 / dt))
+    script = granular_header("pair.data", case.youngs_modulus, dt) + f"""
+set             atom 1 vx 0.3 vy 0.05 vz 0.02
+set             atom 1 omegax 0.1 omegay -0.2 omegaz 0.3
+set             atom 2 vx -0.2 vy -0.05 vz 0.0
+fix             eb all energy/budget
+thermo_style    custom step {budget_columns()}
+thermo_modify   lost error norm no format float %.17g
+thermo          {steps // 20}
+run             {steps}
+"""
+    _, out = run_driver(tmp_path, script)
+    rows = budget_rows(out)
+    last = rows[-1]
+    print("collision: dK %.6g, D_n %.5g, D_t %.5g, D_slide %.5g, D_proj %.3g, S_kt %.3g, "
+          "residual %.3e" % (last["dE"], last["D_n"], last["D_t"], last["D_slide"],
+                             last["D_proj"], last["S_kt"], last["residual"]))
+    assert last["U_n"] == 0.0 and last["U_t"] == 0.0       # apart again
+    assert last["W_in"] == 0.0
+    assert last["D_n"] > 0 and last["D_t"] > 0 and last["D_slide"] > 0
+    assert last["dE"] < 0 and last["D"] > 0.1 * abs(last["dE"])
+    assert max(r["force_err"] for r in rows) < 1e-12
+    assert abs(last["residual"]) < 1e-3 * last["D"]
