@@ -17,16 +17,27 @@
 // (energy_budget_law.h). Per contact, the fix recomputes the forces of `pair_style gran model
 // hertz tangential history` from the same coefficients and replays the pair's tangential
 // spring step from the previous spring, which it keeps in 4 extra slots of the contact history
-// (so it must be defined before the first run). It costs nothing when absent.
+// (so it must be defined before the first run, and restarts must come from runs that had it).
+// The full-step velocities of ghost grains come from a forward communication of our own, with
+// the image velocity shift of `fix deform ... remap v` the mean of the two half steps around
+// the full step. The fix costs nothing when absent; present, it adds two contact loops and one
+// forward communication per step (+76 % on 1000 grains, one rank).
+//
+// What the budget does not see: velocities or positions set between two runs (`velocity`,
+// `set`, `displace_atoms`), forces of other fixes (gravity, walls), other contact models. Its
+// checks [19] and [20] stay at round-off only while the forces are those of the pair alone.
 //
 // Global vector (f_ID[1..]), totals over the cell (not normalized), cumulative terms since the
 // first setup of the fix:
 //   1 W_shear  int G V sigma_xy dt, V sigma_xy = -sum_c F_x r_y - sum_i m c_x c_y (the contact
 //              virial with the x-force and the y-branch, plus the kinetic part)
-//   2 W_dil    -sum sigma_yy dV over the servo's height changes, sigma_yy (contact virial +
-//              kinetic) the mean of the full steps before and after the move
+//   2 W_dil,sigma  -sum sigma_yy dV over the servo's height changes, sigma_yy (contact virial
+//              + kinetic) the mean of the full steps before and after the move (a check of
+//              [22], not in W_in: measured 1-2 % from it)
 //   3 W_remap  kinetic energy of the fluctuations changed by the cell's remapping between two
-//              steps (servo rescale of y; a grain wrapping through y gets v_y += dH/dt)
+//              steps (servo rescale of y; a grain wrapping through y gets v_y += dH/dt): the
+//              kinetic energy at the half step, against its prediction from the full step
+//              (fix nve/sphere's half kick; without that fix, no kick)
 //   4 W_image  work of the contact forces across y on the part of the image velocity shift
 //              that the grains' motion does not have: dH/dt in y (the servo moves grains by
 //              rescaling y, not through v; the elastic normal force is left out, its part is in
@@ -40,6 +51,7 @@
 //  11 D_slide  Coulomb sliding
 //  12 D_proj   spring energy lost by projecting xi onto the new tangent plane
 //  13 S_kt     energy the tangential springs gain when k_t changes with the overlap at fixed xi
+//              (and lose when a contact opens: its spring goes with k_t -> 0)
 //  14 D_r      dashpots and caps of fix contact/torques, f_torques[5] since setup (0 without)
 //  15 residual [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
 //  16 W_in     [1]+[22]+[3]+[4]+[27]
@@ -55,7 +67,7 @@
 //  23 work of the grains on the tangential springs, trapezoid of k_t xi . v_t (full steps)
 //  24 the same from the pair's spring steps, sum of (f_old + f)/2 . v_t dt (energy_budget_law.h)
 //  25 work of the grains on the elastic normal springs, trapezoid of -k_n delta v_n (full steps)
-//  26 U_n at the first setup (so that 25 compares with [6] - [26] - [22] - [27])
+//  26 U_n at the first setup (so that, at constant height, 25 compares with [6] - [26] - [27])
 //  27 W_lag    energy the Lees-Edwards images put into the normal springs by moving more (or
 //              less) than their image velocity says: fix deform tilts the box at the end of a
 //              step, so the first step of a run does not move the images (and a later run's
