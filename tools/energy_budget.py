@@ -51,10 +51,12 @@ def read_budget(path):
 
 
 def part_closure(budget):
-    """The largest |residual| / W_in over the rows with work done, and the last row's terms."""
-    w_in = np.abs(budget["W_in"])
-    done = w_in > 0.0
-    worst = float(np.max(np.abs(budget["residual"][done]) / w_in[done])) if done.any() else 0.0
+    """The largest |residual| over the part, relative to the work W_in done over the whole part
+    (early rows, with little work done, would otherwise weigh the part's start: a restarted
+    part's first steps leave ~1e-3 of residual, 1e-5 of a part's work), and the last row's
+    terms."""
+    w_in = abs(float(budget["W_in"][-1]))
+    worst = float(np.max(np.abs(budget["residual"]))) / w_in if w_in > 0.0 else 0.0
     last = {name: float(budget[name][-1]) for name in COLUMNS}
     return {"closure": worst, "force_err": float(np.max(budget["force_err"])),
             "spring_err": float(np.max(budget["spring_err"])), "last": last,
