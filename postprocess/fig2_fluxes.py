@@ -10,6 +10,10 @@ Error bars are the block-averaged standard errors of summary.json; where several
 same (I, N) exist (`make campaign CAMPAIGN_SEEDS="1 2 3"`), each point is their mean with the
 larger of their scatter and their combined block errors (stats.replica_mean).
 
+It also writes postprocess/figures/fig2_trends.md, the paper's statements measured per I
+(trends(): q_cond's range, q_conv / tau and Nu / tau at tau >= 100, the tau where convection
+overtakes conduction and where q_conv passes q_s, Eq. (1) against Eq. (3)).
+
 Usage: /usr/bin/python3 postprocess/fig2_fluxes.py [CASES_DIR [OUT_DIR]] [--force]
 """
 
@@ -94,8 +98,47 @@ def plot(by_i, path):
     plt.close(fig)
 
 
+def crossing(tau, y, level):
+    """The tau where y first rises through `level`, interpolated in log tau - log y between
+    the two points around it (None if it never does)."""
+    for k in range(1, len(tau)):
+        if y[k - 1] < level <= y[k] and y[k - 1] > 0:
+            f = (np.log(level) - np.log(y[k - 1])) / (np.log(y[k]) - np.log(y[k - 1]))
+            return float(np.exp(np.log(tau[k - 1]) + f * (np.log(tau[k]) - np.log(tau[k - 1]))))
+    return None
+
+
+LARGE_TAU = 100.0   # where q_conv is linear in tau (the paper's "q_conv = 1e-2 q_s tau")
+
+
+def trends(by_i):
+    """Markdown table of the paper's statements, one row per (I, N)."""
+    rows = ["| I | seeds | q_cond / q_s | q_conv / (q_s tau), tau >= 100 | Nu / tau, tau >= 100 | "
+            "q_conv = q_cond at tau = | q_conv > q_s above tau = | Eq. (1) = Eq. (3) within "
+            "2 errors |", "|---|---|---|---|---|---|---|---|"]
+    for (i, grains), entries in sorted(by_i.items()):
+        get = lambda key: np.array([h[key] for h in entries])  # noqa: E731
+        tau, cond, conv = get("tau"), get("q_cond"), get("q_conv")
+        large = tau >= LARGE_TAU
+        slope = conv[large] / tau[large]
+        slope_err = get("q_conv_err")[large] / tau[large]
+        nu = slope / cond[large]
+        agree = np.abs(conv - get("q_conv_eq3")) <= 2 * np.hypot(get("q_conv_err"),
+                                                                  get("q_conv_eq3_err"))
+        over = crossing(tau, conv / cond, 1.0)
+        above = crossing(tau, conv, 1.0)
+        fmt = lambda v: "-" if v is None else f"{v:.0f}"  # noqa: E731
+        rows.append(f"| {i:g} | {max(h['replicas'] for h in entries)} | "
+                    f"{cond.min():.3f}-{cond.max():.3f} | "
+                    f"{slope.mean():.2e} +/- {slope_err.mean():.1e} | {nu.mean():.3f} | "
+                    f"{fmt(over)} | {fmt(above)} | {agree.sum()} of {len(tau)} |")
+    return "\n".join(rows) + "\n"
+
+
 def main(argv):
-    dirs = figure_arguments(argv, "fig2_fluxes", lambda out: [os.path.join(out, "fig2.png")],
+    dirs = figure_arguments(argv, "fig2_fluxes",
+                            lambda out: [os.path.join(out, "fig2.png"),
+                                         os.path.join(out, "fig2_trends.md")],
                             os.path.abspath(__file__))
     if dirs is None:
         return 0
@@ -108,7 +151,11 @@ def main(argv):
         return 1
     os.makedirs(out_dir, exist_ok=True)
     plot(by_i, path)
-    print(f"fig2_fluxes: wrote {path} ({sum(len(v) for v in by_i.values())} points, "
+    with open(os.path.join(out_dir, "fig2_trends.md"), "w") as f:
+        f.write("Measured from the cases of Fig. 2 (postprocess/fig2_fluxes.py trends(); several "
+                "seeds merged by stats.replica_mean). q_conv / (q_s tau): the mean over tau >= "
+                "100 with the mean error.\n\n" + trends(by_i))
+    print(f"fig2_fluxes: wrote {path} and fig2_trends.md ({sum(len(v) for v in by_i.values())} points, "
           f"I = {', '.join(f'{i:g}' for i, _ in sorted(by_i))})")
     return 0
 

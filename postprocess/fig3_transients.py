@@ -103,7 +103,8 @@ def heat_entry(case, tau):
 
 def paper_case(cases_dirs):
     """The finished heat case at I = 1e-2 under cases_dirs with the most tau; among those, one
-    with transients.dat before one without, then the most grains, then the longest run."""
+    with transients.dat before one without, then the most grains, then the first seed (the
+    picture stays when more seeds are run), then the longest run."""
     best, best_key = None, None
     for folder in (f for d in cases_dirs for f in case_folders(d)):
         s = read_json(folder, "summary.json")
@@ -111,7 +112,7 @@ def paper_case(cases_dirs):
             continue
         span = s["strain_avg"][1]
         key = (len(s["heat"]), os.path.exists(os.path.join(folder, "transients.dat")), s["N"],
-               span, folder)
+               -s.get("seed", 1), span, folder)
         if best_key is None or key > best_key:
             best, best_key = folder, key
     return best

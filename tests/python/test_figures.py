@@ -165,3 +165,20 @@ def test_fig2_merges_the_seeds_of_one_point():
     assert merged["q_cond"] == pytest.approx(0.165)
     assert merged["q_cond_err"] == pytest.approx(0.005)   # the scatter: 0.01/sqrt(2)/sqrt(2)
     assert fig2_fluxes.merge_replicas([a]) == {**{k: a[k] for k in a}, "replicas": 1}
+
+
+def test_fig2_trends_find_the_crossings_of_a_power_law():
+    import fig2_fluxes
+    tau = np.array([1.0, 10.0, 100.0, 1000.0])
+    assert fig2_fluxes.crossing(tau, 1e-2 * tau, 1.0) == pytest.approx(100.0)
+    assert fig2_fluxes.crossing(tau, 1e-2 * tau, 0.3) == pytest.approx(30.0)
+    assert fig2_fluxes.crossing(tau, 1e-5 * tau, 1.0) is None
+    # one point per tau: q_conv = 5e-3 tau, q_cond = 0.17, Eq. (3) off by 3 errors at one tau
+    entries = [{"tau": t, "replicas": 1, "q_cond": 0.17, "q_cond_err": 1e-3,
+                "q_conv": 5e-3 * t, "q_conv_err": 5e-4 * t,
+                "q_conv_eq3": 5e-3 * t * (1.3 if t == 10.0 else 1.0),
+                "q_conv_eq3_err": 1e-6 * t} for t in tau]
+    row = fig2_fluxes.trends({(0.01, 5000): entries}).splitlines()[-1]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[3].startswith("5.00e-03") and cells[4] == f"{5e-3 / 0.17:.3f}"
+    assert cells[5] == "34" and cells[6] == "200" and cells[7] == "3 of 4"
