@@ -39,6 +39,15 @@ inline double twisting_stiffness(double gstar, double contact_radius)
 //   is reset to -M_spring / k: the excess rotation is plastic and dissipates);
 //   M_dashpot = -gamma rate while the spring is elastic, 0 while it slides.
 // N components (3 for rolling, 1 for twisting). Returns true when the cap was reached.
+//
+// dt = 0 (a run's setup: the torques of the stored angles) is the limit dt -> 0+ of a step. A
+// spring that slid in the last step sits on its cap to round-off, and LIGGGHTS moves the grains
+// by an ulp between runs (x -> lamda -> x in write_restart and in the setup), so "k |angle| >
+// cap" would switch the dashpot by the last bit (measured: 4e-3 torques of 2 of 300 grains).
+// On the cap (to SETUP_CAP_TOLERANCE), the spring slides as the step would: if it is being
+// loaded, angle . rate >= 0 (Ai et al.'s plastic loading condition).
+constexpr double SETUP_CAP_TOLERANCE = 1e-9;
+
 template <int N>
 inline bool spring_dashpot_torque(double *angle, const double *rate, double stiffness,
                                   double dashpot, double cap, double dt, double *torque)
@@ -48,8 +57,16 @@ inline bool spring_dashpot_torque(double *angle, const double *rate, double stif
     angle[k] += rate[k] * dt;
     angle_sq += angle[k] * angle[k];
   }
-  if (stiffness * stiffness * angle_sq > cap * cap) {
-    const double scale = cap / (stiffness * std::sqrt(angle_sq));
+  const double spring_sq = stiffness * stiffness * angle_sq, cap_sq = cap * cap;
+  bool sliding = spring_sq > cap_sq;
+  if (dt == 0.0 && std::fabs(spring_sq - cap_sq) <= SETUP_CAP_TOLERANCE * cap_sq) {
+    double loading = 0.0;
+    for (int k = 0; k < N; k++) loading += angle[k] * rate[k];
+    sliding = loading >= 0.0;
+  }
+  if (sliding) {
+    // angle = 0 only on a zero cap (coefficient 0): no torque.
+    const double scale = angle_sq > 0.0 ? cap / (stiffness * std::sqrt(angle_sq)) : 0.0;
     for (int k = 0; k < N; k++) {
       angle[k] *= scale;
       torque[k] = -stiffness * angle[k];

@@ -68,3 +68,36 @@ TEST(ContactTorqueLaw, StiffnessesScaleAsTheCubeOfTheContactRadius)
   EXPECT_NEAR(dryconv::rolling_stiffness(3.0, 0.1), 4.0 / 3.0 * 3.0 * 1e-3, 1e-15);
   EXPECT_NEAR(dryconv::twisting_stiffness(2.0, 0.2), 16.0 / 3.0 * 2.0 * 8e-3, 1e-15);
 }
+
+TEST(ContactTorqueLaw, AtSetupASpringOnItsCapSlidesWhateverItsLastBit)
+{
+  // dt = 0: a spring left on its cap by the last step, seen an ulp inside or outside of it
+  // (grains moved by round-off between runs), gives the same torque: loaded, it slides (no
+  // dashpot); unloaded, it is elastic (dashpot on).
+  const double k = 2.0, gamma = 0.5, cap = 0.25;
+  const double loading[3] = {0.3, 0.4, 0.1}, unloading[3] = {-0.3, -0.4, 0.1};
+  for (const double *rate : {loading, unloading}) {
+    double torques[3][3];
+    const double factors[3] = {1.0 - 4e-16, 1.0, 1.0 + 4e-16};
+    bool slid[3];
+    for (int f = 0; f < 3; f++) {
+      double angle[3] = {0.6 * cap / k * factors[f], 0.8 * cap / k * factors[f], 0.0};
+      slid[f] = dryconv::spring_dashpot_torque<3>(angle, rate, k, gamma, cap, 0.0, torques[f]);
+    }
+    for (int f = 1; f < 3; f++) {
+      EXPECT_EQ(slid[f], slid[0]);
+      for (int d = 0; d < 3; d++) EXPECT_NEAR(torques[f][d], torques[0][d], 1e-15);
+    }
+    EXPECT_EQ(slid[0], rate == loading);
+    const double dashpot_z = slid[0] ? 0.0 : -gamma * rate[2];
+    EXPECT_NEAR(torques[1][2], dashpot_z, 1e-15);
+  }
+}
+
+TEST(ContactTorqueLaw, AZeroCapGivesNoTorqueAtSetup)
+{
+  double angle[3] = {0.0, 0.0, 0.0}, torque[3];
+  const double rate[3] = {1.0, 0.0, 0.0};
+  dryconv::spring_dashpot_torque<3>(angle, rate, 2.0, 0.5, 0.0, 0.0, torque);
+  for (int d = 0; d < 3; d++) EXPECT_EQ(torque[d], 0.0);
+}

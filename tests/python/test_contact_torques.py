@@ -210,6 +210,31 @@ def test_rolling_history_follows_grains_across_ranks_and_periodic_images(driver,
             assert row["t2x"] == pytest.approx(-twist, rel=1e-9, abs=1e-18)
 
 
+def test_rolling_history_keeps_its_sign_when_the_pair_is_listed_the_other_way(driver, tmp_path):
+    """Sorting the grains by space at every step: once grain 2 has wrapped first, it comes
+    first in memory and the pair is listed as (2, 1) instead of (1, 2) (seen with a debug print
+    of the neighbour list: (1, 2) up to step 5040, both views across the periodic boundary
+    then, (2, 1) from step 6300). LIGGGHTS hands over the history with the newton flags of
+    history_args: the torques keep following -k theta(t) on both grains."""
+    steps = 10000
+    script, w = rolling_pair_script(tmp_path, steps, moving=True)
+    script = script.replace("fix             carry",
+                            "atom_modify     sort 1 0.5\nfix             carry")
+    _, out = run_driver(tmp_path, script)
+    rows = thermo_rows(out)
+    _, a, _ = contact()
+    k = 4.0 / 3.0 * YSTAR * a**3
+    k_twist = 16.0 / 3.0 * GSTAR * a**3
+    assert len(rows) == 11
+    for row in rows:
+        roll = -k * 2 * w * row["Step"] * DT
+        twist = -k_twist * 0.5 * w * row["Step"] * DT
+        assert row["t1y"] == pytest.approx(roll, rel=1e-9, abs=1e-18)
+        assert row["t2y"] == pytest.approx(-roll, rel=1e-9, abs=1e-18)
+        assert row["t1x"] == pytest.approx(twist, rel=1e-9, abs=1e-18)
+        assert row["t2x"] == pytest.approx(-twist, rel=1e-9, abs=1e-18)
+
+
 @pytest.mark.parametrize("torques, line", [
     ("none", None),
     ("rolling", "fix torques all contact/torques rolling yes twisting no"),
@@ -233,13 +258,65 @@ def test_unknown_torque_switch_is_refused(tmp_path):
 def test_sheared_flow_with_torques_is_the_same_on_one_and_two_ranks(tmp_path):
     """As the test of the bare cell (test_servo_cell.py), with both torques on: any contact
     whose history is handed between ranks with a wrong sign shows up at once. Compared over the
-    warm-up, which runs in one process (no restart in between)."""
+    warm-up and over the part that starts from its restart."""
     from mechanics_summary import read_timeseries
     from test_servo_cell import run_case as run_small
     case = ["--I", "0.1", "--N", "300", "--strain", "0.1", "--seed", "3",
             "--torques", "rolling_twisting", "--warmup-strain", "0.3"]
-    a = read_timeseries(run_small(tmp_path, 1, case) / "timeseries.prepare.dat")
-    b = read_timeseries(run_small(tmp_path, 2, case) / "timeseries.prepare.dat")
-    assert len(a["strain"]) > 20
-    for key in ("height", "nu", "sigma_yy", "sigma_xy", "z"):
-        np.testing.assert_allclose(b[key], a[key], rtol=1e-8)
+    one, two = run_small(tmp_path, 1, case), run_small(tmp_path, 2, case)
+    for name, rows in (("timeseries.prepare.dat", 20), ("timeseries.dat", 5)):
+        a, b = read_timeseries(one / name), read_timeseries(two / name)
+        assert len(a["strain"]) > rows
+        for key in ("height", "nu", "sigma_yy", "sigma_xy", "z"):
+            np.testing.assert_allclose(b[key], a[key], rtol=1e-8)
+
+
+def checkpoint_pair(tmp_path, torques):
+    """The warm-up input of a small sheared case (run once by run_case), as two inputs that
+    then run 3 steps dumping every torque: `run 3` then `write_restart`, and the reverse."""
+    import glob
+    import run_case
+    assert run_case.main(["--I=0.1", "--N=300", "--strain=0.01", f"--torques={torques}",
+                          "--warmup-strain=0", "--seed=3", "--cases-dir", str(tmp_path),
+                          "--name", "c"]) == 0
+    prepared, = glob.glob(str(tmp_path / "prepared" / "*"  / "packing.data"))
+    (tmp_path / "packing.data").write_text(open(prepared).read())
+    warmup = (tmp_path / "c" / "in.prepare").read_text()
+    restart = "write_restart   prepared.restart\n"
+    assert warmup.endswith(restart)
+    body = warmup[: -len(restart)]
+
+    def steps(name):
+        return (f"dump            tq all custom 1 {name}.dump id tqx tqy tqz\n"
+                f'dump_modify     tq sort id format "%d %.17g %.17g %.17g"\n'
+                "run             3\nundump          tq\n")
+    return body + steps("plain") + restart, body + restart + steps("checkpointed")
+
+
+def dumped_torques(path):
+    """Torques of each dumped step, rows sorted by id: {step: array (N, 4)}."""
+    blocks, lines = {}, path.read_text().splitlines()
+    k = 0
+    while k < len(lines):
+        step, count = int(lines[k + 1]), int(lines[k + 3])
+        start = k + 9
+        blocks[step] = np.loadtxt(lines[start:start + count], ndmin=2)
+        k = start + count
+    return blocks
+
+
+@pytest.mark.parametrize("torques", ["rolling", "rolling_twisting"])
+def test_writing_a_restart_leaves_the_torques_alone(driver, tmp_path, torques):
+    """A spring that slid at its cap in the last step sits on the cap to round-off, and writing
+    a restart moves the grains by an ulp (x -> lamda -> x). The run's setup must not decide
+    sliding (dashpot on or off) by that last bit."""
+    plain, checkpointed = checkpoint_pair(tmp_path, torques)
+    run_driver(tmp_path, plain)
+    run_driver(tmp_path, checkpointed)
+    a = dumped_torques(tmp_path / "plain.dump")
+    b = dumped_torques(tmp_path / "checkpointed.dump")
+    assert sorted(a) == sorted(b) and len(a) == 4      # the setup, then 3 steps
+    for step in a:
+        assert a[step].shape == (300, 4)
+        scale = np.abs(a[step][:, 1:]).max()
+        np.testing.assert_allclose(b[step][:, 1:], a[step][:, 1:], rtol=0, atol=1e-11 * scale)
