@@ -40,6 +40,12 @@ inline double twisting_stiffness(double gstar, double contact_radius)
 //   M_dashpot = -gamma rate while the spring is elastic, 0 while it slides.
 // N components (3 for rolling, 1 for twisting). Returns true when the cap was reached.
 //
+// Energies of the step (TorqueEnergy): held = k |angle|^2 / 2 before it (the angle it starts
+// from at this step's k); stored = |M_spring|^2 / (2 k) = k |angle|^2 / 2 after it;
+// dissipated = gamma |rate|^2 dt by the dashpot (the work of its torque over the turned angle
+// rate dt), or cap * slip at the cap, slip = |angle + rate dt| - cap / k the plastic part of
+// the turned angle (the work of the capped torque over it).
+//
 // dt = 0 (a run's setup: the torques of the stored angles) is the limit dt -> 0+ of a step. A
 // spring that slid in the last step sits on its cap to round-off, and LIGGGHTS moves the grains
 // by an ulp between runs (x -> lamda -> x in write_restart and in the setup), so "k |angle| >
@@ -48,15 +54,24 @@ inline double twisting_stiffness(double gstar, double contact_radius)
 // loaded, angle . rate >= 0 (Ai et al.'s plastic loading condition).
 constexpr double SETUP_CAP_TOLERANCE = 1e-9;
 
+struct TorqueEnergy {
+  double held = 0.0;
+  double stored = 0.0;
+  double dissipated = 0.0;
+};
+
 template <int N>
 inline bool spring_dashpot_torque(double *angle, const double *rate, double stiffness,
-                                  double dashpot, double cap, double dt, double *torque)
+                                  double dashpot, double cap, double dt, double *torque,
+                                  TorqueEnergy *energy = nullptr)
 {
-  double angle_sq = 0.0;
+  double angle_sq = 0.0, held_sq = 0.0;
   for (int k = 0; k < N; k++) {
+    held_sq += angle[k] * angle[k];
     angle[k] += rate[k] * dt;
     angle_sq += angle[k] * angle[k];
   }
+  if (energy) energy->held = 0.5 * stiffness * held_sq;
   const double spring_sq = stiffness * stiffness * angle_sq, cap_sq = cap * cap;
   bool sliding = spring_sq > cap_sq;
   if (dt == 0.0 && std::fabs(spring_sq - cap_sq) <= SETUP_CAP_TOLERANCE * cap_sq) {
@@ -66,14 +81,29 @@ inline bool spring_dashpot_torque(double *angle, const double *rate, double stif
   }
   if (sliding) {
     // angle = 0 only on a zero cap (coefficient 0): no torque.
-    const double scale = angle_sq > 0.0 ? cap / (stiffness * std::sqrt(angle_sq)) : 0.0;
+    const double norm = std::sqrt(angle_sq);
+    const double scale = angle_sq > 0.0 ? cap / (stiffness * norm) : 0.0;
     for (int k = 0; k < N; k++) {
       angle[k] *= scale;
       torque[k] = -stiffness * angle[k];
     }
+    if (energy) {
+      const double elastic = angle_sq > 0.0 ? cap / stiffness : 0.0;
+      energy->stored = 0.5 * cap * elastic;
+      // on the cap at a setup the slip is round-off of either sign: keep it >= 0
+      energy->dissipated = cap * std::fmax(norm - elastic, 0.0);
+    }
     return true;
   }
-  for (int k = 0; k < N; k++) torque[k] = -stiffness * angle[k] - dashpot * rate[k];
+  double rate_sq = 0.0;
+  for (int k = 0; k < N; k++) {
+    torque[k] = -stiffness * angle[k] - dashpot * rate[k];
+    rate_sq += rate[k] * rate[k];
+  }
+  if (energy) {
+    energy->stored = 0.5 * stiffness * angle_sq;
+    energy->dissipated = dashpot * rate_sq * dt;
+  }
   return false;
 }
 

@@ -30,7 +30,10 @@ const int TWISTING_SLOTS = 1;
 const double DEFAULT_DAMPING = 0.3;
 const double TWIST_FRICTION_FACTOR = 3.0 * M_PI / 16.0;
 const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 for a solid sphere
-enum { OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_COUNT };
+enum {
+  OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_STORED, OUT_DISSIPATED,
+  OUT_EXCHANGED, OUT_COUNT
+};
 
 bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 {
@@ -44,7 +47,8 @@ bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rolling_(true), twisting_(true), rolling_coefficient_(-1.0),
     twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), pair_(nullptr),
-    history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0)
+    history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0), stored_energy_(0.0),
+    dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -73,6 +77,7 @@ FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
   size_vector = OUT_COUNT;
   global_freq = 1;
   extvector = 0;
+  restart_global = 1;  // the cumulative energies [5], [6]
 }
 
 int FixContactTorques::setmask()
@@ -168,6 +173,8 @@ void FixContactTorques::apply_torques(bool advance)
   // Local sums and copies: the compiler cannot keep members or history slots in registers
   // across the stores to torque[] (they might alias).
   double contacts = 0.0, rolling_sliding = 0.0, twisting_sliding = 0.0;
+  double held = 0.0, stored = 0.0, dissipated = 0.0;
+  dryconv::TorqueEnergy energy;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
@@ -219,17 +226,23 @@ void FixContactTorques::apply_torques(bool advance)
         dryconv::project_onto_plane(angle, normal);
         const bool sliding = dryconv::spring_dashpot_torque<3>(
             angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping_scale,
-            c.rolling_cap * a_force, dt, moment);
+            c.rolling_cap * a_force, dt, moment, &energy);
         for (int k = 0; k < ROLLING_SLOTS; k++) slots[k] = angle[k];
         rolling_sliding += sliding * share;
+        held += energy.held * share;
+        stored += energy.stored * share;
+        dissipated += energy.dissipated * share;
       }
       if (twisting_) {
         double twist, angle = slots[twist_slot];
         const bool sliding = dryconv::spring_dashpot_torque<1>(
             &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping_scale,
-            c.twisting_cap * a_force, dt, &twist);
+            c.twisting_cap * a_force, dt, &twist, &energy);
         slots[twist_slot] = angle;
         twisting_sliding += sliding * share;
+        held += energy.held * share;
+        stored += energy.stored * share;
+        dissipated += energy.dissipated * share;
         for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
       }
       // A pure couple: equal and opposite on the two grains (newton off: j only if owned).
@@ -241,14 +254,48 @@ void FixContactTorques::apply_torques(bool advance)
   contacts_ = contacts;
   sliding_contacts_[0] = rolling_sliding;
   sliding_contacts_[1] = twisting_sliding;
+  // [6]: what the springs hold at the start of this step (the last step's angles at this
+  // step's stiffness, in this step's contacts) less what they held at the end of the last one.
+  // Also between runs (grains displaced), but not at the first call of this fix (after a
+  // read_restart, [4] of the last step is not in memory: the setup's [4] starts the count).
+  if (seen_a_step_) exchanged_energy_ += held - stored_energy_;
+  seen_a_step_ = true;
+  stored_energy_ = stored;
+  dissipated_energy_ += dissipated;
 }
 
 double FixContactTorques::compute_vector(int index)
 {
-  // 1: contacts; 2, 3: fractions of them whose rolling, twisting spring is at its cap.
-  double local[OUT_COUNT] = {contacts_, sliding_contacts_[0], sliding_contacts_[1]};
+  // 1: contacts; 2, 3: fractions of them whose rolling, twisting spring is at its cap;
+  // 4: energy stored in the springs; 5, 6: energy dissipated, and gained other than by the
+  // rotation, since the fix was created (fix_contact_torques.h).
+  double local[OUT_COUNT] = {contacts_, sliding_contacts_[0], sliding_contacts_[1],
+                             stored_energy_, dissipated_energy_, exchanged_energy_};
   double global[OUT_COUNT];
   MPI_Allreduce(local, global, OUT_COUNT, MPI_DOUBLE, MPI_SUM, world);
-  if (index == OUT_CONTACTS) return global[OUT_CONTACTS];
-  return global[OUT_CONTACTS] > 0.0 ? global[index] / global[OUT_CONTACTS] : 0.0;
+  if (index == OUT_ROLLING_SLIDING || index == OUT_TWISTING_SLIDING)
+    return global[OUT_CONTACTS] > 0.0 ? global[index] / global[OUT_CONTACTS] : 0.0;
+  return global[index];
+}
+
+void FixContactTorques::write_restart(FILE *fp)
+{
+  // Called on every rank; rank 0 writes the sum, as LAMMPS fixes with a global state do.
+  const double local[2] = {dissipated_energy_, exchanged_energy_};
+  double total[2];
+  MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me == 0) {
+    const int size = sizeof(total);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(total, sizeof(double), 2, fp);
+  }
+}
+
+void FixContactTorques::restart(char *buf)
+{
+  // The sums are kept on rank 0 only, so that the ranks still add up to them.
+  double total[2];
+  std::memcpy(total, buf, sizeof(total));
+  dissipated_energy_ = comm->me == 0 ? total[0] : 0.0;
+  exchanged_energy_ = comm->me == 0 ? total[1] : 0.0;
 }

@@ -13,9 +13,30 @@
 // mu come from the same property/global fixes as the pair style's. The accumulated angles are
 // kept per contact in the pair's contact history (extra slots), so LIGGGHTS carries them across
 // neighbour rebuilds, processor boundaries, periodic images and restarts.
+//
+// Global vector (thermo f_ID[k]; sums over the ranks, a contact with a ghost counted once):
+//   [1] contacts with both grains overlapping
+//   [2], [3] fractions of them whose rolling, twisting spring is at its cap
+//   [4] energy stored in the springs of this step's contacts: sum over contacts and over the
+//       two springs of |M_spring|^2 / (2 k) = k |theta|^2 / 2, with M_spring and k = 4/3 Y* a^3
+//       or 16/3 G* a^3 of this step (a = sqrt(R* delta) at this step's positions), theta the
+//       elastic angle after the step (|M_spring| <= the cap)
+//   [5] energy dissipated since the fix was created (kept across restarts): the sum over steps
+//       and contacts of gamma |rate|^2 dt (dashpot, elastic steps) and of cap * slip (at the
+//       cap; slip = |theta + rate dt| - cap / k, the plastic part of the step's rotation).
+//   [6] energy the springs gained other than by the relative rotation, since the fix was
+//       created (kept across restarts; < 0: lost): the sum over steps (and runs' setups) of
+//       (the last step's angles, normal part removed, at this step's k in this step's
+//       contacts) less ([4] of the last step). It is k changing with the overlap while theta is held, theta's normal part
+//       removed as the contact turns, and the springs of contacts that open. The torque
+//       applies no force, so this energy comes from nowhere: per step, the work of the
+//       relative rotations on the torques = d[4] + d[5] - d[6] to the integration order, and
+//       kinetic + [4] + [5] - [6] (+ the pair's energies) is conserved.
+//   [4], [5] >= 0.
 #ifndef DRYCONV_FIX_CONTACT_TORQUES_H
 #define DRYCONV_FIX_CONTACT_TORQUES_H
 
+#include <cstdio>
 #include <vector>
 
 #include "fix.h"
@@ -32,6 +53,8 @@ class FixContactTorques : public Fix {
   int n_history_extra() override;
   bool history_args(char **args) override;
   double compute_vector(int index) override;
+  void write_restart(FILE *fp) override;
+  void restart(char *buf) override;
 
  private:
   void apply_torques(bool advance);
@@ -57,6 +80,10 @@ class FixContactTorques : public Fix {
   int history_offset_;  // first of our slots in each contact's history
   double sliding_contacts_[2];  // this rank's contacts at the rolling, twisting cap
   double contacts_;
+  double stored_energy_;      // this rank's share of [4], this step
+  double dissipated_energy_;  // this rank's share of [5], summed over its steps
+  double exchanged_energy_;   // of [6]; only the sum over the ranks has a meaning
+  bool seen_a_step_;          // stored_energy_ holds [4] of an earlier call
 };
 
 }  // namespace LAMMPS_NS

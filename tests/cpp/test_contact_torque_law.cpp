@@ -101,3 +101,23 @@ TEST(ContactTorqueLaw, AZeroCapGivesNoTorqueAtSetup)
   dryconv::spring_dashpot_torque<3>(angle, rate, 2.0, 0.5, 0.0, 0.0, torque);
   for (int d = 0; d < 3; d++) EXPECT_EQ(torque[d], 0.0);
 }
+
+TEST(ContactTorqueLaw, EnergiesOfAnElasticAndOfASlidingStep)
+{
+  const double k = 2.0, gamma = 0.5, dt = 1e-2;
+  const double rate[3] = {1.0, -2.0, 0.5};
+  double angle[3] = {0.01, 0.02, 0.0}, torque[3];
+  dryconv::TorqueEnergy e;
+  EXPECT_FALSE(dryconv::spring_dashpot_torque<3>(angle, rate, k, gamma, 1.0, dt, torque, &e));
+  EXPECT_NEAR(e.held, 0.5 * k * (0.01 * 0.01 + 0.02 * 0.02), 1e-18);
+  const double after = 0.02 * 0.02 + 0.0 * 0.0 + 0.005 * 0.005;  // angle + rate dt
+  EXPECT_NEAR(e.stored, 0.5 * k * after, 1e-18);
+  EXPECT_NEAR(e.dissipated, gamma * 5.25 * dt, 1e-18);          // |rate|^2 = 5.25
+
+  // Far beyond a cap of 0.01: the angle 0.5 turns by 0.5 + 0.01 along itself.
+  double along[1] = {0.5}, twist;
+  const double spin = 1.0;
+  EXPECT_TRUE(dryconv::spring_dashpot_torque<1>(along, &spin, k, gamma, 0.01, dt, &twist, &e));
+  EXPECT_NEAR(e.stored, 0.01 * 0.01 / (2 * k), 1e-18);
+  EXPECT_NEAR(e.dissipated, 0.01 * (0.51 - 0.01 / k), 1e-16);  // cap * slip
+}
