@@ -79,7 +79,7 @@ inline bool spring_dashpot_torque(double *angle, const double *rate, double stif
     for (int k = 0; k < N; k++) loading += angle[k] * rate[k];
     sliding = loading >= 0.0;
   }
-  if (sliding) {
+  if (__builtin_expect(sliding, 0)) {  // rare (0.5 % rolling, 3 % twisting in a dense flow)
     // angle = 0 only on a zero cap (coefficient 0): no torque.
     const double norm = std::sqrt(angle_sq);
     const double scale = angle_sq > 0.0 ? cap / (stiffness * norm) : 0.0;
@@ -88,7 +88,7 @@ inline bool spring_dashpot_torque(double *angle, const double *rate, double stif
       torque[k] = -stiffness * angle[k];
     }
     if (energy) {
-      const double elastic = angle_sq > 0.0 ? cap / stiffness : 0.0;
+      const double elastic = scale * norm;  // cap / k, without a second division
       energy->stored = 0.5 * cap * elastic;
       // on the cap at a setup the slip is round-off of either sign: keep it >= 0
       energy->dissipated = cap * std::fmax(norm - elastic, 0.0);

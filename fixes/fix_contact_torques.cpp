@@ -35,6 +35,33 @@ enum {
   OUT_EXCHANGED, OUT_COUNT
 };
 
+// Pass 2 of apply_torques: the geometry of n contacts, one column per quantity. Free of
+// branches and aliasing (restrict), so that the compiler runs it in SIMD lanes.
+void contact_geometry(int n, double twice_eta, const double *__restrict rsq,
+                      const double *__restrict radsum, const double *__restrict radius_product,
+                      const double *__restrict inertia_product,
+                      const double *__restrict inertia_sum, double *__restrict rinv,
+                      double *__restrict reff, double *__restrict overlap,
+                      double *__restrict a3, double *__restrict damping_scale)
+{
+  for (int k = 0; k < n; k++) {
+    const double r = std::sqrt(rsq[k]);
+    // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
+    const double inv = 1.0 / (r * radsum[k] * inertia_sum[k]);
+    rinv[k] = radsum[k] * inertia_sum[k] * inv;
+    const double r_star = radius_product[k] * r * inertia_sum[k] * inv;
+    const double inertia_eff = inertia_product[k] * r * radsum[k] * inv;
+    const double delta = radsum[k] - r;
+    const double a = dryconv::hertz_contact_radius(r_star, delta);
+    const double a_cubed = a * a * a;
+    reff[k] = r_star;
+    overlap[k] = delta;
+    a3[k] = a_cubed;
+    // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
+    damping_scale[k] = twice_eta * std::sqrt(inertia_eff * a_cubed);
+  }
+}
+
 bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 {
   const std::string word = cur.value(key);
@@ -163,105 +190,201 @@ void FixContactTorques::apply_torques(bool advance)
   double **history = pair_->listgranhistory->firstdouble;
   const int dnum = pair_->dnum();
   const double dt = advance ? update->dt : 0.0;
-  double **x = atom->x, **omega = atom->omega, **torque = atom->torque;
-  const double *radius = atom->radius, *rmass = atom->rmass;
-  const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int twist_slot = rolling_ ? ROLLING_SLOTS : 0;
   const int nslots = n_history_extra();
 
-  // Local sums and copies: the compiler cannot keep members or history slots in registers
-  // across the stores to torque[] (they might alias).
-  double contacts = 0.0, rolling_sliding = 0.0, twisting_sliding = 0.0;
-  double held = 0.0, stored = 0.0, dissipated = 0.0;
-  dryconv::TorqueEnergy energy;
+  // What a contact reads of its grains, one cache line per grain instead of four arrays
+  // (x, radius, rmass, omega), for the owned grains and the ghosts.
+  const int nall = atom->nlocal + atom->nghost;
+  if (static_cast<int>(grains_.size()) < nall) grains_.resize(nall + nall / 4);
+  {
+    const double *x = atom->x[0], *omega = atom->omega[0];  // LAMMPS arrays: contiguous
+    const double *radius = atom->radius, *rmass = atom->rmass;
+    Grain *g = grains_.data();
+    for (int i = 0; i < nall; i++) {
+      g[i].x[0] = x[3 * i];
+      g[i].x[1] = x[3 * i + 1];
+      g[i].x[2] = x[3 * i + 2];
+      g[i].radius = radius[i];
+      g[i].inertia = INERTIA_FACTOR * rmass[i] * radius[i] * radius[i];
+      g[i].omega[0] = omega[3 * i];
+      g[i].omega[1] = omega[3 * i + 1];
+      g[i].omega[2] = omega[3 * i + 2];
+    }
+  }
+
+  // Three passes over blocks of contacts (small enough to stay in the L1 cache), so that the
+  // square roots and the division of a contact (a chain of four, which stalled the single
+  // loop) run for many contacts at once, in SIMD lanes:
+  // 1. collect the contacts (pairs the pair style flagged that overlap now);
+  // 2. their geometry: 1/r, R*, delta, a^3 and the dashpot scale (contact_geometry);
+  // 3. the spring-dashpots and the torques, in the order of the neighbour list (torque_block).
+  // The arithmetic of each contact is the single loop's, term by term: same bits.
+  ContactBuffer &b = buffer_;
+  const Grain *g = grains_.data();
+  TorqueSums sums;
+  int n = 0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
     const int *touched = pair_->listgranhistory->firstneigh[i];
-    const double inertia_i = INERTIA_FACTOR * rmass[i] * radius[i] * radius[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      // The pair flags every contact it has seen since the list was built; the history of
-      // the others is zero (LIGGGHTS clears it at each rebuild), so they cost one read.
-      if (!touched[jj]) continue;
+    const int jnum = list->numneigh[i];
+    if (n + jnum > BLOCK) {
+      torque_block(n, dt, sums);
+      n = 0;
+    }
+    b.reserve(n + jnum);
+    const Grain gi = g[i];
+    double *history_i = history[i] + history_offset_;
+    // The pair flags every contact it has seen since the list was built; the history of the
+    // others is zero (LIGGGHTS clears it at each rebuild). Their indices first, without a
+    // branch (about 60 % of the listed pairs are flagged: a branch would be unpredictable).
+    int *flagged = b.flagged.data();
+    int m = 0;
+    for (int jj = 0; jj < jnum; jj++) {
+      flagged[m] = jj;
+      m += touched[jj] != 0;
+    }
+    for (int f = 0; f < m; f++) {
+      const int jj = flagged[f];
       const int j = jlist[jj] & NEIGHMASK;
-      double *slots = &history[i][dnum * jj + history_offset_];
-      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double radsum = radius[i] + radius[j];
+      const Grain &gj = g[j];
+      double *slots = history_i + dnum * jj;
+      const double dx = gi.x[0] - gj.x[0], dy = gi.x[1] - gj.x[1], dz = gi.x[2] - gj.x[2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = gi.radius + gj.radius;
       if (rsq >= radsum * radsum) {
         // Out of contact: the springs are unloaded (a new contact starts from zero).
         for (int k = 0; k < nslots; k++) slots[k] = 0.0;
         continue;
       }
-      // A contact with a ghost is seen from both of its owners: count each view as a half.
-      const double share = (j < nlocal) ? 1.0 : 0.5;
-      contacts += share;
-      const double r = std::sqrt(rsq);
-      const double inertia_j = INERTIA_FACTOR * rmass[j] * radius[j] * radius[j];
-      // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
-      const double inertia_sum = inertia_i + inertia_j;
-      const double inv = 1.0 / (r * radsum * inertia_sum);
-      const double rinv = radsum * inertia_sum * inv;
-      const double reff = radius[i] * radius[j] * r * inertia_sum * inv;
-      const double inertia_eff = inertia_i * inertia_j * r * radsum * inv;
-      const double normal[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
-      const double overlap = radsum - r;
-      const double a = dryconv::hertz_contact_radius(reff, overlap);
-      const double a3 = a * a * a;
-      const ContactConstants &c = constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
-      // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
-      const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
-      // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
-      const double damping_scale = 2.0 * damping_ratio_ * std::sqrt(inertia_eff * a3);
-
-      const double wrel[3] = {omega[i][0] - omega[j][0], omega[i][1] - omega[j][1],
-                              omega[i][2] - omega[j][2]};
-      const double spin = wrel[0] * normal[0] + wrel[1] * normal[1] + wrel[2] * normal[2];
-      double moment[3] = {0.0, 0.0, 0.0};
-      if (rolling_) {
-        const double roll_rate[3] = {wrel[0] - spin * normal[0], wrel[1] - spin * normal[1],
-                                     wrel[2] - spin * normal[2]};
-        double angle[3] = {slots[0], slots[1], slots[2]};
-        dryconv::project_onto_plane(angle, normal);
-        const bool sliding = dryconv::spring_dashpot_torque<3>(
-            angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping_scale,
-            c.rolling_cap * a_force, dt, moment, &energy);
-        for (int k = 0; k < ROLLING_SLOTS; k++) slots[k] = angle[k];
-        rolling_sliding += sliding * share;
-        held += energy.held * share;
-        stored += energy.stored * share;
-        dissipated += energy.dissipated * share;
-      }
-      if (twisting_) {
-        double twist, angle = slots[twist_slot];
-        const bool sliding = dryconv::spring_dashpot_torque<1>(
-            &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping_scale,
-            c.twisting_cap * a_force, dt, &twist, &energy);
-        slots[twist_slot] = angle;
-        twisting_sliding += sliding * share;
-        held += energy.held * share;
-        stored += energy.stored * share;
-        dissipated += energy.dissipated * share;
-        for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
-      }
-      // A pure couple: equal and opposite on the two grains (newton off: j only if owned).
-      for (int d = 0; d < 3; d++) torque[i][d] += moment[d];
-      if (j < nlocal)
-        for (int d = 0; d < 3; d++) torque[j][d] -= moment[d];
+      b.i[n] = i;
+      b.j[n] = j;
+      b.slots[n] = slots;
+      b.del[3 * n] = dx;
+      b.del[3 * n + 1] = dy;
+      b.del[3 * n + 2] = dz;
+      b.wrel[3 * n] = gi.omega[0] - gj.omega[0];
+      b.wrel[3 * n + 1] = gi.omega[1] - gj.omega[1];
+      b.wrel[3 * n + 2] = gi.omega[2] - gj.omega[2];
+      b.rsq[n] = rsq;
+      b.radsum[n] = radsum;
+      b.radius_product[n] = gi.radius * gj.radius;
+      b.inertia_product[n] = gi.inertia * gj.inertia;
+      b.inertia_sum[n] = gi.inertia + gj.inertia;
+      n++;
     }
   }
-  contacts_ = contacts;
-  sliding_contacts_[0] = rolling_sliding;
-  sliding_contacts_[1] = twisting_sliding;
+  torque_block(n, dt, sums);
+
+  contacts_ = sums.contacts;
+  sliding_contacts_[0] = sums.rolling_sliding;
+  sliding_contacts_[1] = sums.twisting_sliding;
   // [6]: what the springs hold at the start of this step (the last step's angles at this
   // step's stiffness, in this step's contacts) less what they held at the end of the last one.
   // Also between runs (grains displaced), but not at the first call of this fix (after a
   // read_restart, [4] of the last step is not in memory: the setup's [4] starts the count).
-  if (seen_a_step_) exchanged_energy_ += held - stored_energy_;
+  if (seen_a_step_) exchanged_energy_ += sums.held - stored_energy_;
   seen_a_step_ = true;
-  stored_energy_ = stored;
-  dissipated_energy_ += dissipated;
+  stored_energy_ = sums.stored;
+  dissipated_energy_ += sums.dissipated;
+}
+
+void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
+{
+  ContactBuffer &b = buffer_;
+  contact_geometry(n, 2.0 * damping_ratio_, b.rsq.data(), b.radsum.data(),
+                   b.radius_product.data(), b.inertia_product.data(), b.inertia_sum.data(),
+                   b.rinv.data(), b.reff.data(), b.overlap.data(), b.a3.data(),
+                   b.damping_scale.data());
+
+  double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int twist_slot = rolling_ ? ROLLING_SLOTS : 0;
+  const int *ci = b.i.data(), *cj = b.j.data();
+  double *const *cslots = b.slots.data();
+  const double *__restrict del = b.del.data(), *__restrict wrel_k = b.wrel.data();
+  const double *__restrict rinv_k = b.rinv.data(), *__restrict reff_k = b.reff.data();
+  const double *__restrict overlap_k = b.overlap.data(), *__restrict a3_k = b.a3.data();
+  const double *__restrict damping_k = b.damping_scale.data();
+  // Local sums and constants: the compiler cannot keep members in registers across the
+  // stores to torque[] and to the history (they might alias).
+  double contacts = sums.contacts, rolling_sliding = sums.rolling_sliding;
+  double twisting_sliding = sums.twisting_sliding;
+  double held = sums.held, stored = sums.stored, dissipated = sums.dissipated;
+  dryconv::TorqueEnergy energy;
+  const bool one_type = ntypes_ == 1;
+  const ContactConstants only = constants_[0];
+  for (int k = 0; k < n; k++) {
+    const int i = ci[k], j = cj[k];
+    double *slots = cslots[k];
+    // A contact with a ghost is seen from both of its owners: count each view as a half.
+    const double share = (j < nlocal) ? 1.0 : 0.5;
+    contacts += share;
+    const double rinv = rinv_k[k], reff = reff_k[k], overlap = overlap_k[k], a3 = a3_k[k];
+    const double damping_scale = damping_k[k];
+    const double normal[3] = {del[3 * k] * rinv, del[3 * k + 1] * rinv, del[3 * k + 2] * rinv};
+    const ContactConstants c =
+        one_type ? only : constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
+    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
+    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
+
+    const double wrel[3] = {wrel_k[3 * k], wrel_k[3 * k + 1], wrel_k[3 * k + 2]};
+    const double spin = wrel[0] * normal[0] + wrel[1] * normal[1] + wrel[2] * normal[2];
+    double moment[3] = {0.0, 0.0, 0.0};
+    if (rolling_) {
+      const double roll_rate[3] = {wrel[0] - spin * normal[0], wrel[1] - spin * normal[1],
+                                   wrel[2] - spin * normal[2]};
+      double angle[3] = {slots[0], slots[1], slots[2]};
+      dryconv::project_onto_plane(angle, normal);
+      const bool sliding = dryconv::spring_dashpot_torque<3>(
+          angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping_scale,
+          c.rolling_cap * a_force, dt, moment, &energy);
+      for (int d = 0; d < ROLLING_SLOTS; d++) slots[d] = angle[d];
+      rolling_sliding += sliding * share;
+      held += energy.held * share;
+      stored += energy.stored * share;
+      dissipated += energy.dissipated * share;
+    }
+    if (twisting_) {
+      double twist, angle = slots[twist_slot];
+      const bool sliding = dryconv::spring_dashpot_torque<1>(
+          &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping_scale,
+          c.twisting_cap * a_force, dt, &twist, &energy);
+      slots[twist_slot] = angle;
+      twisting_sliding += sliding * share;
+      held += energy.held * share;
+      stored += energy.stored * share;
+      dissipated += energy.dissipated * share;
+      for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
+    }
+    // A pure couple: equal and opposite on the two grains (newton off: j only if owned).
+    for (int d = 0; d < 3; d++) torque[3 * i + d] += moment[d];
+    if (j < nlocal)
+      for (int d = 0; d < 3; d++) torque[3 * j + d] -= moment[d];
+  }
+  sums.contacts = contacts;
+  sums.rolling_sliding = rolling_sliding;
+  sums.twisting_sliding = twisting_sliding;
+  sums.held = held;
+  sums.stored = stored;
+  sums.dissipated = dissipated;
+}
+
+void FixContactTorques::ContactBuffer::reserve(int size)
+{
+  if (size <= static_cast<int>(rsq.size())) return;
+  const size_t grown = 2 * static_cast<size_t>(size);  // amortised: few regrowths per run
+  i.resize(grown);
+  j.resize(grown);
+  flagged.resize(grown);
+  slots.resize(grown);
+  del.resize(3 * grown);
+  wrel.resize(3 * grown);
+  for (std::vector<double> *column : {&rsq, &radsum, &radius_product, &inertia_product,
+                                      &inertia_sum, &rinv, &reff, &overlap, &a3,
+                                      &damping_scale})
+    column->resize(grown);
 }
 
 double FixContactTorques::compute_vector(int index)

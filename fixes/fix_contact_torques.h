@@ -76,6 +76,29 @@ class FixContactTorques : public Fix {
   int ntypes_;
   std::vector<ContactConstants> constants_;
 
+  // This step's contacts, one column per quantity (apply_torques' passes); grown, never shrunk.
+  struct ContactBuffer {
+    std::vector<int> i, j;
+    std::vector<int> flagged;     // pass 1: indices in a neighbour list of flagged pairs
+    std::vector<double *> slots;  // the contact's first history slot of ours
+    std::vector<double> del;      // x_i - x_j, 3 per contact
+    std::vector<double> wrel;     // omega_i - omega_j, 3 per contact
+    std::vector<double> rsq, radsum, radius_product, inertia_product, inertia_sum;  // pass 1
+    std::vector<double> rinv, reff, overlap, a3, damping_scale;                     // pass 2
+    void reserve(int size);
+  };
+  ContactBuffer buffer_;
+  struct alignas(64) Grain {  // what a contact reads of a grain: one cache line
+    double x[3], radius, inertia, omega[3];
+  };
+  std::vector<Grain> grains_;  // owned grains, then ghosts
+  static constexpr int BLOCK = 256;  // contacts per block: their columns fit in L1
+  struct TorqueSums {
+    double contacts = 0.0, rolling_sliding = 0.0, twisting_sliding = 0.0;
+    double held = 0.0, stored = 0.0, dissipated = 0.0;
+  };
+  void torque_block(int n, double dt, TorqueSums &sums);
+
   class PairGran *pair_;
   int history_offset_;  // first of our slots in each contact's history
   double sliding_contacts_[2];  // this rank's contacts at the rolling, twisting cap
