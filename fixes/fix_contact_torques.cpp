@@ -260,12 +260,12 @@ void FixContactTorques::apply_torques(bool advance)
       b.i[n] = i;
       b.j[n] = j;
       b.slots[n] = slots;
-      b.del[3 * n] = dx;
-      b.del[3 * n + 1] = dy;
-      b.del[3 * n + 2] = dz;
-      b.wrel[3 * n] = gi.omega[0] - gj.omega[0];
-      b.wrel[3 * n + 1] = gi.omega[1] - gj.omega[1];
-      b.wrel[3 * n + 2] = gi.omega[2] - gj.omega[2];
+      b.del[0][n] = dx;
+      b.del[1][n] = dy;
+      b.del[2][n] = dz;
+      b.wrel[0][n] = gi.omega[0] - gj.omega[0];
+      b.wrel[1][n] = gi.omega[1] - gj.omega[1];
+      b.wrel[2][n] = gi.omega[2] - gj.omega[2];
       b.rsq[n] = rsq;
       b.radsum[n] = radsum;
       b.radius_product[n] = gi.radius * gj.radius;
@@ -296,50 +296,54 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
                    b.radius_product.data(), b.inertia_product.data(), b.inertia_sum.data(),
                    b.rinv.data(), b.reff.data(), b.overlap.data(), b.a3.data(),
                    b.damping_scale.data());
+  const bool one_type = ntypes_ == 1;
+  if (!one_type) {
+    const int *type = atom->type;
+    for (int k = 0; k < n; k++)
+      b.pair_type[k] = (type[b.i[k]] - 1) * ntypes_ + (type[b.j[k]] - 1);
+  }
+  (one_type ? spring_constants<true> : spring_constants<false>)(
+      n, constants_.data(), b.pair_type.data(), b.del[0].data(), b.del[1].data(),
+      b.del[2].data(), b.wrel[0].data(), b.wrel[1].data(), b.wrel[2].data(), b.rinv.data(),
+      b.reff.data(), b.overlap.data(), b.a3.data(), b.damping_scale.data(), b.normal[0].data(),
+      b.normal[1].data(), b.normal[2].data(), b.spin.data(), b.roll_rate[0].data(),
+      b.roll_rate[1].data(), b.roll_rate[2].data(), b.roll_stiffness.data(),
+      b.roll_dashpot.data(), b.roll_cap.data(), b.twist_stiffness.data(),
+      b.twist_dashpot.data(), b.twist_cap.data());
 
+  // Pass 3b: what needs the contact's history, one contact after the other.
   double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain
-  const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int twist_slot = rolling_ ? ROLLING_SLOTS : 0;
   const int *ci = b.i.data(), *cj = b.j.data();
   double *const *cslots = b.slots.data();
-  const double *__restrict del = b.del.data(), *__restrict wrel_k = b.wrel.data();
-  const double *__restrict rinv_k = b.rinv.data(), *__restrict reff_k = b.reff.data();
-  const double *__restrict overlap_k = b.overlap.data(), *__restrict a3_k = b.a3.data();
-  const double *__restrict damping_k = b.damping_scale.data();
-  // Local sums and constants: the compiler cannot keep members in registers across the
-  // stores to torque[] and to the history (they might alias).
+  const double *__restrict nx = b.normal[0].data(), *__restrict ny = b.normal[1].data();
+  const double *__restrict nz = b.normal[2].data(), *__restrict spin_k = b.spin.data();
+  const double *__restrict rx = b.roll_rate[0].data(), *__restrict ry = b.roll_rate[1].data();
+  const double *__restrict rz = b.roll_rate[2].data();
+  const double *__restrict kr = b.roll_stiffness.data(), *__restrict gr = b.roll_dashpot.data();
+  const double *__restrict cr = b.roll_cap.data(), *__restrict kt = b.twist_stiffness.data();
+  const double *__restrict gt = b.twist_dashpot.data(), *__restrict ct = b.twist_cap.data();
+  // Local sums: the compiler cannot keep members in registers across the stores to torque[]
+  // and to the history (they might alias).
   double contacts = sums.contacts, rolling_sliding = sums.rolling_sliding;
   double twisting_sliding = sums.twisting_sliding;
   double held = sums.held, stored = sums.stored, dissipated = sums.dissipated;
   dryconv::TorqueEnergy energy;
-  const bool one_type = ntypes_ == 1;
-  const ContactConstants only = constants_[0];
   for (int k = 0; k < n; k++) {
     const int i = ci[k], j = cj[k];
     double *slots = cslots[k];
     // A contact with a ghost is seen from both of its owners: count each view as a half.
     const double share = (j < nlocal) ? 1.0 : 0.5;
     contacts += share;
-    const double rinv = rinv_k[k], reff = reff_k[k], overlap = overlap_k[k], a3 = a3_k[k];
-    const double damping_scale = damping_k[k];
-    const double normal[3] = {del[3 * k] * rinv, del[3 * k + 1] * rinv, del[3 * k + 2] * rinv};
-    const ContactConstants c =
-        one_type ? only : constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
-    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
-    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
-
-    const double wrel[3] = {wrel_k[3 * k], wrel_k[3 * k + 1], wrel_k[3 * k + 2]};
-    const double spin = wrel[0] * normal[0] + wrel[1] * normal[1] + wrel[2] * normal[2];
+    const double normal[3] = {nx[k], ny[k], nz[k]};
     double moment[3] = {0.0, 0.0, 0.0};
     if (rolling_) {
-      const double roll_rate[3] = {wrel[0] - spin * normal[0], wrel[1] - spin * normal[1],
-                                   wrel[2] - spin * normal[2]};
+      const double roll_rate[3] = {rx[k], ry[k], rz[k]};
       double angle[3] = {slots[0], slots[1], slots[2]};
       dryconv::project_onto_plane(angle, normal);
-      const bool sliding = dryconv::spring_dashpot_torque<3>(
-          angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping_scale,
-          c.rolling_cap * a_force, dt, moment, &energy);
+      const bool sliding = dryconv::spring_dashpot_torque<3>(angle, roll_rate, kr[k], gr[k],
+                                                             cr[k], dt, moment, &energy);
       for (int d = 0; d < ROLLING_SLOTS; d++) slots[d] = angle[d];
       rolling_sliding += sliding * share;
       held += energy.held * share;
@@ -348,9 +352,9 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
     }
     if (twisting_) {
       double twist, angle = slots[twist_slot];
-      const bool sliding = dryconv::spring_dashpot_torque<1>(
-          &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping_scale,
-          c.twisting_cap * a_force, dt, &twist, &energy);
+      const double spin = spin_k[k];
+      const bool sliding = dryconv::spring_dashpot_torque<1>(&angle, &spin, kt[k], gt[k], ct[k],
+                                                             dt, &twist, &energy);
       slots[twist_slot] = angle;
       twisting_sliding += sliding * share;
       held += energy.held * share;
@@ -371,6 +375,46 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
   sums.dissipated = dissipated;
 }
 
+// Pass 3a: the contact normal, the relative rotation rates and the springs' stiffnesses,
+// dashpots and caps of a block, column by column. Static, with restrict arguments: with one
+// grain type, the compiler runs it in SIMD lanes.
+template <bool ONE_TYPE>
+void FixContactTorques::spring_constants(
+    int n, const ContactConstants *table, const int *__restrict pair_type,
+    const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
+    const double *__restrict wx, const double *__restrict wy, const double *__restrict wz,
+    const double *__restrict rinv_k, const double *__restrict reff_k,
+    const double *__restrict overlap_k, const double *__restrict a3_k,
+    const double *__restrict damping_k, double *__restrict nx, double *__restrict ny,
+    double *__restrict nz, double *__restrict spin_k, double *__restrict rx,
+    double *__restrict ry, double *__restrict rz, double *__restrict kr,
+    double *__restrict gr, double *__restrict cr, double *__restrict kt,
+    double *__restrict gt, double *__restrict ct)
+{
+  const ContactConstants only = table[0];
+  for (int k = 0; k < n; k++) {
+    const ContactConstants &c = ONE_TYPE ? only : table[pair_type[k]];
+    const double rinv = rinv_k[k], reff = reff_k[k], overlap = overlap_k[k], a3 = a3_k[k];
+    const double normal[3] = {dx[k] * rinv, dy[k] * rinv, dz[k] * rinv};
+    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
+    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
+    const double spin = wx[k] * normal[0] + wy[k] * normal[1] + wz[k] * normal[2];
+    nx[k] = normal[0];
+    ny[k] = normal[1];
+    nz[k] = normal[2];
+    spin_k[k] = spin;
+    rx[k] = wx[k] - spin * normal[0];
+    ry[k] = wy[k] - spin * normal[1];
+    rz[k] = wz[k] - spin * normal[2];
+    kr[k] = c.rolling_stiffness * a3;
+    gr[k] = c.rolling_sqrt_stiffness * damping_k[k];
+    cr[k] = c.rolling_cap * a_force;
+    kt[k] = c.twisting_stiffness * a3;
+    gt[k] = c.twisting_sqrt_stiffness * damping_k[k];
+    ct[k] = c.twisting_cap * a_force;
+  }
+}
+
 void FixContactTorques::ContactBuffer::reserve(int size)
 {
   if (size <= static_cast<int>(rsq.size())) return;
@@ -378,13 +422,16 @@ void FixContactTorques::ContactBuffer::reserve(int size)
   i.resize(grown);
   j.resize(grown);
   flagged.resize(grown);
+  pair_type.resize(grown);
   slots.resize(grown);
-  del.resize(3 * grown);
-  wrel.resize(3 * grown);
   for (std::vector<double> *column : {&rsq, &radsum, &radius_product, &inertia_product,
                                       &inertia_sum, &rinv, &reff, &overlap, &a3,
-                                      &damping_scale})
+                                      &damping_scale, &spin, &roll_stiffness, &roll_dashpot,
+                                      &roll_cap, &twist_stiffness, &twist_dashpot, &twist_cap})
     column->resize(grown);
+  for (int d = 0; d < 3; d++)
+    for (std::vector<double> *column : {&del[d], &wrel[d], &normal[d], &roll_rate[d]})
+      column->resize(grown);
 }
 
 double FixContactTorques::compute_vector(int index)

@@ -80,11 +80,15 @@ class FixContactTorques : public Fix {
   struct ContactBuffer {
     std::vector<int> i, j;
     std::vector<int> flagged;     // pass 1: indices in a neighbour list of flagged pairs
+    std::vector<int> pair_type;   // index in constants_, with more than one grain type
     std::vector<double *> slots;  // the contact's first history slot of ours
-    std::vector<double> del;      // x_i - x_j, 3 per contact
-    std::vector<double> wrel;     // omega_i - omega_j, 3 per contact
+    std::vector<double> del[3];   // x_i - x_j
+    std::vector<double> wrel[3];  // omega_i - omega_j
     std::vector<double> rsq, radsum, radius_product, inertia_product, inertia_sum;  // pass 1
     std::vector<double> rinv, reff, overlap, a3, damping_scale;                     // pass 2
+    std::vector<double> normal[3], roll_rate[3], spin;                              // pass 3a
+    std::vector<double> roll_stiffness, roll_dashpot, roll_cap;
+    std::vector<double> twist_stiffness, twist_dashpot, twist_cap;
     void reserve(int size);
   };
   ContactBuffer buffer_;
@@ -98,6 +102,14 @@ class FixContactTorques : public Fix {
     double held = 0.0, stored = 0.0, dissipated = 0.0;
   };
   void torque_block(int n, double dt, TorqueSums &sums);
+  template <bool ONE_TYPE>
+  static void spring_constants(
+      int n, const ContactConstants *table, const int *pair_type, const double *dx,
+      const double *dy, const double *dz, const double *wx, const double *wy, const double *wz,
+      const double *rinv, const double *reff, const double *overlap, const double *a3,
+      const double *damping, double *nx, double *ny, double *nz, double *spin, double *rx,
+      double *ry, double *rz, double *kr, double *gr, double *cr, double *kt, double *gt,
+      double *ct);
 
   class PairGran *pair_;
   int history_offset_;  // first of our slots in each contact's history
