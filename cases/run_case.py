@@ -34,7 +34,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(ROOT, "postprocess"))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
 
+import energy_budget  # noqa: E402
 import granular_input  # noqa: E402
 import packing  # noqa: E402
 import params as P  # noqa: E402
@@ -95,9 +97,10 @@ class Options:
     def __init__(self, ranks=1, vtk_strain=1.0, heat_every=P.HEAT_EVERY,
                  checkpoint_strain=CHECKPOINT_STRAIN, transient_strain=TRANSIENT_STRAIN,
                  flux_strain=FLUX_STRAIN, skin=granular_input.SKIN,
-                 warmup_strain=P.WARMUP_STRAIN):
+                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False):
         self.ranks, self.vtk_strain, self.heat_every = ranks, vtk_strain, heat_every
         self.warmup_strain = warmup_strain
+        self.energy_budget = energy_budget
         self.checkpoint_strain, self.transient_strain = checkpoint_strain, transient_strain
         self.flux_strain, self.skin = flux_strain, skin
 
@@ -105,7 +108,8 @@ class Options:
         return {"np": self.ranks, "vtk_strain": self.vtk_strain, "heat_every": self.heat_every,
                 "checkpoint_strain": self.checkpoint_strain,
                 "transient_strain": self.transient_strain, "flux_strain": self.flux_strain,
-                "skin": self.skin, "warmup_strain": self.warmup_strain}
+                "skin": self.skin, "warmup_strain": self.warmup_strain,
+                "energy_budget": self.energy_budget}
 
 
 def parse(argv):
@@ -139,6 +143,9 @@ def parse(argv):
                     help="strain between the rows of the transients table")
     ap.add_argument("--checkpoint-strain", default=str(CHECKPOINT_STRAIN),
                     help="strain between restart checkpoints")
+    ap.add_argument("--energy-budget", action="store_true",
+                    help="book the energy budget (fix energy/budget, +76 %% time): "
+                    "energy_budget.<part>.dat, closure in summary.json")
     ap.add_argument("--cases-dir", default=HERE, help="where case folders go")
     ap.add_argument("--name", default="", help="folder name (default: from the parameters)")
     a = ap.parse_args(argv)
@@ -163,7 +170,8 @@ def parse(argv):
                    transient_strain=positive("TRANSIENT_STRAIN", a.transient_strain),
                    flux_strain=positive("FLUX_STRAIN", a.flux_strain),
                    skin=positive("SKIN", a.skin),
-                   warmup_strain=number("WARMUP_STRAIN", a.warmup_strain))
+                   warmup_strain=number("WARMUP_STRAIN", a.warmup_strain),
+                   energy_budget=a.energy_budget)
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
     return case, opts, a.cases_dir, a.name
@@ -180,6 +188,8 @@ def mechanics_name(case, opts):
         extra += f"_skin{opts.skin:g}"
     if opts.warmup_strain != P.WARMUP_STRAIN:
         extra += f"_warmup{opts.warmup_strain:g}"
+    if opts.energy_budget:
+        extra += "_budget"   # fix energy/budget adds contact-history slots from the warm-up on
     return (f"I{case.inertial_number:g}_kappa{case.kappa:g}_N{case.grains}"
             f"_M{case.servo_mass:g}_{case.torques}{extra}_seed{case.seed}")
 
@@ -241,6 +251,7 @@ def variables(case, opts, sched, part, grain_volume):
         "servo_every": P.SERVO_EVERY,
         "max_overlap": P.MAX_OVERLAP,
         "torques_on": int(case.torques != "none"),
+        "energy_budget_on": int(opts.energy_budget),
         "rolling": "yes" if case.torques != "none" else "no",
         "twisting": "yes" if case.torques == "rolling_twisting" else "no",
         "shear_rate": case.shear_rate,
@@ -326,6 +337,8 @@ def part_input(case, opts, sched, k, grain_volume):
         text += heat_block(case)
     text += (template("shear.in").replace("@START_FLOW@\n", "")
              + template("dumps.in").replace("@THETA_COLUMNS@", theta_columns(case))
+             + (energy_budget.template_lines("energy", "${series_every}", k)[1]
+                if opts.energy_budget else "")
              + "run             ${part_steps}\n"
              + f"write_restart   part{k}.restart   # for our driver only (it holds our fixes' "
                "state)\n")
@@ -568,6 +581,11 @@ def finish(work, case, opts, sched, record):
     if case.tau:
         summary["heat"] = summarize_heat(work, case.tau)
         summary["heat_budget_error"] = heat_budget_error(work, case, summary["height"])
+    if opts.energy_budget:
+        # each part books its own budget from its setup (tools/energy_budget.py)
+        parts_closure = energy_budget.closure(work)
+        summary["energy_budget_closure"] = max(c["closure"] for c in parts_closure.values())
+        summary["energy_budget_healthy"] = all(c["healthy"] for c in parts_closure.values())
     summary["lost_atoms"] = lost_atoms(work, case.grains)
     return summary
 

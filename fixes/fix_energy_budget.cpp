@@ -35,7 +35,7 @@ enum Out {
 };
 // fix contact/torques: f_torques[4] its springs' energy now, f_torques[5] what its dashpots and
 // caps dissipated (0-based 3 and 4 in compute_vector).
-const int TORQUE_ENERGY = 3, TORQUE_DISSIPATED = 4;
+const int TORQUE_ENERGY = 3, TORQUE_DISSIPATED = 4, TORQUE_SOURCE = 5;
 
 inline double dot3(const double *a, const double *b);
 }  // namespace
@@ -61,7 +61,7 @@ FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg) :
     virial_xy_(0.0), virial_yy_(0.0), kinetic_pred_(0.0), sigma_yy_prev_local_(0.0),
     height_prev_(0.0), pending_volume_change_(0.0), tilt_prev_(0.0), tilt_started_(false),
     started_(false), integrated_(false), correction_weight_(1.0), torques_(nullptr),
-    torque_u0_(0.0), torque_d0_(0.0), torque_state_(0), gathered_step_(-1), out_{0.0}
+    torque_u0_(0.0), torque_d0_(0.0), torque_s0_(0.0), torque_state_(0), gathered_step_(-1), out_{0.0}
 {
   static_assert(O_COUNT == 28, "the output list of the header");
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
@@ -180,6 +180,8 @@ void FixEnergyBudget::setup(int /*vflag*/)
     if (torque_state_ == 1) {
       torque_u0_ = torques_->compute_vector(TORQUE_ENERGY);
       torque_d0_ = torques_->compute_vector(TORQUE_DISSIPATED);
+      if (torques_->size_vector > TORQUE_SOURCE)
+        torque_s0_ = torques_->compute_vector(TORQUE_SOURCE);
     }
     started_ = true;
   }
@@ -568,10 +570,14 @@ void FixEnergyBudget::gather()
   MPI_Allreduce(max_, maxima, M_COUNT, MPI_DOUBLE, MPI_MAX, world);
   const double *p = global + N_LOCAL;
 
-  double torque_u = 0.0, torque_d = 0.0;
+  double torque_u = 0.0, torque_d = 0.0, torque_s = 0.0;
   if (torque_state_ == 1) {
     torque_u = torques_->compute_vector(TORQUE_ENERGY);
     torque_d = torques_->compute_vector(TORQUE_DISSIPATED) - torque_d0_;
+    // what the torque springs gain at a fixed angle (k ~ a^3 changing with the overlap,
+    // the angle's normal part dropped, opening contacts): f_torques[6]
+    if (torques_->size_vector > TORQUE_SOURCE)
+      torque_s = torques_->compute_vector(TORQUE_SOURCE) - torque_s0_;
   }
   double *o = out_;
   o[O_SHEAR] = p[P_SHEAR];
@@ -586,7 +592,7 @@ void FixEnergyBudget::gather()
   o[O_DT] = p[P_DT];
   o[O_SLIDE] = global[L_SLIDE];
   o[O_PROJ] = global[L_PROJ];
-  o[O_SOURCE] = global[L_SOURCE];
+  o[O_SOURCE] = global[L_SOURCE] + torque_s;
   o[O_DR] = torque_d;
   o[O_LAG] = global[L_LAG];
   o[O_ATOM_POWER] = p[P_ATOMS];

@@ -51,7 +51,8 @@
 //  11 D_slide  Coulomb sliding
 //  12 D_proj   spring energy lost by projecting xi onto the new tangent plane
 //  13 S_kt     energy the tangential springs gain when k_t changes with the overlap at fixed xi
-//              (and lose when a contact opens: its spring goes with k_t -> 0)
+//              (and lose when a contact opens: its spring goes with k_t -> 0), plus the same
+//              for the springs of fix contact/torques, f_torques[6] since setup (0 without)
 //  14 D_r      dashpots and caps of fix contact/torques, f_torques[5] since setup (0 without)
 //  15 residual [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
 //  16 W_in     [1]+[22]+[3]+[4]+[27]
@@ -156,7 +157,7 @@ class FixEnergyBudget : public Fix {
   double correction_weight_;           // trapezoid weight (in dt) of the last full-step power
 
   class Fix *torques_;
-  double torque_u0_, torque_d0_;
+  double torque_u0_, torque_d0_, torque_s0_;
   int torque_state_;
 
   bigint gathered_step_;

@@ -5,7 +5,8 @@
 The cases (issue "hard cases stay numerically stable"): nearly collisional flow (I = 0.1),
 stiff heat (tau = 1e-3, 1e-2), very slow heat (tau = 1e5), soft grains (kappa = 1e-2, large
 overlaps), stiff grains (kappa = 1e-5, small steps) and strongly polydisperse grains (+/- 40 %).
-Each runs through cases/run_case.py and is judged by check() against stated tolerances; the
+Each runs through cases/run_case.py with its energy budget booked (--energy-budget) and is
+judged by check() against stated tolerances; the
 table goes to postprocess/figures/soak.md. tests/python/test_hard_cases.py runs the same cases,
 short and small, with the same check.
 """
@@ -21,6 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "cases"))
 sys.path.insert(0, os.path.join(ROOT, "postprocess"))
+import energy_budget  # noqa: E402
 import run_case  # noqa: E402
 from heat_summary import read_fluxes  # noqa: E402
 from mechanics_summary import read_timeseries  # noqa: E402
@@ -89,6 +91,12 @@ def check(case_dir):
             seen["std_theta_tau_le_1"] = worst
             if not worst < THETA_STD_MAX:
                 failures.append(f"STD(T~) of a conducting field reached {worst:.2f} G d")
+    if "energy_budget_closure" in summary:
+        # work of the boundaries = stored + dissipated energy (fix energy/budget), per part
+        seen["energy_closure"] = summary["energy_budget_closure"]
+        if not summary["energy_budget_healthy"]:
+            failures.append(f"energy budget closes only to {seen['energy_closure']:.2e} of "
+                            f"the boundary work (tolerance {energy_budget.TOLERANCE:g})")
     return failures, seen
 
 
@@ -104,8 +112,8 @@ def main(argv):
     rows, bad = [], 0
     for name in names:
         what, args = CASES[name]
-        case = args + [f"--N={a.N}", f"--strain={a.strain}", "--cases-dir", a.cases_dir,
-                       "--name", name]
+        case = args + [f"--N={a.N}", f"--strain={a.strain}", "--energy-budget",
+                       "--cases-dir", a.cases_dir, "--name", name]
         code = run_case.main(case)
         if code != 0:
             rows.append(f"| {name} | {what} | run stopped (exit {code}, message above) | | |")
@@ -126,7 +134,9 @@ def main(argv):
              f"{SIGMA_STD_GRAINS} grains, scaled as N^-1/2), H drift "
              f"below {HEIGHT_DRIFT_MAX} of <H>, heat budget within {BUDGET_MAX:g} of c N G H, "
              f"STD(T~) of the fields with tau <= 1 below {THETA_STD_MAX} G d (the heat fix "
-             "stops any |theta| > 100 G H).", "",
+             "stops any |theta| > 100 G H), the energy budget (work of the boundaries = "
+             "stored + dissipated, fix energy/budget) closed within "
+             f"{energy_budget.TOLERANCE:g} of the work in every part.", "",
              "| case | what it stresses | verdict | measured | wall s |", "|---|---|---|---|---|"]
     with open(a.out, "w") as f:
         f.write("\n".join(lines + rows) + "\n")
