@@ -516,3 +516,31 @@ run             1
     for r in (wound, held, pushed, opened):
         assert r["lost"] == 0.0
         assert r["spring"] + r["lost"] - r["gained"] == pytest.approx(work, rel=1e-9)
+
+
+def test_two_grain_types_use_their_pair_constants(driver, tmp_path):
+    """Grain 2 of a second type, twice as stiff: the spring has the Y* of the pair (the
+    fix's table of type pairs, not the first entry)."""
+    w, steps = 1e-3, 200
+    two_grains(tmp_path, (0, w, 0), (0, -w, 0), 1, "twisting no damping 0")   # writes the data
+    data = (tmp_path / "pair.data").read_text().replace("1 atom types", "2 atom types")
+    lines = data.splitlines()
+    k = next(n for n, l in enumerate(lines) if l.startswith("2 1 1 "))
+    lines[k] = "2 2 " + lines[k][len("2 1 "):]
+    (tmp_path / "pair.data").write_text("\n".join(lines) + "\n")
+    script = (tmp_path / "in.test").read_text()
+    for old, new in ((f"youngsModulus peratomtype {YOUNGS}",
+                      f"youngsModulus peratomtype {YOUNGS} {2 * YOUNGS}"),
+                     (f"poissonsRatio peratomtype {NU}", f"poissonsRatio peratomtype {NU} {NU}"),
+                     ("coefficientRestitution peratomtypepair 1 0.8",
+                      "coefficientRestitution peratomtypepair 2 0.8 0.8 0.8 0.8"),
+                     ("coefficientFriction peratomtypepair 1 0.4",
+                      "coefficientFriction peratomtypepair 2 0.4 0.4 0.4 0.4"),
+                     ("thermo          1\nrun             1", f"thermo          {steps}\n"
+                                                           f"run             {steps}")):
+        assert old in script
+        script = script.replace(old, new)
+    row = thermo_rows(run_driver(tmp_path, script)[1])[-1]
+    ystar = 1.0 / ((1 - NU**2) / YOUNGS + (1 - NU**2) / (2 * YOUNGS))
+    _, a, _ = contact()
+    assert row["t1y"] == pytest.approx(-4.0 / 3.0 * ystar * a**3 * 2 * w * steps * DT, rel=1e-10)
