@@ -20,6 +20,7 @@ SEED       ?= 1
 M          ?= 0.1
 TORQUES    ?= rolling_twisting
 VTK_STRAIN ?= 1
+ENERGY_BUDGET ?= no
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
@@ -48,7 +49,7 @@ build: configure
 case: build
 	@$(PYTHON) cases/run_case.py --I='$(I)' --tau='$(tau)' --preset='$(PRESET)' --N='$(N)' --strain='$(STRAIN)' \
 	  --np='$(NP)' --kappa='$(KAPPA)' --seed='$(SEED)' --servo-mass='$(M)' \
-	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)'
+	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)' --energy-budget='$(ENERGY_BUDGET)'
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build

@@ -91,6 +91,12 @@ def positive(name, text, integer=False):
     return value
 
 
+def yes_no(name, text):
+    if text not in ("yes", "no"):
+        raise CaseError(f"{name}={text!r} must be 'yes' or 'no'")
+    return text == "yes"
+
+
 class Options:
     """What a case runs besides its physics: ranks, output and checkpoint intervals."""
 
@@ -143,8 +149,8 @@ def parse(argv):
                     help="strain between the rows of the transients table")
     ap.add_argument("--checkpoint-strain", default=str(CHECKPOINT_STRAIN),
                     help="strain between restart checkpoints")
-    ap.add_argument("--energy-budget", action="store_true",
-                    help="book the energy budget (fix energy/budget, +76 %% time): "
+    ap.add_argument("--energy-budget", nargs="?", const="yes", default="no",
+                    help="yes: book the energy budget (fix energy/budget, +76 %% time): "
                     "energy_budget.<part>.dat, closure in summary.json")
     ap.add_argument("--cases-dir", default=HERE, help="where case folders go")
     ap.add_argument("--name", default="", help="folder name (default: from the parameters)")
@@ -171,7 +177,7 @@ def parse(argv):
                    flux_strain=positive("FLUX_STRAIN", a.flux_strain),
                    skin=positive("SKIN", a.skin),
                    warmup_strain=number("WARMUP_STRAIN", a.warmup_strain),
-                   energy_budget=a.energy_budget)
+                   energy_budget=yes_no("ENERGY_BUDGET", a.energy_budget))
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
     return case, opts, a.cases_dir, a.name

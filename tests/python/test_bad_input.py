@@ -29,6 +29,7 @@ def run_case(*args, env=None):
     (["--I", "1e-2", "--N", "2000.5"], "N='2000.5' must be an integer"),
     (["--I", "1e-2", "--strain", "-1"], "STRAIN must be > 0"),
     (["--I", "1e-2", "--np", "0"], "NP='0' must be >= 1"),
+    (["--I", "1e-2", "--energy-budget", "maybe"], "ENERGY_BUDGET='maybe' must be 'yes' or 'no'"),
 ])
 def test_bad_case_parameters_are_named(tmp_path, args, message):
     proc = run_case(*args, "--cases-dir", str(tmp_path))
