@@ -485,9 +485,14 @@ def prepared_state(case, opts, cases_dir, progress):
 
 
 def same_parameters(a, b):
-    """Same inputs: every field of CaseParameters and of Options (not the derived values)."""
-    keys = [f.name for f in dataclasses.fields(P.CaseParameters)] + list(Options().as_dict())
-    return all(a.get(k) == b.get(k) for k in keys)
+    """Same inputs: every field of CaseParameters and of Options (not the derived values). A
+    key that a case written by an older version lacks counts as its default (a new option,
+    such as energy_budget, does not make every finished case "other")."""
+    defaults = {f.name: f.default for f in dataclasses.fields(P.CaseParameters)
+                if f.default is not dataclasses.MISSING}
+    defaults.update(Options().as_dict())
+    return all(a.get(k, defaults.get(k)) == b.get(k, defaults.get(k)) for k in defaults.keys()
+               | {f.name for f in dataclasses.fields(P.CaseParameters)})
 
 
 def join_parts(work, pattern, out, parts):

@@ -91,3 +91,16 @@ def test_a_missing_restart_is_reported_and_the_run_can_be_redone(tmp_path):
     assert again.returncode == 2
     assert "part1.restart that part 2 starts from is missing" in again.stderr
     assert "Remove that folder" in again.stderr and (work / "part1.done").exists()
+
+
+def test_a_case_written_before_an_option_existed_is_still_the_same_case():
+    """params.json of an older version lacks the options added since (energy_budget): they
+    count as their defaults, so `make case` / `make campaign` keep such a finished case
+    instead of calling it "other parameters"; a non-default value still differs."""
+    import run_case
+    case, opts, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=1 10"])
+    new = dict(case.as_dict(), **opts.as_dict())   # as main() records it
+    old = {k: v for k, v in new.items() if k != "energy_budget"}
+    assert run_case.same_parameters(old, new) and run_case.same_parameters(new, old)
+    assert not run_case.same_parameters(old, {**new, "energy_budget": True})
+    assert not run_case.same_parameters(old, {**new, "seed": 2})
