@@ -99,25 +99,27 @@ def slurm_script(opts, cases):
 
 
 def times(opts, cases):
-    """Markdown table of the finished cases of this campaign: warm-up and measured parts, from
-    the prepared state's record and the parts' LIGGGHTS loop times (core-seconds, 1 rank)."""
+    """Markdown table of the finished cases of this campaign's grid (every seed found): warm-up
+    and measured parts, from the prepared state's record and the parts' LIGGGHTS loop times
+    (core-seconds, 1 rank)."""
     import glob
     import json
     rows = ["| I | seed | grains | tau fields | steps | warm-up s | measured parts s | total s |",
             "|---|---|---|---|---|---|---|---|"]
     total = 0.0
-    for args in cases:
-        values = dict(a.split("=", 1) for a in args)
-        found = [d for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
-                 if not d.endswith(".partial/params.json")]
-        for path in sorted(found):
-            with open(path) as f:
-                params = json.load(f)
-            if (params["inertial_number"] != float(values["--I"]) or
-                    params["seed"] != int(values["--seed"]) or
-                    params["tau"] != [float(t) for t in opts.tau.split()]):
-                continue
-            case_dir = os.path.dirname(path)
+    # every finished case of the grid's I and tau, whatever its seed (more seeds may have run
+    # than this invocation names)
+    inertial = sorted({float(dict(a.split("=", 1) for a in args)["--I"]) for args in cases})
+    found = [d for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
+             if not d.endswith(".partial/params.json")]
+    records = []
+    for path in found:
+        with open(path) as f:
+            records.append((json.load(f), os.path.dirname(path)))
+    for i in inertial:
+        grid = [(p, d) for p, d in records if p["inertial_number"] == i and
+                p["tau"] == [float(t) for t in opts.tau.split()]]
+        for params, case_dir in sorted(grid, key=lambda r: (r[0]["seed"], r[1])):
             with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
                 warm = json.load(f)["wall_s"]
             with open(os.path.join(case_dir, "stdout.txt")) as f:
