@@ -367,6 +367,12 @@ def mpi_environment():
     env = dict(os.environ)
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    # Open MPI's shared-memory transport sends messages above its eager limit (4 kB) through
+    # a rendezvous and a process_vm_readv system call; a ghost exchange of one heat field
+    # across two ranks is ~8 kB, one per sub-step. At 64 kB, measured here with 2 ranks:
+    # the sheared cell +2 % steps/s, 8 heat fields from tau = 0.01 +7 % (14 % over the cell
+    # instead of 20 %). Only the shared-memory (vader) transport reads it; set it to override.
+    env.setdefault("OMPI_MCA_btl_vader_eager_limit", "65536")
     return env
 
 
