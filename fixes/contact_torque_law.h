@@ -7,6 +7,13 @@
 
 namespace dryconv {
 
+// 1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j, the effective Young's modulus of the pair
+// (LIGGGHTS's Yeff, global_properties.cpp, createYeff).
+inline double effective_youngs(double yi, double nui, double yj, double nuj)
+{
+  return 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
+}
+
 // Hertz contact radius and elastic normal force of two spheres pressed by `overlap`:
 // a = sqrt(R* delta), F_n = 4/3 Y* a^3 / R* (LIGGGHTS's normal_model_hertz.h; the same law as
 // the paper's F_n = E a^3 / d with Y* = 3E/16, see cases/params.py).

@@ -11,15 +11,13 @@
 
 #include <cmath>
 
+#include "contact_torque_law.h"
+
 namespace dryconv {
 
 // --- coefficients ------------------------------------------------------------------------------
 
-// 1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j (global_properties.cpp, createYeff).
-inline double effective_youngs(double yi, double nui, double yj, double nuj)
-{
-  return 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
-}
+// effective_youngs (Y*): contact_torque_law.h, shared with the contact torques.
 
 // Mindlin's 1/G* = 2 (2 - nu_i)(1 + nu_i)/Y_i + 2 (2 - nu_j)(1 + nu_j)/Y_j
 // (global_properties.cpp, createGeff; = (2 - nu_i)/G_i + (2 - nu_j)/G_j with G = Y/(2(1+nu))).

@@ -7,8 +7,6 @@
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
-#include "fix_contact_history.h"
-#include "fix_property_global.h"
 #include "force.h"
 #include "modify.h"
 #include "mpi.h"
@@ -17,6 +15,7 @@
 #include "update.h"
 
 #include "contact_torque_law.h"
+#include "granular_pair_access.h"
 #include "input_parsing.h"
 
 using namespace LAMMPS_NS;
@@ -138,19 +137,12 @@ void FixContactTorques::init()
   if (!comm->ghost_velocity)
     dryconv::fix_fail(error, this, "needs 'communicate single vel yes': ghost grains must carry "
                                    "their angular velocity");
-  history_offset_ = pair_->fix_extra_dnum_index(this);
-  FixContactHistory *history = pair_->get_fix_history();
-  if (history_offset_ < 0 || !history || history->get_dnum() != pair_->dnum())
-    dryconv::fix_fail(error, this, "must be defined before the first run, so that the contact "
-                                   "history holds its slots");
+  history_offset_ = dryconv::extra_history_offset(this, pair_, error);
 
   ntypes_ = atom->ntypes;
-  auto *youngs = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "youngsModulus", "property/global", "peratomtype", ntypes_, 0, style));
-  auto *poisson = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
-  auto *friction = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "coefficientFriction", "property/global", "peratomtypepair", ntypes_, ntypes_, style));
+  auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);
+  auto *poisson = dryconv::material_table(modify, style, "poissonsRatio", false, ntypes_);
+  auto *friction = dryconv::material_table(modify, style, "coefficientFriction", true, ntypes_);
   constants_.assign(ntypes_ * ntypes_, ContactConstants());
   for (int i = 0; i < ntypes_; i++) {
     for (int j = 0; j < ntypes_; j++) {
@@ -158,8 +150,8 @@ void FixContactTorques::init()
       const double ni = poisson->compute_vector(i), nj = poisson->compute_vector(j);
       const double mu = friction->compute_array(i, j);
       ContactConstants &c = constants_[i * ntypes_ + j];
-      // 1/Y* = (1-nu_i^2)/Y_i + (1-nu_j^2)/Y_j (as LIGGGHTS's Yeff); G = Y / (2 (1 + nu)).
-      c.ystar = 1.0 / ((1.0 - ni * ni) / yi + (1.0 - nj * nj) / yj);
+      // Y* as the pair's (contact_torque_law.h); 1/G* = 1/G_i + 1/G_j, G = Y / (2 (1 + nu)).
+      c.ystar = dryconv::effective_youngs(yi, ni, yj, nj);
       const double gstar = 1.0 / (2.0 * (1.0 + ni) / yi + 2.0 * (1.0 + nj) / yj);
       // Stiffnesses per a^3 (contact_torque_law.h) and their square roots for the dashpots.
       c.rolling_stiffness = dryconv::rolling_stiffness(c.ystar, 1.0);

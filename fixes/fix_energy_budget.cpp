@@ -9,8 +9,6 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
-#include "fix_contact_history.h"
-#include "fix_property_global.h"
 #include "force.h"
 #include "modify.h"
 #include "mpi.h"
@@ -18,6 +16,7 @@
 #include "pair_gran.h"
 #include "update.h"
 
+#include "granular_pair_access.h"
 #include "input_parsing.h"
 
 using namespace LAMMPS_NS;
@@ -118,21 +117,14 @@ void FixEnergyBudget::init()
   if (pair_->dnum_pair() != PAIR_SLOTS)
     dryconv::fix_fail(error, this, "expects 'pair_style gran model hertz tangential history' "
                                    "with default options (3 history values of the pair)");
-  history_offset_ = pair_->fix_extra_dnum_index(this);
-  FixContactHistory *history = pair_->get_fix_history();
-  if (history_offset_ < 0 || !history || history->get_dnum() != pair_->dnum())
-    dryconv::fix_fail(error, this, "must be defined before the first run, so that the contact "
-                                   "history holds its slots");
+  history_offset_ = dryconv::extra_history_offset(this, pair_, error);
 
   ntypes_ = atom->ntypes;
-  auto *youngs = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "youngsModulus", "property/global", "peratomtype", ntypes_, 0, style));
-  auto *poisson = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
-  auto *restitution = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "coefficientRestitution", "property/global", "peratomtypepair", ntypes_, ntypes_, style));
-  auto *friction = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "coefficientFriction", "property/global", "peratomtypepair", ntypes_, ntypes_, style));
+  auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);
+  auto *poisson = dryconv::material_table(modify, style, "poissonsRatio", false, ntypes_);
+  auto *restitution =
+      dryconv::material_table(modify, style, "coefficientRestitution", true, ntypes_);
+  auto *friction = dryconv::material_table(modify, style, "coefficientFriction", true, ntypes_);
   constants_.assign(ntypes_ * ntypes_, Constants());
   for (int a = 0; a < ntypes_; a++) {
     for (int b = 0; b < ntypes_; b++) {
@@ -604,7 +596,6 @@ void FixEnergyBudget::gather()
   o[O_FORCE_ERR] = maxima[M_FORCE] > 0.0 ? maxima[M_FORCE_ERR] / maxima[M_FORCE] : 0.0;
   o[O_SPRING_ERR] = maxima[M_SPRING_ERR];
   o[O_TORQUES] = torque_state_;
-  o[O_DIL_EXACT] = global[L_DIL_EXACT];
   o[O_SPRING_GRAINS] = p[P_SPRING];
   o[O_SPRING_PAIR] = global[L_SPRING_PAIR];
   o[O_NORMAL_GRAINS] = p[P_NORMAL];
