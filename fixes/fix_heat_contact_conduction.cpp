@@ -205,14 +205,14 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
 void FixHeatContactConduction::prepare_work_columns()
 {
   // Work columns: one per field over owned grains and ghosts (ghosts are filled by forward
-  // communication: pack_comm reads these columns), then scratch for the owned grains' rates.
+  // communication: pack_comm reads these columns).
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int nfields = static_cast<int>(capacity_.size());
   inverse_mass_.resize(nlocal);
   for (int i = 0; i < nlocal; i++) inverse_mass_[i] = 1.0 / atom->rmass[i];
   work_stride_ = nall;
-  work_.assign(static_cast<size_t>(nfields + 1) * nall, 0.0);
+  work_.assign(static_cast<size_t>(nfields) * nall, 0.0);
   for (int k = 0; k < nfields; k++) {
     double *w = &work_[static_cast<size_t>(k) * nall];
     for (int i = 0; i < nlocal; i++) w[i] = theta(i, k);
@@ -223,8 +223,8 @@ double FixHeatContactConduction::fastest_grain_rate()
 {
   // max_i sum_j g_ij / m_i (per unit capacity) sets the sub-steps (heat_conduction_law.h)
   const int nlocal = atom->nlocal;
-  const int rates = static_cast<int>(capacity_.size());
-  double *r = &work_[static_cast<size_t>(rates) * work_stride_];
+  grain_rate_.assign(nlocal, 0.0);
+  double *r = grain_rate_.data();
   for (size_t c = 0; c < contact_i_.size(); c++) {
     r[contact_i_[c]] += contact_g_[c];
     if (c < owned_pairs_) r[contact_j_[c]] += contact_g_[c];

@@ -89,8 +89,8 @@ class FixHeatContactConduction : public Fix {
   };
   std::vector<GhostContact> ghost_contacts_;  // collect_contacts()'s scratch
   std::vector<double> inverse_mass_;
-  // field k of grain i (owned or ghost) at k * work_stride_ + i; then scratch for the rates
-  std::vector<double> work_;
+  std::vector<double> work_;  // field k of grain i (owned or ghost) at k * work_stride_ + i
+  std::vector<double> grain_rate_;  // sum_j g_ij per owned grain, reused
   size_t work_stride_ = 0;
   std::vector<double> flux_;             // per owned grain and field of a sub-step, reused
   std::vector<int> comm_fields_;         // the fields the next forward communication sends
