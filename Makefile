@@ -21,6 +21,7 @@ M          ?= 0.1
 TORQUES    ?= rolling_twisting
 VTK_STRAIN ?= 1
 ENERGY_BUDGET ?= no
+HEAT_METHOD ?= chebyshev
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
@@ -45,11 +46,12 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD=]
 case: build
 	@$(PYTHON) cases/run_case.py --I='$(I)' --tau='$(tau)' --preset='$(PRESET)' --N='$(N)' --strain='$(STRAIN)' \
 	  --np='$(NP)' --kappa='$(KAPPA)' --seed='$(SEED)' --servo-mass='$(M)' \
-	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)' --energy-budget='$(ENERGY_BUDGET)'
+	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)' --energy-budget='$(ENERGY_BUDGET)' \
+	  --heat-method='$(HEAT_METHOD)'
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build

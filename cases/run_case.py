@@ -59,6 +59,12 @@ FLUX_STRAIN = 0.1       # the paper: a snapshot every 0.1 strain, for the averag
 # so a row every 0.01 strain resolves each by tens of points.
 TRANSIENT_STRAIN = 0.01
 CHECKPOINT_STRAIN = 1.0
+# Stages of the stiff heat fields (fix heat/contact_conduction `method`): damped Chebyshev
+# stages, or the Euler sub-steps that cases written before 2026-12-12 (no heat_method in their
+# params.json) ran.
+HEAT_METHODS = ("chebyshev", "euler")
+HEAT_METHOD = "chebyshev"
+LEGACY_DEFAULTS = {"heat_method": "euler"}
 # Compression: the damped servo closes the cell at about 1 d per t_i; then it settles.
 COMPRESS_DAMP = 1.0
 COMPRESS_SETTLE_TIME = 20.0
@@ -103,8 +109,9 @@ class Options:
     def __init__(self, ranks=1, vtk_strain=1.0, heat_every=P.HEAT_EVERY,
                  checkpoint_strain=CHECKPOINT_STRAIN, transient_strain=TRANSIENT_STRAIN,
                  flux_strain=FLUX_STRAIN, skin=granular_input.SKIN,
-                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False):
+                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False, heat_method=HEAT_METHOD):
         self.ranks, self.vtk_strain, self.heat_every = ranks, vtk_strain, heat_every
+        self.heat_method = heat_method
         self.warmup_strain = warmup_strain
         self.energy_budget = energy_budget
         self.checkpoint_strain, self.transient_strain = checkpoint_strain, transient_strain
@@ -115,7 +122,7 @@ class Options:
                 "checkpoint_strain": self.checkpoint_strain,
                 "transient_strain": self.transient_strain, "flux_strain": self.flux_strain,
                 "skin": self.skin, "warmup_strain": self.warmup_strain,
-                "energy_budget": self.energy_budget}
+                "energy_budget": self.energy_budget, "heat_method": self.heat_method}
 
 
 def parse(argv):
@@ -139,6 +146,9 @@ def parse(argv):
                     help="diameters uniform in d (1 +/- p)")
     ap.add_argument("--steps-per-contact", default="50", help="Hertz contact time / time step")
     ap.add_argument("--heat-every", default=str(P.HEAT_EVERY), help="steps between conductions")
+    ap.add_argument("--heat-method", default=HEAT_METHOD,
+                    help="stages of the stiff heat fields: " + " or ".join(HEAT_METHODS) +
+                    " (fixes/heat_conduction_law.h)")
     ap.add_argument("--skin", default=str(granular_input.SKIN), help="neighbour skin, in d")
     ap.add_argument("--warmup-strain", default=str(P.WARMUP_STRAIN),
                     help="strain sheared before the measured STRAIN (shared by the cases)")
@@ -177,7 +187,11 @@ def parse(argv):
                    flux_strain=positive("FLUX_STRAIN", a.flux_strain),
                    skin=positive("SKIN", a.skin),
                    warmup_strain=number("WARMUP_STRAIN", a.warmup_strain),
-                   energy_budget=yes_no("ENERGY_BUDGET", a.energy_budget))
+                   energy_budget=yes_no("ENERGY_BUDGET", a.energy_budget),
+                   heat_method=a.heat_method)
+    if opts.heat_method not in HEAT_METHODS:
+        raise CaseError(f"HEAT_METHOD={a.heat_method!r} is not known: use "
+                        + " or ".join(HEAT_METHODS))
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
     return case, opts, a.cases_dir, a.name
@@ -207,6 +221,8 @@ def case_name(case, opts=None):
         return mech
     tau = "_tau" + "-".join(f"{t:g}" for t in case.tau)
     every = f"_every{opts.heat_every}" if opts.heat_every != P.HEAT_EVERY else ""
+    if opts.heat_method != HEAT_METHOD:
+        every += f"_{opts.heat_method}"
     head, tail = mech.split("_kappa", 1)
     return f"{head}{tau}{every}_kappa{tail}"
 
@@ -274,7 +290,7 @@ def variables(case, opts, sched, part, grain_volume):
         # k_s = 1, c = tau, gradient 1: fluxes come out in units of q_s = k_s G directly
         out.update(gradient=1.0, capacities=" ".join(f"{t:.12g}" for t in case.tau),
                    flux_every=sched.flux, transient_every=sched.transient,
-                   heat_every=opts.heat_every)
+                   heat_every=opts.heat_every, heat_method=opts.heat_method)
     return out
 
 
@@ -493,10 +509,12 @@ def prepared_state(case, opts, cases_dir, progress):
 def same_parameters(a, b):
     """Same inputs: every field of CaseParameters and of Options (not the derived values). A
     key that a case written by an older version lacks counts as its default (a new option,
-    such as energy_budget, does not make every finished case "other")."""
+    such as energy_budget, does not make every finished case "other"), unless the option
+    changed what such a case ran: LEGACY_DEFAULTS holds what they ran."""
     defaults = {f.name: f.default for f in dataclasses.fields(P.CaseParameters)
                 if f.default is not dataclasses.MISSING}
     defaults.update(Options().as_dict())
+    defaults.update(LEGACY_DEFAULTS)
     return all(a.get(k, defaults.get(k)) == b.get(k, defaults.get(k)) for k in defaults.keys()
                | {f.name for f in dataclasses.fields(P.CaseParameters)})
 

@@ -29,7 +29,8 @@ const double THETA_SPANS = 100.0;  // |theta| above this many G H stops the run
 }
 
 FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), every_(1), theta_(nullptr),
+    Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), every_(1), chebyshev_(true),
+    theta_(nullptr),
     pair_(nullptr), contacts_step_(-1), last_conduction_step_(update->ntimestep), substeps_used_(0),
     advected_per_capacity_(0.0)
 {
@@ -45,13 +46,19 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
       conductivity_ = dryconv::parse_real(cur, "conductivity", 0.0, false);
     } else if (key == "every") {
       every_ = dryconv::parse_int(cur, "every", 1);
+    } else if (key == "method") {
+      const std::string method = cur.value("method");
+      if (method != "chebyshev" && method != "euler")
+        dryconv::fix_fail(error, this,
+                          "method '" + method + "' is not known: use 'chebyshev' or 'euler'");
+      chebyshev_ = method == "chebyshev";
     } else if (key == "capacity") {
       // one number per field: capacity C1 C2 ...
       do {
         capacity_.push_back(dryconv::parse_real(cur, "capacity", 0.0, false));
       } while (cur.next_is_number());
     } else {
-      cur.fail_unknown("'gradient', 'capacity', 'conductivity' or 'every'");
+      cur.fail_unknown("'gradient', 'capacity', 'conductivity', 'every' or 'method'");
     }
   }
   if (!have_gradient) dryconv::fix_fail(error, this, "missing 'gradient' (mean dT/dy)");
@@ -191,15 +198,26 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   collect_contacts();
   prepare_work_columns();
 
+  // Each field's stages from the bound on its fastest mode (heat_conduction_law.h); one stage
+  // is explicit Euler in both methods.
   const double rate = fastest_grain_rate();
-  std::vector<int> substeps(capacity_.size());
-  int substeps_max = 1;
+  schedule_.assign(capacity_.size(), FieldSchedule());
+  int stages_max = 1;
   for (size_t k = 0; k < capacity_.size(); k++) {
-    substeps[k] = dryconv::conduction_substeps(interval, rate / capacity_[k]);
-    substeps_max = std::max(substeps_max, substeps[k]);
+    FieldSchedule &f = schedule_[k];
+    if (chebyshev_) {
+      f.cheb = dryconv::chebyshev_stages(dryconv::conduction_stiffness(interval, rate / capacity_[k]));
+      f.stages = f.cheb.stages;
+      f.chebyshev = f.stages > 1;
+      f.chebyshev_scale = interval / capacity_[k];
+    } else {
+      f.stages = dryconv::conduction_substeps(interval, rate / capacity_[k]);
+    }
+    f.euler_step = interval / f.stages / capacity_[k];
+    stages_max = std::max(stages_max, f.stages);
   }
-  conduct(interval, substeps_max, substeps);
-  substeps_used_ = substeps_max;
+  conduct(stages_max);
+  substeps_used_ = stages_max;
 }
 
 void FixHeatContactConduction::prepare_work_columns()
@@ -236,12 +254,12 @@ double FixHeatContactConduction::fastest_grain_rate()
   return rate;
 }
 
-// One explicit sub-step of N fields at once (each field's arithmetic is the same as alone, so
-// several fields give the same numbers as single-field runs): the contact fluxes
-// g (T_j - T_i), then theta_i += dt_s sum_j flux / (c m_i).
+// One explicit stage (Euler sub-step or Chebyshev stage `stage`, 1-based) of N fields at once
+// (each field's arithmetic is the same as alone, so several fields give the same numbers as
+// single-field runs): the contact fluxes g (T_j - T_i), then the stage's update of theta_i with
+// sum_j flux / (c m_i).
 template <int N>
-void FixHeatContactConduction::conduction_substep(const int *fields, double interval,
-                                                  const std::vector<int> &substeps)
+void FixHeatContactConduction::conduction_substep(const int *fields, int stage)
 {
   const int nlocal = atom->nlocal;
   double *w[N], *f[N];  // flux_ is zero on entry and left zero
@@ -276,40 +294,66 @@ void FixHeatContactConduction::conduction_substep(const int *fields, double inte
     }
     for (int a = 0; a < N; a++) f[a][i] += sum[a];
   }
+  const double *inverse_mass = inverse_mass_.data();
   for (int a = 0; a < N; a++) {
     const int k = fields[a];
-    const double step = interval / substeps[k] / capacity_[k];
+    const FieldSchedule &field = schedule_[k];
+    double *cur = w[a], *flux = f[a];
+    if (!field.chebyshev) {
+      const double step = field.euler_step;
+      for (int i = 0; i < nlocal; i++) {
+        cur[i] += step * inverse_mass[i] * flux[i];
+        flux[i] = 0.0;
+      }
+      continue;
+    }
+    // Y_j from Y_{j-1} (cur) and Y_{j-2} (prev); afterwards cur holds Y_j and prev Y_{j-1}.
+    const dryconv::ChebyshevStage coef = dryconv::chebyshev_stage(field.cheb, stage);
+    const double keep = coef.keep, previous = coef.previous;
+    const double step = coef.flux * field.chebyshev_scale;
+    double *prev = &previous_[static_cast<size_t>(k) * nlocal];
     for (int i = 0; i < nlocal; i++) {
-      w[a][i] += step * inverse_mass_[i] * f[a][i];
-      f[a][i] = 0.0;
+      const double y = cur[i];
+      cur[i] = keep * y + previous * prev[i] + step * inverse_mass[i] * flux[i];
+      prev[i] = y;
+      flux[i] = 0.0;
     }
   }
 }
 
-void FixHeatContactConduction::conduct(double interval, int substeps_max,
-                                       const std::vector<int> &substeps)
+void FixHeatContactConduction::conduct(int stages_max)
 {
   const int nfields = static_cast<int>(capacity_.size());
   const int nlocal = atom->nlocal;
   const int nall = static_cast<int>(work_stride_);
 
-  // Fields by decreasing number of sub-steps: at sub-step s only the first `active` of them
-  // move (the stiff ones), so only they are sent to ghosts and summed over the contacts.
+  // Fields by decreasing number of stages: at stage s only the first `active` of them move
+  // (the stiff ones), so only they are sent to ghosts and summed over the contacts.
   std::vector<int> order(nfields);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return substeps[a] > substeps[b]; });
+                   [&](int a, int b) { return schedule_[a].stages > schedule_[b].stages; });
   flux_.assign(static_cast<size_t>(std::min(nfields, 4)) * nlocal, 0.0);
-  for (int s = 0; s < substeps_max; s++) {
+  // Y_{j-2}; at stage 1 it is not read (previous = 0), only written
+  previous_.resize(static_cast<size_t>(nfields) * nlocal);
+  for (int s = 0; s < stages_max; s++) {
     int active = 0;
-    while (active < nfields && substeps[order[active]] > s) active++;
+    while (active < nfields && schedule_[order[active]].stages > s) active++;
     comm_fields_.assign(order.begin(), order.begin() + active);
-    comm->forward_comm_fix(this);  // ghosts carry the owners' theta of the previous sub-step
+    comm->forward_comm_fix(this);  // ghosts carry the owners' theta of the previous stage
     // the active fields in groups of 4, 2, 1: one pass over the contacts per group
     int a = 0;
-    for (; a + 4 <= active; a += 4) conduction_substep<4>(&order[a], interval, substeps);
-    for (; a + 2 <= active; a += 2) conduction_substep<2>(&order[a], interval, substeps);
-    for (; a < active; a++) conduction_substep<1>(&order[a], interval, substeps);
+    for (; a + 4 <= active; a += 4) conduction_substep<4>(&order[a], s + 1);
+    for (; a + 2 <= active; a += 2) conduction_substep<2>(&order[a], s + 1);
+    for (; a < active; a++) conduction_substep<1>(&order[a], s + 1);
+  }
+  // Chebyshev fields: theta_new = (Y_0 + T_s(w0) Y_s) / (1 + T_s(w0)), Y_0 the stored theta
+  for (int k = 0; k < nfields; k++) {
+    const FieldSchedule &field = schedule_[k];
+    if (!field.chebyshev) continue;
+    double *w = &work_[static_cast<size_t>(k) * nall];
+    const double ts = field.cheb.ts, norm = 1.0 / (1.0 + field.cheb.ts);
+    for (int i = 0; i < nlocal; i++) w[i] = (theta(i, k) + ts * w[i]) * norm;
   }
 
   // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),

@@ -1,4 +1,5 @@
 // fix ID all heat/contact_conduction gradient G capacity C1 [C2 ...] [conductivity K] [every N]
+//                                    [method chebyshev|euler]
 //
 // Heat conduction through smooth Hertzian contacts, phi = 2 K a (T_j - T_i) into grain i, with
 // dT_i/dt = sum_j phi_ij / (c m_i) (Rognon & Einav, PRL 105, 218301 (2010)), for one or more
@@ -11,14 +12,16 @@
 // keeps T, so its theta falls by G dy (advect()). The servo's affine rescaling of y (the cell
 // breathing by ~1e-3 H) is not a grain motion: theta is kept, T follows the rescaled profile.
 // Fields whose thermal
-// time is shorter than the step are sub-cycled (conduction_substeps), on the contacts of the
-// step, so every tau is stable at the mechanical time step. With `every N` the conduction is
+// time is shorter than the step are updated in explicit stages on the contacts of the step, so
+// every tau is stable at the mechanical time step: damped Chebyshev stages (default; about
+// sqrt(1.5 dt 2 max r) of them) or Euler sub-steps (`method euler`; dt 2 max r of them), both
+// with every mode's factor in [0, 1] (heat_conduction_law.h). With `every N` the conduction is
 // applied every N steps over the N dt since the last one, on the contacts of that step (the
 // advection still every step); the compute heat/fluxes collects fresh contacts when it needs them.
 //
 // Global vector: [k] for k = 1..n, the total heat sum_i m_i C_k theta_i of field k (it changes
 // by -G C_k P_y dt per step, so it is conserved when the total y-momentum P_y is zero);
-// [n+1] the largest number of sub-steps used this step; [n+2] the heat per unit capacity that
+// [n+1] the largest number of sub-steps (stages) used this step; [n+2] the heat per unit capacity that
 // advection has added since the fix was created, sum over steps of -G sum_i m_i v_y,i dt (so
 // [k] - C_k [n+2] stays constant: conduction only moves heat between grains).
 #ifndef DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
@@ -28,6 +31,7 @@
 #include <vector>
 
 #include "fix.h"
+#include "heat_conduction_law.h"
 
 namespace LAMMPS_NS {
 
@@ -66,14 +70,24 @@ class FixHeatContactConduction : public Fix {
   void collect_contacts();
   void prepare_work_columns();
   double fastest_grain_rate();
-  void conduct(double interval, int substeps_max, const std::vector<int> &substeps);
+  // How one field is advanced over an update: its number of stages, and their coefficients.
+  struct FieldSchedule {
+    int stages = 1;
+    bool chebyshev = false;  // false: `stages` Euler sub-steps
+    dryconv::ChebyshevStages cheb;
+    double euler_step = 0.0;  // interval / stages / capacity
+    double chebyshev_scale = 0.0;  // interval / capacity
+  };
+  void conduct(int stages_max);
   template <int N>
-  void conduction_substep(const int *fields, double interval, const std::vector<int> &substeps);
+  void conduction_substep(const int *fields, int stage);
 
   double gradient_;
   double conductivity_;
   int every_;
+  bool chebyshev_;  // method chebyshev (default) or euler
   std::vector<double> capacity_;
+  std::vector<FieldSchedule> schedule_;
   std::string theta_id_;
   class FixPropertyAtom *theta_;
   class PairGran *pair_;
@@ -92,6 +106,7 @@ class FixHeatContactConduction : public Fix {
   std::vector<double> work_;  // field k of grain i (owned or ghost) at k * work_stride_ + i
   std::vector<double> grain_rate_;  // sum_j g_ij per owned grain, reused
   size_t work_stride_ = 0;
+  std::vector<double> previous_;  // Y_{j-2} of the Chebyshev stages, field k at k * nlocal + i
   std::vector<double> flux_;             // per owned grain and field of a sub-step, reused
   std::vector<int> comm_fields_;         // the fields the next forward communication sends
   bigint contacts_step_;                 // the step whose contacts the list holds

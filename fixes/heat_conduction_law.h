@@ -32,18 +32,112 @@ inline double advected_theta_change(double shift, double vy)
   return -shift * vy;
 }
 
-// Explicit sub-steps for one mechanical step dt: the update theta_i += dt_s sum_j g (T_j-T_i) /
-// (c m_i) keeps every new temperature a convex combination of old ones (no over-shoot: a
-// discrete maximum principle) when dt_s max_i(r_i) <= 1, r_i = sum_j g_ij / (c m_i). We take
-// half of that bound so that no mode oscillates either: every mode rate lambda of the network
-// is at most 2 max_i r_i (Gershgorin's theorem on the rows of M^-1 L), so each mode's factor
+// The fastest mode of the network: every mode rate lambda of M^-1 L / c is at most
+// 2 max_i r_i, r_i = sum_j g_ij / (c m_i) (Gershgorin's theorem on the rows of M^-1 L).
+// stiffness = dt * 2 max_i r_i bounds lambda dt for every mode of an update over dt.
+inline double conduction_stiffness(double dt, double max_rate)
+{
+  return 2.0 * dt * max_rate;
+}
+
+// Explicit Euler sub-steps for one update over dt (fix option `method euler`): the update
+// theta_i += dt_s sum_j g (T_j-T_i) / (c m_i) keeps every new temperature a convex combination
+// of old ones (no over-shoot: a discrete maximum principle) when dt_s max_i(r_i) <= 1. We take
+// half of that bound so that no mode oscillates either: lambda dt_s <= 1, so each mode's factor
 // 1 - dt_s lambda per sub-step stays in [0, 1] (at dt_s r = 1 two equal grains would swap
-// temperatures at every sub-step, forever).
+// temperatures at every sub-step, forever). n = ceil(stiffness), at least 1.
 inline int conduction_substeps(double dt, double max_rate)
 {
-  const double limit = 0.5;
-  const double n = std::ceil(dt * max_rate / limit);
+  const double n = std::ceil(conduction_stiffness(dt, max_rate));
   return n < 1.0 ? 1 : static_cast<int>(n);
+}
+
+// Damped Chebyshev stages (the default, fix option `method chebyshev`): s explicit stages whose
+// product is, in each mode z = lambda dt of the update, the polynomial
+//   P_s(z) = (1 + T_s(w0 - w1 z)) / (1 + T_s(w0)),
+// T_s the Chebyshev polynomial of degree s. This is the first-order Runge-Kutta-Chebyshev
+// method (van der Houwen & Sommeijer, ZAMM 60, 479 (1980); Verwer, Hundsdorfer & Sommeijer,
+// Numer. Math. 57, 157 (1990)) with its polynomial shifted by 1 so that it never goes below 0:
+// as T_s >= -1 on [-1, 1], every mode's factor is in [0, 1] for z in [0, beta_s] (no mode
+// oscillates or grows, as with the Euler sub-steps above), and w1 makes P_s(z) = 1 - z + O(z^2)
+// (first order; P_s = 1 - z + c2 z^2 with c2 -> 1/3 instead of 1/2: a local error <= z^2 / 6).
+// The damping w0 > 1 is set by T_s(w0) = 2 / PEAK - 1: beyond its first zero P_s stays below
+// PEAK, so the fast modes decay by at least that factor per update. The interval grows as
+// beta_s = 0.66 s^2 instead of s for Euler: 8 stages instead of 35 at stiffness 35 (tau = 0.01).
+// With s = 1 it is explicit Euler with factor 1 - z on [0, 1].
+struct ChebyshevStages {
+  static constexpr double PEAK = 0.25;
+  int stages = 1;     // s
+  double u = 0.0;     // w0 = cosh(u): T_j(w0) = cosh(j u)
+  double w0 = 1.0, w1 = 1.0;
+  double ts = 1.0;    // T_s(w0) = 2 / PEAK - 1
+};
+
+inline ChebyshevStages chebyshev_stages_of(int s)
+{
+  ChebyshevStages c;
+  c.stages = s;
+  c.ts = 2.0 / ChebyshevStages::PEAK - 1.0;
+  c.u = std::acosh(c.ts) / s;
+  c.w0 = std::cosh(c.u);
+  // T_s'(cosh u) = s sinh(s u) / sinh(u); P_s'(0) = -1 gives w1 = (1 + T_s(w0)) / T_s'(w0)
+  const double slope = s == 1 ? 1.0 : s * std::sinh(s * c.u) / std::sinh(c.u);
+  c.w1 = (1.0 + c.ts) / slope;
+  return c;
+}
+
+// beta_s: the largest z with w0 - w1 z >= -1, where P_s is still in [0, 1].
+inline double chebyshev_interval(const ChebyshevStages &c)
+{
+  return (1.0 + c.w0) / c.w1;
+}
+
+// The fewest stages whose interval holds every mode: beta_s >= stiffness.
+inline ChebyshevStages chebyshev_stages(double stiffness)
+{
+  int s = 1;
+  ChebyshevStages c = chebyshev_stages_of(s);
+  while (chebyshev_interval(c) < stiffness) c = chebyshev_stages_of(++s);
+  return c;
+}
+
+// T_j(w0) for w0 = cosh(u) >= 1
+inline double chebyshev_at_w0(const ChebyshevStages &c, int j)
+{
+  return std::cosh(j * c.u);
+}
+
+// The stages, in the fix, for Y' = F(Y) over dt (F affine: conduction plus the gradient's jump
+// across the boundary), from Y_0 = theta:
+//   Y_1 = Y_0 + (w1 / w0) dt F(Y_0),
+//   Y_j = mu_j w0 Y_{j-1} + nu_j Y_{j-2} + mu_j w1 dt F(Y_{j-1}),  j = 2 .. s,
+//   mu_j = 2 T_{j-1}(w0) / T_j(w0), nu_j = -T_{j-2}(w0) / T_j(w0)  (mu_j w0 + nu_j = 1),
+//   theta_new = (Y_0 + T_s(w0) Y_s) / (1 + T_s(w0)).
+// Each Y_j is the steady state plus T_j(W) / T_j(w0) times the departure from it, which is at
+// most 1 in every mode: the three-term recurrence is internally stable for any s (unlike s
+// Euler steps of sizes 1/roots, which amplify the fast modes in between).
+struct ChebyshevStage {
+  double keep, previous, flux;  // Y_j = keep Y_{j-1} + previous Y_{j-2} + flux dt F(Y_{j-1})
+};
+
+inline ChebyshevStage chebyshev_stage(const ChebyshevStages &c, int j)
+{
+  if (j == 1) return {1.0, 0.0, c.w1 / c.w0};
+  const double tj = chebyshev_at_w0(c, j);
+  const double mu = 2.0 * chebyshev_at_w0(c, j - 1) / tj;
+  const double nu = -chebyshev_at_w0(c, j - 2) / tj;
+  return {mu * c.w0, nu, mu * c.w1};
+}
+
+// P_s(z), for tests and for the accuracy statement: the factor of mode z = lambda dt.
+inline double chebyshev_factor(const ChebyshevStages &c, double z)
+{
+  const double w = c.w0 - c.w1 * z;
+  const double tw = std::fabs(w) <= 1.0 ? std::cos(c.stages * std::acos(w))
+                                        : (w > 0.0 ? std::cosh(c.stages * std::acosh(w))
+                                                   : (c.stages % 2 ? -1.0 : 1.0) *
+                                                         std::cosh(c.stages * std::acosh(-w)));
+  return (1.0 + tw) / (1.0 + c.ts);
 }
 
 // Relaxation rate of the temperature difference of two isolated grains in contact:

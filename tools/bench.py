@@ -99,19 +99,22 @@ def inputs():
     }
     shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
     heated = {}
-    # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need sub-steps), conduction every
-    # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7
+    # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need stages), conduction every
+    # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7;
+    # heat8_euler: heat8 with the Euler sub-steps instead of the Chebyshev stages
     for name, fields, first, every in (("heat1", 1, -2, P.HEAT_EVERY),
                                        ("heat4", 4, -2, P.HEAT_EVERY),
                                        ("heat8", 8, -2, P.HEAT_EVERY),
+                                       ("heat8_euler", 8, -2, P.HEAT_EVERY),
                                        ("heat8_every1", 8, -2, 1),
                                        ("slow8", 8, 0, P.HEAT_EVERY),
                                        ("heat15", 15, -2, P.HEAT_EVERY)):
         exponents = [first + k for k in range(fields)] if fields < 15 else \
             [-2 + k / 2 for k in range(15)]   # the campaign's grid, two per decade
         capacities = " ".join(f"{10.0 ** e:.6g}" for e in exponents)
+        method = "euler" if name.endswith("_euler") else "chebyshev"
         heat = (f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
-                f"every {every}\n")
+                f"every {every} method {method}\n")
         runs[name] = (run_case.DRIVER, tri + heat + shear)
         if name == "heat1":
             runs["fluxes"] = (run_case.DRIVER, tri + heat + "compute fluxes all heat/fluxes heat\n"
@@ -223,9 +226,10 @@ def main():
         "same plus `fix stress/servo` (every step, and every 10 steps as the cases run it); "
         "rolling, torques: the same as shear plus `fix contact/torques` with rolling only, or "
         "rolling and twisting; heatN: plus our `fix heat/contact_conduction` with N fields "
-        f"(capacities 0.01, 0.1, ...: the smallest need sub-steps; heat15: 0.01 ... 1e5, two "
+        f"(capacities 0.01, 0.1, ...: the smallest need stages; heat15: 0.01 ... 1e5, two "
         f"per decade, as the campaign), conduction every {P.HEAT_EVERY} steps as the cases run "
-        "it; heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
+        "it, damped Chebyshev stages (the default); heat8_euler: heat8 with the Euler sub-steps "
+        "(`method euler`); heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
         "`compute heat/fluxes`, never written; stockheat: plus LIGGGHTS's "
         "`fix heat/gran/conduction` (ratio = time / shear); case: the mechanics the cases run "
         "(torques on, servo every 10 steps); case_heat8, case_heat15: plus heat8's or heat15's "
@@ -248,6 +252,8 @@ def main():
               f"{cost('heat8')} |",
               f"| the same 8 fields over the mechanics the cases run (torques, servo) | <= 10 % | "
               f"{cost('case_heat8')} |",
+              f"| the same 8 fields with the Euler sub-steps (`method euler`) | (none) | "
+              f"{cost('heat8_euler')} |",
               f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
               f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
               f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",

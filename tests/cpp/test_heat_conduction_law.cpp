@@ -1,4 +1,5 @@
 // Contact conduction formulas against closed forms.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -30,6 +31,68 @@ TEST(HeatConductionLaw, SubstepsKeepTheUpdateMonotone)
   const int n = dryconv::conduction_substeps(0.007, 12345.0);
   EXPECT_LE(0.007 / n * 12345.0, 0.5);
   EXPECT_GT(0.007 / (n - 1) * 12345.0, 0.5);
+}
+
+// The stages' recurrence run on one mode, y' = -lambda (y - y_inf) over dt (an affine F, as the
+// gradient makes it), against the closed form y_inf + P_s(lambda dt) (y_0 - y_inf).
+double run_stages(const dryconv::ChebyshevStages &c, double lambda, double dt, double y0,
+                  double y_inf)
+{
+  auto rate = [&](double y) { return -lambda * (y - y_inf); };
+  double older = y0, current = y0;
+  for (int j = 1; j <= c.stages; j++) {
+    const dryconv::ChebyshevStage k = dryconv::chebyshev_stage(c, j);
+    const double next = k.keep * current + k.previous * older + k.flux * dt * rate(current);
+    older = current;
+    current = next;
+  }
+  return (y0 + c.ts * current) / (1.0 + c.ts);
+}
+
+TEST(HeatConductionLaw, ChebyshevStagesAreTheirPolynomial)
+{
+  for (double stiffness : {0.3, 2.0, 35.0, 350.0}) {
+    const dryconv::ChebyshevStages c = dryconv::chebyshev_stages(stiffness);
+    ASSERT_GE(dryconv::chebyshev_interval(c), stiffness);
+    if (c.stages > 1) {
+      EXPECT_LT(dryconv::chebyshev_interval(dryconv::chebyshev_stages_of(c.stages - 1)),
+                stiffness);
+    }
+    for (int m = 0; m <= 100; m++) {
+      const double z = stiffness * m / 100.0, dt = 0.01, lambda = z / dt;
+      const double p = dryconv::chebyshev_factor(c, z);
+      EXPECT_GE(p, -1e-13) << "stiffness " << stiffness << " z " << z;
+      EXPECT_LE(p, 1.0 + 1e-13);
+      // the recurrence gives the polynomial, and keeps the steady state y_inf = 0.7
+      EXPECT_NEAR(run_stages(c, lambda, dt, 1.7, 0.7), 0.7 + p, 1e-12);
+      EXPECT_NEAR(run_stages(c, lambda, dt, 0.7, 0.7), 0.7, 1e-13);
+    }
+    // first order: P = 1 - z + O(z^2)
+    const double z = 1e-5;
+    EXPECT_NEAR((1.0 - dryconv::chebyshev_factor(c, z)) / z, 1.0, 1e-4);
+  }
+  // 8 stages where Euler needs 35 sub-steps; one stage is the Euler step 1 - z
+  EXPECT_EQ(dryconv::chebyshev_stages(35.0).stages, 8);
+  EXPECT_EQ(dryconv::conduction_substeps(35.0 / 2.0, 1.0), 35);
+  const dryconv::ChebyshevStages one = dryconv::chebyshev_stages(1.0);
+  EXPECT_EQ(one.stages, 1);
+  EXPECT_NEAR(dryconv::chebyshev_factor(one, 0.4), 0.6, 1e-15);
+}
+
+TEST(HeatConductionLaw, ChebyshevDampsTheFastModes)
+{
+  // beyond the first zero of P_s no mode keeps more than PEAK per update
+  const dryconv::ChebyshevStages c = dryconv::chebyshev_stages(35.0);
+  // P_s = 0 where T_s = -1: first at w = cos(pi / s)
+  const double first_zero = (c.w0 - std::cos(M_PI / c.stages)) / c.w1;
+  EXPECT_NEAR(dryconv::chebyshev_factor(c, first_zero), 0.0, 1e-12);
+  double peak = 0.0;
+  for (int m = 0; m <= 10000; m++) {
+    const double z = first_zero + (dryconv::chebyshev_interval(c) - first_zero) * m / 10000.0;
+    peak = std::max(peak, dryconv::chebyshev_factor(c, z));
+  }
+  EXPECT_LE(peak, dryconv::ChebyshevStages::PEAK + 1e-12);
+  EXPECT_GT(peak, 0.9 * dryconv::ChebyshevStages::PEAK);
 }
 
 TEST(HeatConductionLaw, TwoGrainRateIsTheSumOfBothCapacities)

@@ -104,6 +104,23 @@ def test_stress_servo_names_the_bad_keyword(driver, tmp_path, fix_args, message)
     assert "stress/servo" in line and message in line, line
 
 
+@pytest.mark.parametrize("fix_args, message", [
+    ("gradient 1 capacity 1 method implicit",
+     "method 'implicit' is not known: use 'chebyshev' or 'euler'"),
+    ("gradient 1 capacity 1 method", "expecting a value after 'method'"),
+    ("gradient 1 capacity 1 stages 3", "unknown keyword 'stages', expecting 'gradient'"),
+])
+def test_heat_conduction_names_the_bad_keyword(driver, tmp_path, fix_args, message):
+    positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
+    packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
+    script = granular_header("p.data", 341.25, 1e-3) + \
+        f"fix h all heat/contact_conduction {fix_args}\nrun 1\n"
+    code, out = run_driver(tmp_path, script, check=False)
+    assert code != 0
+    line = [line for line in out.splitlines() if line.startswith("ERROR")][0]
+    assert "heat/contact_conduction" in line and message in line, line
+
+
 def test_a_servo_that_diverges_stops_with_what_where_and_what_to_change(tmp_path):
     """A servo mass 100 times too light: the height overshoots, grains overlap, the stress is
     no longer finite; fix stress/servo stops the run naming the step and the remedies, and the

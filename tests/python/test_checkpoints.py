@@ -104,3 +104,22 @@ def test_a_case_written_before_an_option_existed_is_still_the_same_case():
     assert run_case.same_parameters(old, new) and run_case.same_parameters(new, old)
     assert not run_case.same_parameters(old, {**new, "energy_budget": True})
     assert not run_case.same_parameters(old, {**new, "seed": 2})
+
+
+def test_a_case_written_before_the_chebyshev_stages_ran_euler_sub_steps():
+    """Cases written before `heat_method` existed ran the Euler sub-steps: such a params.json
+    is the same case as --heat-method=euler, not as today's default (chebyshev), so a rerun
+    does not silently take old Euler results for new ones."""
+    import run_case
+    case, opts, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=0.01 1"])
+    new = dict(case.as_dict(), **opts.as_dict())
+    assert new["heat_method"] == "chebyshev"
+    old = {k: v for k, v in new.items() if k != "heat_method"}
+    assert not run_case.same_parameters(old, new)
+    assert run_case.same_parameters(old, {**new, "heat_method": "euler"})
+    _, euler, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=0.01 1",
+                                     "--heat-method=euler"])
+    assert run_case.case_name(case, euler) == run_case.case_name(case, opts).replace(
+        "_kappa", "_euler_kappa", 1)
+    with pytest.raises(run_case.CaseError, match="HEAT_METHOD='rk4' is not known"):
+        run_case.parse(["--I=0.1", "--tau=1", "--heat-method=rk4"])

@@ -66,8 +66,11 @@ run             {steps}
         assert rate * DT > 10
         assert abs(t1 - t2) < 1e-12 * abs(start)  # relaxed, without overshoot
         assert 0.0 <= (t1 - t2) / start          # never changed sign
-    # heat is exchanged, not made: m1 c theta1 + m2 c theta2 = 0
-    assert m1 * g["f_heat_theta"][0] + m2 * g["f_heat_theta"][1] == pytest.approx(0, abs=1e-15)
+    # heat is exchanged, not made: m1 c theta1 + m2 c theta2 = 0, to the round-off of the
+    # updates (the Chebyshev stages combine 2 or 3 values per stage: a few ulps per step)
+    heat = m1 * g["f_heat_theta"][0] + m2 * g["f_heat_theta"][1]
+    scale = m1 * abs(g["f_heat_theta"][0]) + m2 * abs(g["f_heat_theta"][1])
+    assert abs(heat) <= 1e-14 * scale
 
 
 def test_conduction_every_n_steps_is_euler_over_n_steps_and_survives_a_restart(driver, tmp_path):

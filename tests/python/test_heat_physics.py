@@ -536,31 +536,79 @@ def test_sheared_cell_advection_across_the_y_boundary(driver, sheared):
 STIFF_CAPACITIES = [1e-3, 1e-2]
 STIFF_SPAN = 32      # mechanical steps of the comparison
 STIFF_EVERY = 4      # mechanical steps between compared snapshots
+CHEBYSHEV_PEAK = 0.25  # heat_conduction_law.h: ChebyshevStages::PEAK
 
 
 def euler_substeps(dt, rate):
-    """The fix's sub-steps (heat_conduction_law.h): ceil(dt rate / 0.5), at least 1."""
-    return max(1, math.ceil(dt * rate / 0.5))
+    """The fix's Euler sub-steps (heat_conduction_law.h): ceil(2 dt rate), at least 1."""
+    return max(1, math.ceil(2.0 * dt * rate))
 
 
-def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_path, packings):
+def chebyshev_stages(stiffness):
+    """The fix's damped Chebyshev stages (heat_conduction_law.h, written again here from the
+    formulas): the fewest s with beta_s = (1 + w0) / w1 >= stiffness, T_s(w0) = 2 / PEAK - 1,
+    w1 = (1 + T_s(w0)) / T_s'(w0). Returns (s, w0, w1, T_s(w0))."""
+    ts = 2.0 / CHEBYSHEV_PEAK - 1.0
+    s = 1
+    while True:
+        u = math.acosh(ts) / s
+        w0 = math.cosh(u)
+        slope = 1.0 if s == 1 else s * math.sinh(s * u) / math.sinh(u)
+        w1 = (1.0 + ts) / slope
+        if (1.0 + w0) / w1 >= stiffness:
+            return s, w0, w1, ts
+        s += 1
+
+
+def update_factor(method, z, stiffness):
+    """The factor of mode z = lambda dt per update over dt: (1 - z / n)^n for n Euler
+    sub-steps, (1 + T_s(w0 - w1 z)) / (1 + T_s(w0)) for s Chebyshev stages."""
+    if method == "euler":
+        n = max(1, math.ceil(stiffness))
+        return (1.0 - z / n)**n
+    s, w0, w1, ts = chebyshev_stages(stiffness)
+    w = np.clip(w0 - w1 * z, -1.0, None)
+    tw = np.where(w <= 1.0, np.cos(s * np.arccos(np.clip(w, -1.0, 1.0))),
+                  np.cosh(s * np.arccosh(np.maximum(w, 1.0))))
+    return (1.0 + tw) / (1.0 + ts)
+
+
+def test_chebyshev_factor_stays_in_zero_one_and_is_first_order():
+    """The polynomial of the stages, from its closed form: in [0, 1] on [0, beta_s], 1 - z to
+    first order, below PEAK beyond its first zero, and about 0.66 s^2 wide (8 stages where
+    Euler needs 35)."""
+    for stiffness in (0.5, 1.0, 3.5, 35.0, 350.0):
+        s, w0, w1, ts = chebyshev_stages(stiffness)
+        z = np.linspace(0.0, stiffness, 200001)
+        p = update_factor("chebyshev", z, stiffness)
+        assert p.min() >= -1e-12 and p.max() <= 1.0 + 1e-12
+        eps = 1e-6
+        assert (1.0 - update_factor("chebyshev", eps, stiffness)) / eps == \
+            pytest.approx(1.0, rel=1e-5)
+        first_zero = np.argmax(p < 1e-9) if (p < 1e-9).any() else len(p)
+        assert p[first_zero:].max(initial=0.0) <= CHEBYSHEV_PEAK + 1e-9
+    assert chebyshev_stages(35.0)[0] == 8 and euler_substeps(35.0 / 2, 1.0) == 35
+    assert chebyshev_stages(1.0)[0] == 1
+
+
+@pytest.mark.parametrize("method", ["chebyshev", "euler"])
+def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_path, packings,
+                                                                   method):
     """tau = 1e-3 and 1e-2 on the frozen packing (G = 1, theta = 0 at t = 0), run for the same
-    32 mechanical steps at the case's dt and for 320 steps at dt / 10.
+    32 mechanical steps at the case's dt and for 320 steps at dt / 10, with each method.
 
-    Bound: T itself is not bounded by its initial range (a grain touching the image of one
-    across the y boundary sees its T shifted by G H). What obeys a maximum principle is the
-    departure from the steady state, phi = theta - theta_inf (theta_inf solved here): the
-    gradient source cancels against theta_inf, so each explicit sub-step h is
-    phi_i <- (1 - h r_i) phi_i + h sum_j g_ij phi_j / (c m_i), r_i = sum_j g_ij / (c m_i), a
-    convex combination while h r_i <= 1 (the fix keeps h max r <= 0.5). So every phi_i stays in
-    [min phi(0), max phi(0)] = [-max theta_inf, -min theta_inf] and the mass-weighted norm
-    ||phi||_M never grows.
-    Convergence: in each mode lambda of M^-1 L / c the scheme multiplies phi by
-    (1 - lambda h)^(t/h) instead of exp(-lambda t), a first-order error
-    lambda^2 h t / 2 exp(-lambda t) <= 2 e^-2 h / t. The two runs differ by
-    ||theta_a - theta_b||_M <= sup_lambda |(1 - lambda h_a)^(t/h_a) - (1 - lambda h_b)^(t/h_b)|
-    ||theta_inf||_M, sup over [0, lambda_max], which is the tolerance (to first order,
-    2 e^-2 |h_a - h_b| / t).
+    Closed form: the contacts do not change, so an update over dt is one fixed linear map; in
+    each mode lambda of B = M^-1/2 L M^-1/2 (per unit capacity c) the departure from the steady
+    state, phi = theta - theta_inf, is multiplied by the method's factor F(lambda dt / c):
+    (1 - z / n)^n for n Euler sub-steps, (1 + T_s(w0 - w1 z)) / (1 + T_s(w0)) for s Chebyshev
+    stages (update_factor). The fix's theta must equal theta_inf + M^-1/2 V F^k V^T M^1/2 phi_0
+    after k updates, to round-off. Both methods keep every F in [0, 1] (no mode grows or
+    oscillates), so the mass-weighted norm ||phi||_M never grows.
+    Bound: Euler with h max r <= 1/2 also keeps every phi_i a convex combination of the old
+    ones (a maximum principle: phi stays in [min phi(0), max phi(0)]); the Chebyshev stages do
+    not promise that, only the modes' [0, 1], which is what is asserted for them.
+    Convergence: the two runs differ by ||theta_a - theta_b||_M <= sup_lambda
+    |F_a^(t/dt_a) - F_b^(t/dt_b)| ||theta_inf||_M over [0, lambda_max], which is the tolerance.
     """
     pack = packings(1e-3)
     copy_packing(pack, tmp_path)
@@ -573,7 +621,7 @@ def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_p
         copy_packing(pack, work)
         script = frozen_header(pack, dt0 / refine) + f"""
 fix             heat all heat/contact_conduction gradient {GRADIENT} capacity \
-{' '.join(str(c) for c in STIFF_CAPACITIES)}
+{' '.join(str(c) for c in STIFF_CAPACITIES)} method {method}
 variable        substeps equal f_heat[3]
 thermo_style    custom step v_substeps
 thermo          {STIFF_EVERY * refine}
@@ -586,24 +634,27 @@ run             {STIFF_SPAN * refine}
 
     net = Network(runs[1][0][0])
     mass = runs[1][0][0]["mass"]
-    lam, _ = net.modes()
+    lam, vec = net.modes()
     lam_max = lam[-1]
     steady = net.steady_theta(GRADIENT)
     norm_steady = mass_norm(steady, mass)
     rate = net.max_rate()
-    # the fix sub-cycles as its law says: 38 and 4 sub-steps for tau = 1e-3
-    n_sub = {(c, refine): euler_substeps(dt0 / refine, rate / c)
-             for c in STIFF_CAPACITIES for refine in (1, 10)}
+    stiffness = {(c, refine): 2.0 * dt0 / refine * rate / c
+                 for c in STIFF_CAPACITIES for refine in (1, 10)}
+    # the fix sub-cycles as its law says (Euler: 38 and 4 sub-steps for tau = 1e-3; Chebyshev:
+    # 8 and 3 stages)
+    count = {key: (euler_substeps(dt0 / key[1], rate / key[0]) if method == "euler"
+                   else chebyshev_stages(value)[0]) for key, value in stiffness.items()}
     for refine in (1, 10):
-        assert runs[refine][1] == {max(n_sub[(c, refine)] for c in STIFF_CAPACITIES)}
-    assert n_sub[(1e-3, 1)] > 10
+        assert runs[refine][1] == {max(count[(c, refine)] for c in STIFF_CAPACITIES)}
+    assert count[(1e-3, 1)] > 5
+    # the bound holds every mode: lambda_max dt / c <= stiffness
+    assert max(dt0 / r * lam_max / c / stiffness[(c, r)] for c, r in stiffness) <= 1.0 + 1e-12
     grid = np.linspace(0.0, 1.0, 200001)
+    sqrt_m = np.sqrt(mass)
     for k, c in enumerate(STIFF_CAPACITIES):
         key = f"f_heat_theta[{k + 1}]"
-        h = {refine: dt0 / refine / n_sub[(c, refine)] for refine in (1, 10)}
-        assert max(h[r] * rate / c for r in h) <= 0.5
-        # no mode oscillates: the fastest mode's factor 1 - lambda_max h / c stays >= 0
-        assert max(h[r] * lam_max / c for r in h) <= 1.0 + 1e-12
+        dt = {refine: dt0 / refine for refine in (1, 10)}
         previous = {refine: norm_steady for refine in (1, 10)}
         for snap_a, snap_b in zip(runs[1][0][1:], runs[10][0][1:]):
             assert snap_b["step"] == 10 * snap_a["step"]
@@ -611,20 +662,24 @@ run             {STIFF_SPAN * refine}
             for refine, snap in ((1, snap_a), (10, snap_b)):
                 phi = snap[key] - steady
                 assert np.isfinite(snap[key]).all()
-                # maximum principle and M-norm contraction of the departure from steady state
-                assert phi.max() <= -steady.min() + 1e-12
-                assert phi.min() >= -steady.max() - 1e-12
+                # the closed form of the updates, mode by mode
+                factor = update_factor(method, lam * dt[refine] / c, stiffness[(c, refine)])
+                assert factor.min() >= -1e-12 and factor.max() <= 1.0 + 1e-12
+                updates = snap["step"]
+                expected = (vec @ (factor**updates * (vec.T @ (sqrt_m * -steady)))) / sqrt_m
+                assert mass_norm(phi - expected, mass) <= 1e-9 * norm_steady
+                if method == "euler":  # maximum principle of the convex sub-steps
+                    assert phi.max() <= -steady.min() + 1e-12
+                    assert phi.min() >= -steady.max() - 1e-12
                 norm = mass_norm(phi, mass)
                 assert norm <= previous[refine] * (1 + 1e-12)
                 previous[refine] = norm
-            lam_grid = grid * lam_max / c
-            amp = {r: (1.0 - lam_grid * h[r])**(t / h[r]) for r in h}
+            z = {r: grid * lam_max * dt[r] / c for r in dt}
+            amp = {r: update_factor(method, z[r], stiffness[(c, r)])**(t / dt[r]) for r in dt}
             tolerance = np.abs(amp[1] - amp[10]).max() * norm_steady
-            first_order = 2 * math.exp(-2) * abs(h[1] - h[10]) / t * norm_steady
             diff = mass_norm(snap_a[key] - snap_b[key], mass)
-            print(f"tau {c:g} t {t:.4f}: |theta_dt - theta_dt/10|_M {diff:.3e} <= "
-                  f"{tolerance:.3e} (first order {first_order:.3e}); relaxed "
-                  f"{previous[1] / norm_steady:.3e}")
+            print(f"{method} tau {c:g} t {t:.4f}: |theta_dt - theta_dt/10|_M {diff:.3e} <= "
+                  f"{tolerance:.3e}; relaxed {previous[1] / norm_steady:.3e}")
             assert diff <= tolerance * (1 + 1e-6) + 1e-12 * norm_steady
 
 
