@@ -206,7 +206,8 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   for (size_t k = 0; k < capacity_.size(); k++) {
     FieldSchedule &f = schedule_[k];
     if (chebyshev_) {
-      f.cheb = dryconv::chebyshev_stages(dryconv::conduction_stiffness(interval, rate / capacity_[k]));
+      const double stiffness = dryconv::conduction_stiffness(interval, rate / capacity_[k]);
+      f.cheb = dryconv::chebyshev_stages(stiffness);
       f.stages = f.cheb.stages;
       f.chebyshev = f.stages > 1;
       f.chebyshev_scale = interval / capacity_[k];
