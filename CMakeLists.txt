@@ -31,6 +31,12 @@ target_include_directories(dryconv_fixes PUBLIC fixes)
 target_link_libraries(dryconv_fixes PUBLIC liggghts::liggghts MPI::MPI_CXX)
 # No errno from sqrt: lets the compiler inline it in the contact loops (we never read errno).
 target_compile_options(dryconv_fixes PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
+# The contact-torque kernel selects between the outcomes of a spring (at its cap or not) in SIMD
+# lanes: the compiler may only compute both outcomes if floating point cannot trap (it never
+# does here; values are unchanged), and must not sink the terms of one outcome back under a
+# branch first.
+set_source_files_properties(fixes/fix_contact_torques.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-trapping-math;-fno-tree-sink")
 
 add_executable(dryconv fixes/main.cpp)
 target_link_libraries(dryconv PRIVATE dryconv_fixes)

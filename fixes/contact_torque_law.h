@@ -67,51 +67,61 @@ struct TorqueEnergy {
   double dissipated = 0.0;
 };
 
+// The step, for a setup (AT_SETUP, dt = 0) or a real step. Written without branches (both
+// outcomes computed, one selected), so that the fix's contact loop runs it in SIMD lanes: in a
+// dense sheared flow a quarter of the springs slide (27 % of rolling, 27 % of twisting springs
+// in the bench state), so a branch on the cap would mispredict often. Each outcome is the
+// arithmetic of its own branch, term by term: same bits.
+template <int N, bool AT_SETUP>
+inline bool spring_dashpot_step(double *angle, const double *rate, double stiffness,
+                                double dashpot, double cap, double dt, double *torque,
+                                TorqueEnergy *energy)
+{
+  double turned[N];
+  double angle_sq = 0.0, held_sq = 0.0, rate_sq = 0.0, loading = 0.0;
+  for (int k = 0; k < N; k++) {
+    held_sq += angle[k] * angle[k];
+    turned[k] = angle[k] + rate[k] * dt;
+    angle_sq += turned[k] * turned[k];
+    loading += turned[k] * rate[k];
+    rate_sq += rate[k] * rate[k];
+  }
+  const double spring_sq = stiffness * stiffness * angle_sq, cap_sq = cap * cap;
+  bool sliding = spring_sq > cap_sq;
+  if (AT_SETUP && std::fabs(spring_sq - cap_sq) <= SETUP_CAP_TOLERANCE * cap_sq)
+    sliding = loading >= 0.0;
+  // At the cap: the elastic angle back on the cap, no dashpot. angle = 0 only on a zero cap
+  // (coefficient 0): no torque.
+  const double norm = std::sqrt(angle_sq);
+  const bool turned_some = angle_sq > 0.0;
+  const double ratio = cap / (turned_some ? stiffness * norm : 1.0);
+  const double scale = turned_some ? ratio : 0.0;
+  for (int k = 0; k < N; k++) {
+    const double capped = turned[k] * scale;
+    angle[k] = sliding ? capped : turned[k];
+    torque[k] = sliding ? -stiffness * capped : -stiffness * turned[k] - dashpot * rate[k];
+  }
+  if (energy) {
+    energy->held = 0.5 * stiffness * held_sq;
+    const double elastic = scale * norm;  // cap / k, without a second division
+    // on the cap at a setup the slip is round-off of either sign: keep it >= 0
+    const double slip = norm - elastic;
+    energy->stored = sliding ? 0.5 * cap * elastic : 0.5 * stiffness * angle_sq;
+    energy->dissipated = sliding ? cap * (slip > 0.0 ? slip : 0.0) : dashpot * rate_sq * dt;
+  }
+  return sliding;
+}
+
 template <int N>
 inline bool spring_dashpot_torque(double *angle, const double *rate, double stiffness,
                                   double dashpot, double cap, double dt, double *torque,
                                   TorqueEnergy *energy = nullptr)
 {
-  double angle_sq = 0.0, held_sq = 0.0;
-  for (int k = 0; k < N; k++) {
-    held_sq += angle[k] * angle[k];
-    angle[k] += rate[k] * dt;
-    angle_sq += angle[k] * angle[k];
-  }
-  if (energy) energy->held = 0.5 * stiffness * held_sq;
-  const double spring_sq = stiffness * stiffness * angle_sq, cap_sq = cap * cap;
-  bool sliding = spring_sq > cap_sq;
-  if (dt == 0.0 && std::fabs(spring_sq - cap_sq) <= SETUP_CAP_TOLERANCE * cap_sq) {
-    double loading = 0.0;
-    for (int k = 0; k < N; k++) loading += angle[k] * rate[k];
-    sliding = loading >= 0.0;
-  }
-  if (__builtin_expect(sliding, 0)) {  // rare (0.5 % rolling, 3 % twisting in a dense flow)
-    // angle = 0 only on a zero cap (coefficient 0): no torque.
-    const double norm = std::sqrt(angle_sq);
-    const double scale = angle_sq > 0.0 ? cap / (stiffness * norm) : 0.0;
-    for (int k = 0; k < N; k++) {
-      angle[k] *= scale;
-      torque[k] = -stiffness * angle[k];
-    }
-    if (energy) {
-      const double elastic = scale * norm;  // cap / k, without a second division
-      energy->stored = 0.5 * cap * elastic;
-      // on the cap at a setup the slip is round-off of either sign: keep it >= 0
-      energy->dissipated = cap * std::fmax(norm - elastic, 0.0);
-    }
-    return true;
-  }
-  double rate_sq = 0.0;
-  for (int k = 0; k < N; k++) {
-    torque[k] = -stiffness * angle[k] - dashpot * rate[k];
-    rate_sq += rate[k] * rate[k];
-  }
-  if (energy) {
-    energy->stored = 0.5 * stiffness * angle_sq;
-    energy->dissipated = dashpot * rate_sq * dt;
-  }
-  return false;
+  return dt == 0.0
+             ? spring_dashpot_step<N, true>(angle, rate, stiffness, dashpot, cap, dt, torque,
+                                            energy)
+             : spring_dashpot_step<N, false>(angle, rate, stiffness, dashpot, cap, dt, torque,
+                                             energy);
 }
 
 // Keeps an accumulated rolling angle in the tangent plane of a contact whose normal turned, by

@@ -1,5 +1,6 @@
 #include "fix_contact_torques.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -29,37 +30,11 @@ const int TWISTING_SLOTS = 1;
 const double DEFAULT_DAMPING = 0.3;
 const double TWIST_FRICTION_FACTOR = 3.0 * M_PI / 16.0;
 const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 for a solid sphere
+enum { ROLL, TWIST };  // the two springs' columns in a ContactBlock
 enum {
   OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_STORED, OUT_DISSIPATED,
   OUT_EXCHANGED, OUT_COUNT
 };
-
-// Pass 2 of apply_torques: the geometry of n contacts, one column per quantity. Free of
-// branches and aliasing (restrict), so that the compiler runs it in SIMD lanes.
-void contact_geometry(int n, double twice_eta, const double *__restrict rsq,
-                      const double *__restrict radsum, const double *__restrict radius_product,
-                      const double *__restrict inertia_product,
-                      const double *__restrict inertia_sum, double *__restrict rinv,
-                      double *__restrict reff, double *__restrict overlap,
-                      double *__restrict a3, double *__restrict damping_scale)
-{
-  for (int k = 0; k < n; k++) {
-    const double r = std::sqrt(rsq[k]);
-    // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
-    const double inv = 1.0 / (r * radsum[k] * inertia_sum[k]);
-    rinv[k] = radsum[k] * inertia_sum[k] * inv;
-    const double r_star = radius_product[k] * r * inertia_sum[k] * inv;
-    const double inertia_eff = inertia_product[k] * r * radsum[k] * inv;
-    const double delta = radsum[k] - r;
-    const double a = dryconv::hertz_contact_radius(r_star, delta);
-    const double a_cubed = a * a * a;
-    reff[k] = r_star;
-    overlap[k] = delta;
-    a3[k] = a_cubed;
-    // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
-    damping_scale[k] = twice_eta * std::sqrt(inertia_eff * a_cubed);
-  }
-}
 
 bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 {
@@ -178,11 +153,7 @@ void FixContactTorques::post_force(int /*vflag*/)
 
 void FixContactTorques::apply_torques(bool advance)
 {
-  NeighList *list = pair_->list;
-  double **history = pair_->listgranhistory->firstdouble;
-  const int dnum = pair_->dnum();
   const double dt = advance ? update->dt : 0.0;
-  const int nslots = n_history_extra();
 
   // What a contact reads of its grains, one cache line per grain instead of four arrays
   // (x, radius, rmass, omega), for the owned grains and the ghosts.
@@ -204,33 +175,72 @@ void FixContactTorques::apply_torques(bool advance)
     }
   }
 
-  // Three passes over blocks of contacts (small enough to stay in the L1 cache), so that the
-  // square roots and the division of a contact (a chain of four, which stalled the single
-  // loop) run for many contacts at once, in SIMD lanes:
-  // 1. collect the contacts (pairs the pair style flagged that overlap now);
-  // 2. their geometry: 1/r, R*, delta, a^3 and the dashpot scale (contact_geometry);
-  // 3. the spring-dashpots and the torques, in the order of the neighbour list (torque_block).
+  // Two passes over blocks of contacts (small enough to stay in the L1 cache):
+  // 1. collect the contacts (pairs the pair style flagged that overlap now), with what the
+  //    kernel reads of them and of their history;
+  // 2. torque_block: their geometry, springs and dashpots in SIMD lanes (the square roots and
+  //    divisions of a contact, a chain that stalled a single loop, run for many contacts at
+  //    once, and no branch on the caps), then the history, torques and sums in the order of
+  //    the neighbour list.
   // The arithmetic of each contact is the single loop's, term by term: same bits.
-  ContactBuffer &b = buffer_;
-  const Grain *g = grains_.data();
   TorqueSums sums;
+  using Collect = void (FixContactTorques::*)(double, TorqueSums &);
+  const bool one_type = ntypes_ == 1;
+  Collect collect;
+  if (rolling_ && twisting_)
+    collect = one_type ? &FixContactTorques::collect_contacts<true, true, true>
+                       : &FixContactTorques::collect_contacts<false, true, true>;
+  else if (rolling_)
+    collect = one_type ? &FixContactTorques::collect_contacts<true, true, false>
+                       : &FixContactTorques::collect_contacts<false, true, false>;
+  else
+    collect = one_type ? &FixContactTorques::collect_contacts<true, false, true>
+                       : &FixContactTorques::collect_contacts<false, false, true>;
+  (this->*collect)(dt, sums);
+
+  contacts_ = sums.contacts;
+  sliding_contacts_[0] = sums.rolling_sliding;
+  sliding_contacts_[1] = sums.twisting_sliding;
+  // [6]: what the springs hold at the start of this step (the last step's angles at this
+  // step's stiffness, in this step's contacts) less what they held at the end of the last one.
+  // Also between runs (grains displaced), but not at the first call of this fix (after a
+  // read_restart, [4] of the last step is not in memory: the setup's [4] starts the count).
+  if (seen_a_step_) exchanged_energy_ += sums.held - stored_energy_;
+  seen_a_step_ = true;
+  stored_energy_ = sums.stored;
+  dissipated_energy_ += sums.dissipated;
+}
+
+template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
+void FixContactTorques::collect_contacts(double dt, TorqueSums &sums)
+{
+  NeighList *list = pair_->list;
+  double **history = pair_->listgranhistory->firstdouble;
+  int **touched_lists = pair_->listgranhistory->firstneigh;
+  const int dnum = pair_->dnum();
+  constexpr int NSLOTS = (ROLLING ? ROLLING_SLOTS : 0) + (TWISTING ? TWISTING_SLOTS : 0);
+  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;  // our first slot's angle column
+  const int *type = atom->type;
+  const Grain *g = grains_.data();
+  if (!block_) block_.reset(new ContactBlock);
+  ContactBlock &b = *block_;
+  int max_jnum = 0;
+  for (int ii = 0; ii < list->inum; ii++)
+    max_jnum = std::max(max_jnum, list->numneigh[list->ilist[ii]]);
+  if (static_cast<int>(flagged_.size()) < max_jnum) flagged_.resize(max_jnum);
+  int *flagged = flagged_.data();
+
   int n = 0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    const int *touched = pair_->listgranhistory->firstneigh[i];
+    const int *touched = touched_lists[i];
     const int jnum = list->numneigh[i];
-    if (n + jnum > BLOCK) {
-      torque_block(n, dt, sums);
-      n = 0;
-    }
-    b.reserve(n + jnum);
     const Grain gi = g[i];
     double *history_i = history[i] + history_offset_;
     // The pair flags every contact it has seen since the list was built; the history of the
     // others is zero (LIGGGHTS clears it at each rebuild). Their indices first, without a
     // branch (about 60 % of the listed pairs are flagged: a branch would be unpredictable).
-    int *flagged = b.flagged.data();
     int m = 0;
     for (int jj = 0; jj < jnum; jj++) {
       flagged[m] = jj;
@@ -246,11 +256,12 @@ void FixContactTorques::apply_torques(bool advance)
       const double radsum = gi.radius + gj.radius;
       if (rsq >= radsum * radsum) {
         // Out of contact: the springs are unloaded (a new contact starts from zero).
-        for (int k = 0; k < nslots; k++) slots[k] = 0.0;
+        for (int k = 0; k < NSLOTS; k++) slots[k] = 0.0;
         continue;
       }
       b.i[n] = i;
       b.j[n] = j;
+      if (!ONE_TYPE) b.pair_type[n] = (type[i] - 1) * ntypes_ + (type[j] - 1);
       b.slots[n] = slots;
       b.del[0][n] = dx;
       b.del[1][n] = dy;
@@ -263,167 +274,143 @@ void FixContactTorques::apply_torques(bool advance)
       b.radius_product[n] = gi.radius * gj.radius;
       b.inertia_product[n] = gi.inertia * gj.inertia;
       b.inertia_sum[n] = gi.inertia + gj.inertia;
-      n++;
+      for (int k = 0; k < NSLOTS; k++) b.angle[FIRST_ANGLE + k][n] = slots[k];
+      if (++n == BLOCK) {
+        torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
+        n = 0;
+      }
     }
   }
-  torque_block(n, dt, sums);
-
-  contacts_ = sums.contacts;
-  sliding_contacts_[0] = sums.rolling_sliding;
-  sliding_contacts_[1] = sums.twisting_sliding;
-  // [6]: what the springs hold at the start of this step (the last step's angles at this
-  // step's stiffness, in this step's contacts) less what they held at the end of the last one.
-  // Also between runs (grains displaced), but not at the first call of this fix (after a
-  // read_restart, [4] of the last step is not in memory: the setup's [4] starts the count).
-  if (seen_a_step_) exchanged_energy_ += sums.held - stored_energy_;
-  seen_a_step_ = true;
-  stored_energy_ = sums.stored;
-  dissipated_energy_ += sums.dissipated;
+  torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
 }
 
+template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
+void FixContactTorques::spring_kernel(int n, double dt)
+{
+  ContactBlock &b = *block_;
+  // Locals, not members: the compiler cannot tell members from the block's columns.
+  const double twice_eta = 2.0 * damping_ratio_;
+  const ContactConstants only = constants_[0];
+  const ContactConstants *table = constants_.data();
+
+  // The kernel: contact by contact, no branch and no aliasing, so the compiler runs it in
+  // SIMD lanes (with one grain type; with more, the constants are looked up per contact).
+  for (int k = 0; k < n; k++) {
+    const ContactConstants &c = ONE_TYPE ? only : table[b.pair_type[k]];
+    const double rsq = b.rsq[k], radsum = b.radsum[k], inertia_sum = b.inertia_sum[k];
+    const double r = std::sqrt(rsq);
+    // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
+    const double inv = 1.0 / (r * radsum * inertia_sum);
+    const double rinv = radsum * inertia_sum * inv;
+    const double reff = b.radius_product[k] * r * inertia_sum * inv;
+    const double inertia_eff = b.inertia_product[k] * r * radsum * inv;
+    const double overlap = radsum - r;
+    const double a = dryconv::hertz_contact_radius(reff, overlap);
+    const double a3 = a * a * a;
+    // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
+    const double damping = twice_eta * std::sqrt(inertia_eff * a3);
+    const double normal[3] = {b.del[0][k] * rinv, b.del[1][k] * rinv, b.del[2][k] * rinv};
+    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
+    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
+    const double w[3] = {b.wrel[0][k], b.wrel[1][k], b.wrel[2][k]};
+    const double spin = w[0] * normal[0] + w[1] * normal[1] + w[2] * normal[2];
+    double moment[3] = {0.0, 0.0, 0.0};
+    dryconv::TorqueEnergy energy;
+    if (ROLLING) {
+      // Rolling: the tangential part of omega_i - omega_j, stiffness and cap as in init().
+      const double roll_rate[3] = {w[0] - spin * normal[0], w[1] - spin * normal[1],
+                                   w[2] - spin * normal[2]};
+      double angle[3] = {b.angle[0][k], b.angle[1][k], b.angle[2][k]};
+      dryconv::project_onto_plane(angle, normal);
+      const bool sliding = dryconv::spring_dashpot_step<3, SETUP>(
+          angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping,
+          c.rolling_cap * a_force, dt, moment, &energy);
+      for (int d = 0; d < 3; d++) b.angle[d][k] = angle[d];
+      b.sliding[ROLL][k] = sliding ? 1.0 : 0.0;
+      b.held[ROLL][k] = energy.held;
+      b.stored[ROLL][k] = energy.stored;
+      b.dissipated[ROLL][k] = energy.dissipated;
+    }
+    if (TWISTING) {
+      // Twisting: the part of omega_i - omega_j along the normal.
+      double angle = b.angle[3][k], twist;
+      const bool sliding = dryconv::spring_dashpot_step<1, SETUP>(
+          &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping,
+          c.twisting_cap * a_force, dt, &twist, &energy);
+      b.angle[3][k] = angle;
+      b.sliding[TWIST][k] = sliding ? 1.0 : 0.0;
+      b.held[TWIST][k] = energy.held;
+      b.stored[TWIST][k] = energy.stored;
+      b.dissipated[TWIST][k] = energy.dissipated;
+      for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
+    }
+    for (int d = 0; d < 3; d++) b.moment[d][k] = moment[d];
+  }
+}
+
+template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
 void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
 {
-  ContactBuffer &b = buffer_;
-  contact_geometry(n, 2.0 * damping_ratio_, b.rsq.data(), b.radsum.data(),
-                   b.radius_product.data(), b.inertia_product.data(), b.inertia_sum.data(),
-                   b.rinv.data(), b.reff.data(), b.overlap.data(), b.a3.data(),
-                   b.damping_scale.data());
-  const bool one_type = ntypes_ == 1;
-  if (!one_type) {
-    const int *type = atom->type;
-    for (int k = 0; k < n; k++)
-      b.pair_type[k] = (type[b.i[k]] - 1) * ntypes_ + (type[b.j[k]] - 1);
-  }
-  (one_type ? spring_constants<true> : spring_constants<false>)(
-      n, constants_.data(), b.pair_type.data(), b.del[0].data(), b.del[1].data(),
-      b.del[2].data(), b.wrel[0].data(), b.wrel[1].data(), b.wrel[2].data(), b.rinv.data(),
-      b.reff.data(), b.overlap.data(), b.a3.data(), b.damping_scale.data(), b.normal[0].data(),
-      b.normal[1].data(), b.normal[2].data(), b.spin.data(), b.roll_rate[0].data(),
-      b.roll_rate[1].data(), b.roll_rate[2].data(), b.roll_stiffness.data(),
-      b.roll_dashpot.data(), b.roll_cap.data(), b.twist_stiffness.data(),
-      b.twist_dashpot.data(), b.twist_cap.data());
+  // A setup (dt = 0) decides on the caps with a rule of its own (contact_torque_law.h).
+  if (dt == 0.0)
+    spring_kernel<ONE_TYPE, ROLLING, TWISTING, true>(n, dt);
+  else
+    spring_kernel<ONE_TYPE, ROLLING, TWISTING, false>(n, dt);
 
-  // Pass 3b: what needs the contact's history, one contact after the other.
+  // What needs the contact's history and the grains, one contact after the other.
+  ContactBlock &b = *block_;
+  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;
+  constexpr int LAST_ANGLE = TWISTING ? 4 : ROLLING_SLOTS;
   double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain
   const int nlocal = atom->nlocal;
-  const int twist_slot = rolling_ ? ROLLING_SLOTS : 0;
-  const int *ci = b.i.data(), *cj = b.j.data();
-  double *const *cslots = b.slots.data();
-  const double *__restrict nx = b.normal[0].data(), *__restrict ny = b.normal[1].data();
-  const double *__restrict nz = b.normal[2].data(), *__restrict spin_k = b.spin.data();
-  const double *__restrict rx = b.roll_rate[0].data(), *__restrict ry = b.roll_rate[1].data();
-  const double *__restrict rz = b.roll_rate[2].data();
-  const double *__restrict kr = b.roll_stiffness.data(), *__restrict gr = b.roll_dashpot.data();
-  const double *__restrict cr = b.roll_cap.data(), *__restrict kt = b.twist_stiffness.data();
-  const double *__restrict gt = b.twist_dashpot.data(), *__restrict ct = b.twist_cap.data();
   // Local sums: the compiler cannot keep members in registers across the stores to torque[]
   // and to the history (they might alias).
   double contacts = sums.contacts, rolling_sliding = sums.rolling_sliding;
   double twisting_sliding = sums.twisting_sliding;
   double held = sums.held, stored = sums.stored, dissipated = sums.dissipated;
-  dryconv::TorqueEnergy energy;
+  // Grain i's torque stays in registers while its contacts follow one another: they are
+  // consecutive, and none of them reaches i as its j (the list holds a pair once). The same
+  // additions in the same order as through memory.
+  int current = -1;
+  double torque_i[3] = {0.0, 0.0, 0.0};
   for (int k = 0; k < n; k++) {
-    const int i = ci[k], j = cj[k];
-    double *slots = cslots[k];
+    const int i = b.i[k], j = b.j[k];
+    if (i != current) {
+      if (current >= 0)
+        for (int d = 0; d < 3; d++) torque[3 * current + d] = torque_i[d];
+      current = i;
+      for (int d = 0; d < 3; d++) torque_i[d] = torque[3 * i + d];
+    }
+    double *slots = b.slots[k];
+    for (int s = FIRST_ANGLE; s < LAST_ANGLE; s++) slots[s - FIRST_ANGLE] = b.angle[s][k];
     // A contact with a ghost is seen from both of its owners: count each view as a half.
     const double share = (j < nlocal) ? 1.0 : 0.5;
     contacts += share;
-    const double normal[3] = {nx[k], ny[k], nz[k]};
-    double moment[3] = {0.0, 0.0, 0.0};
-    if (rolling_) {
-      const double roll_rate[3] = {rx[k], ry[k], rz[k]};
-      double angle[3] = {slots[0], slots[1], slots[2]};
-      dryconv::project_onto_plane(angle, normal);
-      const bool sliding = dryconv::spring_dashpot_torque<3>(angle, roll_rate, kr[k], gr[k],
-                                                             cr[k], dt, moment, &energy);
-      for (int d = 0; d < ROLLING_SLOTS; d++) slots[d] = angle[d];
-      rolling_sliding += sliding * share;
-      held += energy.held * share;
-      stored += energy.stored * share;
-      dissipated += energy.dissipated * share;
+    if (ROLLING) {
+      rolling_sliding += b.sliding[ROLL][k] * share;
+      held += b.held[ROLL][k] * share;
+      stored += b.stored[ROLL][k] * share;
+      dissipated += b.dissipated[ROLL][k] * share;
     }
-    if (twisting_) {
-      double twist, angle = slots[twist_slot];
-      const double spin = spin_k[k];
-      const bool sliding = dryconv::spring_dashpot_torque<1>(&angle, &spin, kt[k], gt[k], ct[k],
-                                                             dt, &twist, &energy);
-      slots[twist_slot] = angle;
-      twisting_sliding += sliding * share;
-      held += energy.held * share;
-      stored += energy.stored * share;
-      dissipated += energy.dissipated * share;
-      for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
+    if (TWISTING) {
+      twisting_sliding += b.sliding[TWIST][k] * share;
+      held += b.held[TWIST][k] * share;
+      stored += b.stored[TWIST][k] * share;
+      dissipated += b.dissipated[TWIST][k] * share;
     }
     // A pure couple: equal and opposite on the two grains (newton off: j only if owned).
-    for (int d = 0; d < 3; d++) torque[3 * i + d] += moment[d];
+    for (int d = 0; d < 3; d++) torque_i[d] += b.moment[d][k];
     if (j < nlocal)
-      for (int d = 0; d < 3; d++) torque[3 * j + d] -= moment[d];
+      for (int d = 0; d < 3; d++) torque[3 * j + d] -= b.moment[d][k];
   }
+  if (current >= 0)
+    for (int d = 0; d < 3; d++) torque[3 * current + d] = torque_i[d];
   sums.contacts = contacts;
   sums.rolling_sliding = rolling_sliding;
   sums.twisting_sliding = twisting_sliding;
   sums.held = held;
   sums.stored = stored;
   sums.dissipated = dissipated;
-}
-
-// Pass 3a: the contact normal, the relative rotation rates and the springs' stiffnesses,
-// dashpots and caps of a block, column by column. Static, with restrict arguments: with one
-// grain type, the compiler runs it in SIMD lanes.
-template <bool ONE_TYPE>
-void FixContactTorques::spring_constants(
-    int n, const ContactConstants *table, const int *__restrict pair_type,
-    const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
-    const double *__restrict wx, const double *__restrict wy, const double *__restrict wz,
-    const double *__restrict rinv_k, const double *__restrict reff_k,
-    const double *__restrict overlap_k, const double *__restrict a3_k,
-    const double *__restrict damping_k, double *__restrict nx, double *__restrict ny,
-    double *__restrict nz, double *__restrict spin_k, double *__restrict rx,
-    double *__restrict ry, double *__restrict rz, double *__restrict kr,
-    double *__restrict gr, double *__restrict cr, double *__restrict kt,
-    double *__restrict gt, double *__restrict ct)
-{
-  const ContactConstants only = table[0];
-  for (int k = 0; k < n; k++) {
-    const ContactConstants &c = ONE_TYPE ? only : table[pair_type[k]];
-    const double rinv = rinv_k[k], reff = reff_k[k], overlap = overlap_k[k], a3 = a3_k[k];
-    const double normal[3] = {dx[k] * rinv, dy[k] * rinv, dz[k] * rinv};
-    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
-    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
-    const double spin = wx[k] * normal[0] + wy[k] * normal[1] + wz[k] * normal[2];
-    nx[k] = normal[0];
-    ny[k] = normal[1];
-    nz[k] = normal[2];
-    spin_k[k] = spin;
-    rx[k] = wx[k] - spin * normal[0];
-    ry[k] = wy[k] - spin * normal[1];
-    rz[k] = wz[k] - spin * normal[2];
-    kr[k] = c.rolling_stiffness * a3;
-    gr[k] = c.rolling_sqrt_stiffness * damping_k[k];
-    cr[k] = c.rolling_cap * a_force;
-    kt[k] = c.twisting_stiffness * a3;
-    gt[k] = c.twisting_sqrt_stiffness * damping_k[k];
-    ct[k] = c.twisting_cap * a_force;
-  }
-}
-
-void FixContactTorques::ContactBuffer::reserve(int size)
-{
-  if (size <= static_cast<int>(rsq.size())) return;
-  const size_t grown = 2 * static_cast<size_t>(size);  // amortised: few regrowths per run
-  i.resize(grown);
-  j.resize(grown);
-  flagged.resize(grown);
-  pair_type.resize(grown);
-  slots.resize(grown);
-  for (std::vector<double> *column : {&rsq, &radsum, &radius_product, &inertia_product,
-                                      &inertia_sum, &rinv, &reff, &overlap, &a3,
-                                      &damping_scale, &spin, &roll_stiffness, &roll_dashpot,
-                                      &roll_cap, &twist_stiffness, &twist_dashpot, &twist_cap})
-    column->resize(grown);
-  for (int d = 0; d < 3; d++)
-    for (std::vector<double> *column : {&del[d], &wrel[d], &normal[d], &roll_rate[d]})
-      column->resize(grown);
 }
 
 double FixContactTorques::compute_vector(int index)

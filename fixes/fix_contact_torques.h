@@ -37,6 +37,7 @@
 #define DRYCONV_FIX_CONTACT_TORQUES_H
 
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "fix.h"
@@ -76,40 +77,39 @@ class FixContactTorques : public Fix {
   int ntypes_;
   std::vector<ContactConstants> constants_;
 
-  // This step's contacts, one column per quantity (apply_torques' passes); grown, never shrunk.
-  struct ContactBuffer {
-    std::vector<int> i, j;
-    std::vector<int> flagged;     // pass 1: indices in a neighbour list of flagged pairs
-    std::vector<int> pair_type;   // index in constants_, with more than one grain type
-    std::vector<double *> slots;  // the contact's first history slot of ours
-    std::vector<double> del[3];   // x_i - x_j
-    std::vector<double> wrel[3];  // omega_i - omega_j
-    std::vector<double> rsq, radsum, radius_product, inertia_product, inertia_sum;  // pass 1
-    std::vector<double> rinv, reff, overlap, a3, damping_scale;                     // pass 2
-    std::vector<double> normal[3], roll_rate[3], spin;                              // pass 3a
-    std::vector<double> roll_stiffness, roll_dashpot, roll_cap;
-    std::vector<double> twist_stiffness, twist_dashpot, twist_cap;
-    void reserve(int size);
-  };
-  ContactBuffer buffer_;
   struct alignas(64) Grain {  // what a contact reads of a grain: one cache line
     double x[3], radius, inertia, omega[3];
   };
   std::vector<Grain> grains_;  // owned grains, then ghosts
-  static constexpr int BLOCK = 256;  // contacts per block: their columns fit in L1
+  std::vector<int> flagged_;   // the flagged pairs of one grain's neighbour list
+
+  // A block of this step's contacts, one column per quantity (apply_torques' passes). Fixed
+  // columns of one object: the compiler sees that they do not overlap and runs the kernel in
+  // SIMD lanes. 128 contacts: their columns (29 kB) stay in the L1 cache.
+  static constexpr int BLOCK = 128;
+  struct alignas(64) ContactBlock {
+    int i[BLOCK], j[BLOCK], pair_type[BLOCK];  // pair_type: index in constants_
+    double *slots[BLOCK];                      // the contact's first history slot of ours
+    // collected: x_i - x_j, omega_i - omega_j, |x_i - x_j|^2, R_i + R_j, R_i R_j, I_i I_j,
+    // I_i + I_j
+    double del[3][BLOCK], wrel[3][BLOCK], rsq[BLOCK], radsum[BLOCK], radius_product[BLOCK];
+    double inertia_product[BLOCK], inertia_sum[BLOCK];
+    double angle[4][BLOCK];   // the springs' angles (rolling x, y, z, twist): read, advanced
+    double moment[3][BLOCK];  // the couple on grain i (-moment on j)
+    // per spring (ROLL, TWIST): TorqueEnergy's terms and 1 when at the cap
+    double held[2][BLOCK], stored[2][BLOCK], dissipated[2][BLOCK], sliding[2][BLOCK];
+  };
+  std::unique_ptr<ContactBlock> block_;
   struct TorqueSums {
     double contacts = 0.0, rolling_sliding = 0.0, twisting_sliding = 0.0;
     double held = 0.0, stored = 0.0, dissipated = 0.0;
   };
+  template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
+  void collect_contacts(double dt, TorqueSums &sums);
+  template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
   void torque_block(int n, double dt, TorqueSums &sums);
-  template <bool ONE_TYPE>
-  static void spring_constants(
-      int n, const ContactConstants *table, const int *pair_type, const double *dx,
-      const double *dy, const double *dz, const double *wx, const double *wy, const double *wz,
-      const double *rinv, const double *reff, const double *overlap, const double *a3,
-      const double *damping, double *nx, double *ny, double *nz, double *spin, double *rx,
-      double *ry, double *rz, double *kr, double *gr, double *cr, double *kt, double *gt,
-      double *ct);
+  template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
+  void spring_kernel(int n, double dt);
 
   class PairGran *pair_;
   int history_offset_;  // first of our slots in each contact's history
