@@ -34,9 +34,10 @@ target_compile_options(dryconv_fixes PRIVATE -Wall -Wextra -Wno-unused-parameter
 # The contact-torque kernel selects between the outcomes of a spring (at its cap or not) in SIMD
 # lanes: the compiler may only compute both outcomes if floating point cannot trap (it never
 # does here; values are unchanged), and must not sink the terms of one outcome back under a
-# branch first.
+# branch first. It is also built for AVX2 and AVX-512, which have FMA: no contraction, so that
+# every CPU gets the same bits.
 set_source_files_properties(fixes/fix_contact_torques.cpp PROPERTIES
-  COMPILE_OPTIONS "-fno-trapping-math;-fno-tree-sink")
+  COMPILE_OPTIONS "-fno-trapping-math;-fno-tree-sink;-ffp-contract=off")
 
 add_executable(dryconv fixes/main.cpp)
 target_link_libraries(dryconv PRIVATE dryconv_fixes)

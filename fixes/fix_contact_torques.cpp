@@ -31,10 +31,92 @@ const double DEFAULT_DAMPING = 0.3;
 const double TWIST_FRICTION_FACTOR = 3.0 * M_PI / 16.0;
 const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 for a solid sphere
 enum { ROLL, TWIST };  // the two springs' columns in a ContactBlock
+using Block = FixContactTorques::ContactBlock;
+using Constants = FixContactTorques::ContactConstants;
 enum {
   OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_STORED, OUT_DISSIPATED,
   OUT_EXCHANGED, OUT_COUNT
 };
+
+// The kernel of a block: contact by contact, no branch and no aliasing, so that the compiler
+// runs it in SIMD lanes (with one grain type; with more, the constants are looked up per
+// contact). Its arguments are locals of the caller: the compiler cannot tell the fix's members
+// from the block's columns.
+template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
+inline __attribute__((always_inline)) void spring_kernel(Block &b, int n, double dt,
+                                                         double twice_eta,
+                                                         const Constants *table)
+{
+  const Constants only = table[0];
+  for (int k = 0; k < n; k++) {
+    const Constants &c = ONE_TYPE ? only : table[b.pair_type[k]];
+    const double rsq = b.rsq[k], radsum = b.radsum[k], inertia_sum = b.inertia_sum[k];
+    const double r = std::sqrt(rsq);
+    // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
+    const double inv = 1.0 / (r * radsum * inertia_sum);
+    const double rinv = radsum * inertia_sum * inv;
+    const double reff = b.radius_product[k] * r * inertia_sum * inv;
+    const double inertia_eff = b.inertia_product[k] * r * radsum * inv;
+    const double overlap = radsum - r;
+    const double a = dryconv::hertz_contact_radius(reff, overlap);
+    const double a3 = a * a * a;
+    // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
+    const double damping = twice_eta * std::sqrt(inertia_eff * a3);
+    const double normal[3] = {b.del[0][k] * rinv, b.del[1][k] * rinv, b.del[2][k] * rinv};
+    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
+    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
+    const double w[3] = {b.wrel[0][k], b.wrel[1][k], b.wrel[2][k]};
+    const double spin = w[0] * normal[0] + w[1] * normal[1] + w[2] * normal[2];
+    double moment[3] = {0.0, 0.0, 0.0};
+    dryconv::TorqueEnergy energy;
+    if (ROLLING) {
+      // Rolling: the tangential part of omega_i - omega_j, stiffness and cap as in init().
+      const double roll_rate[3] = {w[0] - spin * normal[0], w[1] - spin * normal[1],
+                                   w[2] - spin * normal[2]};
+      double angle[3] = {b.angle[0][k], b.angle[1][k], b.angle[2][k]};
+      dryconv::project_onto_plane(angle, normal);
+      const bool sliding = dryconv::spring_dashpot_step<3, SETUP>(
+          angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping,
+          c.rolling_cap * a_force, dt, moment, &energy);
+      for (int d = 0; d < 3; d++) b.angle[d][k] = angle[d];
+      b.sliding[ROLL][k] = sliding ? 1.0 : 0.0;
+      b.held[ROLL][k] = energy.held;
+      b.stored[ROLL][k] = energy.stored;
+      b.dissipated[ROLL][k] = energy.dissipated;
+    }
+    if (TWISTING) {
+      // Twisting: the part of omega_i - omega_j along the normal.
+      double angle = b.angle[3][k], twist;
+      const bool sliding = dryconv::spring_dashpot_step<1, SETUP>(
+          &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping,
+          c.twisting_cap * a_force, dt, &twist, &energy);
+      b.angle[3][k] = angle;
+      b.sliding[TWIST][k] = sliding ? 1.0 : 0.0;
+      b.held[TWIST][k] = energy.held;
+      b.stored[TWIST][k] = energy.stored;
+      b.dissipated[TWIST][k] = energy.dissipated;
+      for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
+    }
+    for (int d = 0; d < 3; d++) b.moment[d][k] = moment[d];
+  }
+}
+
+// The kernel of a real step with one grain type (all the cases), also compiled for wider SIMD
+// lanes, picked in init() for the CPU at hand. The same operations in each lane (no FMA: the
+// file is built with -ffp-contract=off), so the same bits.
+template <bool ROLLING, bool TWISTING>
+__attribute__((target("avx2"))) void spring_kernel_avx2(Block &b, int n, double dt,
+                                                        double twice_eta, const Constants *table)
+{
+  spring_kernel<true, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
+}
+
+template <bool ROLLING, bool TWISTING>
+__attribute__((target("avx512f,prefer-vector-width=512"))) void spring_kernel_avx512(
+    Block &b, int n, double dt, double twice_eta, const Constants *table)
+{
+  spring_kernel<true, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
+}
 
 bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 {
@@ -47,9 +129,9 @@ bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
 
 FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rolling_(true), twisting_(true), rolling_coefficient_(-1.0),
-    twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), pair_(nullptr),
-    history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0), stored_energy_(0.0),
-    dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false)
+    twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), simd_(Simd::BASE),
+    pair_(nullptr), history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0),
+    stored_energy_(0.0), dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -113,6 +195,10 @@ void FixContactTorques::init()
     dryconv::fix_fail(error, this, "needs 'communicate single vel yes': ghost grains must carry "
                                    "their angular velocity");
   history_offset_ = dryconv::extra_history_offset(this, pair_, error);
+  __builtin_cpu_init();
+  simd_ = __builtin_cpu_supports("avx512f") ? Simd::AVX512
+          : __builtin_cpu_supports("avx2")  ? Simd::AVX2
+                                            : Simd::BASE;
 
   ntypes_ = atom->ntypes;
   auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);
@@ -284,81 +370,23 @@ void FixContactTorques::collect_contacts(double dt, TorqueSums &sums)
   torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
 }
 
-template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
-void FixContactTorques::spring_kernel(int n, double dt)
-{
-  ContactBlock &b = *block_;
-  // Locals, not members: the compiler cannot tell members from the block's columns.
-  const double twice_eta = 2.0 * damping_ratio_;
-  const ContactConstants only = constants_[0];
-  const ContactConstants *table = constants_.data();
-
-  // The kernel: contact by contact, no branch and no aliasing, so the compiler runs it in
-  // SIMD lanes (with one grain type; with more, the constants are looked up per contact).
-  for (int k = 0; k < n; k++) {
-    const ContactConstants &c = ONE_TYPE ? only : table[b.pair_type[k]];
-    const double rsq = b.rsq[k], radsum = b.radsum[k], inertia_sum = b.inertia_sum[k];
-    const double r = std::sqrt(rsq);
-    // One division gives 1/r, R* = R_i R_j / (R_i + R_j) and I_eff = I_i I_j / (I_i + I_j).
-    const double inv = 1.0 / (r * radsum * inertia_sum);
-    const double rinv = radsum * inertia_sum * inv;
-    const double reff = b.radius_product[k] * r * inertia_sum * inv;
-    const double inertia_eff = b.inertia_product[k] * r * radsum * inv;
-    const double overlap = radsum - r;
-    const double a = dryconv::hertz_contact_radius(reff, overlap);
-    const double a3 = a * a * a;
-    // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
-    const double damping = twice_eta * std::sqrt(inertia_eff * a3);
-    const double normal[3] = {b.del[0][k] * rinv, b.del[1][k] * rinv, b.del[2][k] * rinv};
-    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
-    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
-    const double w[3] = {b.wrel[0][k], b.wrel[1][k], b.wrel[2][k]};
-    const double spin = w[0] * normal[0] + w[1] * normal[1] + w[2] * normal[2];
-    double moment[3] = {0.0, 0.0, 0.0};
-    dryconv::TorqueEnergy energy;
-    if (ROLLING) {
-      // Rolling: the tangential part of omega_i - omega_j, stiffness and cap as in init().
-      const double roll_rate[3] = {w[0] - spin * normal[0], w[1] - spin * normal[1],
-                                   w[2] - spin * normal[2]};
-      double angle[3] = {b.angle[0][k], b.angle[1][k], b.angle[2][k]};
-      dryconv::project_onto_plane(angle, normal);
-      const bool sliding = dryconv::spring_dashpot_step<3, SETUP>(
-          angle, roll_rate, c.rolling_stiffness * a3, c.rolling_sqrt_stiffness * damping,
-          c.rolling_cap * a_force, dt, moment, &energy);
-      for (int d = 0; d < 3; d++) b.angle[d][k] = angle[d];
-      b.sliding[ROLL][k] = sliding ? 1.0 : 0.0;
-      b.held[ROLL][k] = energy.held;
-      b.stored[ROLL][k] = energy.stored;
-      b.dissipated[ROLL][k] = energy.dissipated;
-    }
-    if (TWISTING) {
-      // Twisting: the part of omega_i - omega_j along the normal.
-      double angle = b.angle[3][k], twist;
-      const bool sliding = dryconv::spring_dashpot_step<1, SETUP>(
-          &angle, &spin, c.twisting_stiffness * a3, c.twisting_sqrt_stiffness * damping,
-          c.twisting_cap * a_force, dt, &twist, &energy);
-      b.angle[3][k] = angle;
-      b.sliding[TWIST][k] = sliding ? 1.0 : 0.0;
-      b.held[TWIST][k] = energy.held;
-      b.stored[TWIST][k] = energy.stored;
-      b.dissipated[TWIST][k] = energy.dissipated;
-      for (int d = 0; d < 3; d++) moment[d] += twist * normal[d];
-    }
-    for (int d = 0; d < 3; d++) b.moment[d][k] = moment[d];
-  }
-}
-
 template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
 void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
 {
+  ContactBlock &b = *block_;
+  const double twice_eta = 2.0 * damping_ratio_;
+  const ContactConstants *table = constants_.data();
   // A setup (dt = 0) decides on the caps with a rule of its own (contact_torque_law.h).
   if (dt == 0.0)
-    spring_kernel<ONE_TYPE, ROLLING, TWISTING, true>(n, dt);
+    spring_kernel<ONE_TYPE, ROLLING, TWISTING, true>(b, n, dt, twice_eta, table);
+  else if (ONE_TYPE && simd_ == Simd::AVX512)
+    spring_kernel_avx512<ROLLING, TWISTING>(b, n, dt, twice_eta, table);
+  else if (ONE_TYPE && simd_ == Simd::AVX2)
+    spring_kernel_avx2<ROLLING, TWISTING>(b, n, dt, twice_eta, table);
   else
-    spring_kernel<ONE_TYPE, ROLLING, TWISTING, false>(n, dt);
+    spring_kernel<ONE_TYPE, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
 
   // What needs the contact's history and the grains, one contact after the other.
-  ContactBlock &b = *block_;
   constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;
   constexpr int LAST_ANGLE = TWISTING ? 4 : ROLLING_SLOTS;
   double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain

@@ -57,12 +57,7 @@ class FixContactTorques : public Fix {
   void write_restart(FILE *fp) override;
   void restart(char *buf) override;
 
- private:
-  void apply_torques(bool advance);
-
-  bool rolling_, twisting_;
-  double rolling_coefficient_, twisting_coefficient_;  // < 0: take the default from mu
-  double damping_ratio_;
+  // Read by the contact kernel (a free function, compiled for more than one instruction set).
 
   // Per type pair (0-based, ntypes x ntypes): what the contact loop needs, precomputed.
   struct ContactConstants {
@@ -74,14 +69,6 @@ class FixContactTorques : public Fix {
     double rolling_cap = 0.0;             // cap / (a F_n)
     double twisting_cap = 0.0;
   };
-  int ntypes_;
-  std::vector<ContactConstants> constants_;
-
-  struct alignas(64) Grain {  // what a contact reads of a grain: one cache line
-    double x[3], radius, inertia, omega[3];
-  };
-  std::vector<Grain> grains_;  // owned grains, then ghosts
-  std::vector<int> flagged_;   // the flagged pairs of one grain's neighbour list
 
   // A block of this step's contacts, one column per quantity (apply_torques' passes). Fixed
   // columns of one object: the compiler sees that they do not overlap and runs the kernel in
@@ -99,6 +86,23 @@ class FixContactTorques : public Fix {
     // per spring (ROLL, TWIST): TorqueEnergy's terms and 1 when at the cap
     double held[2][BLOCK], stored[2][BLOCK], dissipated[2][BLOCK], sliding[2][BLOCK];
   };
+
+ private:
+  void apply_torques(bool advance);
+
+  bool rolling_, twisting_;
+  double rolling_coefficient_, twisting_coefficient_;  // < 0: take the default from mu
+  double damping_ratio_;
+
+  int ntypes_;
+  std::vector<ContactConstants> constants_;
+
+  struct alignas(64) Grain {  // what a contact reads of a grain: one cache line
+    double x[3], radius, inertia, omega[3];
+  };
+  std::vector<Grain> grains_;  // owned grains, then ghosts
+  std::vector<int> flagged_;   // the flagged pairs of one grain's neighbour list
+
   std::unique_ptr<ContactBlock> block_;
   struct TorqueSums {
     double contacts = 0.0, rolling_sliding = 0.0, twisting_sliding = 0.0;
@@ -108,8 +112,9 @@ class FixContactTorques : public Fix {
   void collect_contacts(double dt, TorqueSums &sums);
   template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
   void torque_block(int n, double dt, TorqueSums &sums);
-  template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
-  void spring_kernel(int n, double dt);
+
+  enum class Simd { BASE, AVX2, AVX512 };
+  Simd simd_;  // the widest SIMD lanes of this CPU, for the kernel (init())
 
   class PairGran *pair_;
   int history_offset_;  // first of our slots in each contact's history
