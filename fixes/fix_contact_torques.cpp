@@ -12,6 +12,7 @@
 #include "modify.h"
 #include "mpi.h"
 #include "neigh_list.h"
+#include "neighbor.h"
 #include "pair_gran.h"
 #include "update.h"
 
@@ -131,7 +132,8 @@ FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rolling_(true), twisting_(true), rolling_coefficient_(-1.0),
     twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), simd_(Simd::BASE),
     pair_(nullptr), history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0),
-    stored_energy_(0.0), dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false)
+    stored_energy_(0.0), dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false),
+    pairs_listed_at_(-1)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -269,6 +271,7 @@ void FixContactTorques::apply_torques(bool advance)
   //    once, and no branch on the caps), then the history, torques and sums in the order of
   //    the neighbour list.
   // The arithmetic of each contact is the single loop's, term by term: same bits.
+  if (pairs_listed_at_ != neighbor->ncalls) list_pairs();
   TorqueSums sums;
   using Collect = void (FixContactTorques::*)(double, TorqueSums &);
   const bool one_type = ntypes_ == 1;
@@ -297,74 +300,45 @@ void FixContactTorques::apply_torques(bool advance)
   dissipated_energy_ += sums.dissipated;
 }
 
-template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
-void FixContactTorques::collect_contacts(double dt, TorqueSums &sums)
+void FixContactTorques::list_pairs()
 {
+  // The listed pairs in the order of the neighbour list, flat: their grains, our slots and the
+  // pair's flag. They change only when the list is built again (the contact history is moved
+  // to new pages then too).
   NeighList *list = pair_->list;
   double **history = pair_->listgranhistory->firstdouble;
   int **touched_lists = pair_->listgranhistory->firstneigh;
   const int dnum = pair_->dnum();
-  constexpr int NSLOTS = (ROLLING ? ROLLING_SLOTS : 0) + (TWISTING ? TWISTING_SLOTS : 0);
-  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;  // our first slot's angle column
-  const int *type = atom->type;
-  const Grain *g = grains_.data();
-  if (!block_) block_.reset(new ContactBlock);
-  ContactBlock &b = *block_;
-  int max_jnum = 0;
-  for (int ii = 0; ii < list->inum; ii++)
-    max_jnum = std::max(max_jnum, list->numneigh[list->ilist[ii]]);
-  if (static_cast<int>(flagged_.size()) < max_jnum) flagged_.resize(max_jnum);
-  int *flagged = flagged_.data();
-
-  int n = 0;
+  pairs_.clear();
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    const int *touched = touched_lists[i];
-    const int jnum = list->numneigh[i];
-    const Grain gi = g[i];
     double *history_i = history[i] + history_offset_;
-    // The pair flags every contact it has seen since the list was built; the history of the
-    // others is zero (LIGGGHTS clears it at each rebuild). Their indices first, without a
-    // branch (about 60 % of the listed pairs are flagged: a branch would be unpredictable).
-    int m = 0;
-    for (int jj = 0; jj < jnum; jj++) {
-      flagged[m] = jj;
-      m += touched[jj] != 0;
-    }
-    for (int f = 0; f < m; f++) {
-      const int jj = flagged[f];
-      const int j = jlist[jj] & NEIGHMASK;
-      const Grain &gj = g[j];
-      double *slots = history_i + dnum * jj;
-      const double dx = gi.x[0] - gj.x[0], dy = gi.x[1] - gj.x[1], dz = gi.x[2] - gj.x[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radsum = gi.radius + gj.radius;
-      if (rsq >= radsum * radsum) {
-        // Out of contact: the springs are unloaded (a new contact starts from zero).
-        for (int k = 0; k < NSLOTS; k++) slots[k] = 0.0;
-        continue;
-      }
-      b.i[n] = i;
-      b.j[n] = j;
-      if (!ONE_TYPE) b.pair_type[n] = (type[i] - 1) * ntypes_ + (type[j] - 1);
-      b.slots[n] = slots;
-      b.del[0][n] = dx;
-      b.del[1][n] = dy;
-      b.del[2][n] = dz;
-      b.wrel[0][n] = gi.omega[0] - gj.omega[0];
-      b.wrel[1][n] = gi.omega[1] - gj.omega[1];
-      b.wrel[2][n] = gi.omega[2] - gj.omega[2];
-      b.rsq[n] = rsq;
-      b.radsum[n] = radsum;
-      b.radius_product[n] = gi.radius * gj.radius;
-      b.inertia_product[n] = gi.inertia * gj.inertia;
-      b.inertia_sum[n] = gi.inertia + gj.inertia;
-      for (int k = 0; k < NSLOTS; k++) b.angle[FIRST_ANGLE + k][n] = slots[k];
-      if (++n == BLOCK) {
-        torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
-        n = 0;
-      }
+    for (int jj = 0; jj < list->numneigh[i]; jj++)
+      pairs_.push_back({i, jlist[jj] & NEIGHMASK, history_i + dnum * jj, touched_lists[i] + jj});
+  }
+  pairs_listed_at_ = neighbor->ncalls;
+}
+
+template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
+void FixContactTorques::collect_contacts(double dt, TorqueSums &sums)
+{
+  if (!block_) block_.reset(new ContactBlock);
+  ContactBlock &b = *block_;
+  // The pair flags every contact it has seen since the list was built; the history of the
+  // others is zero (LIGGGHTS clears it at each rebuild). Each listed pair is written in the
+  // block, and kept (n grows) if flagged: no branch (most listed pairs are flagged, not all:
+  // a branch would be unpredictable), and one loop over all pairs, not a short one per grain
+  // (a mispredicted exit for each).
+  int n = 0;
+  for (const ListedPair &pair : pairs_) {
+    b.i[n] = pair.i;
+    b.j[n] = pair.j;
+    b.slots[n] = pair.slots;
+    n += *pair.touched != 0;
+    if (n == BLOCK) {
+      torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
+      n = 0;
     }
   }
   torque_block<ONE_TYPE, ROLLING, TWISTING>(n, dt, sums);
@@ -374,6 +348,32 @@ template <bool ONE_TYPE, bool ROLLING, bool TWISTING>
 void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
 {
   ContactBlock &b = *block_;
+  constexpr int NSLOTS = (ROLLING ? ROLLING_SLOTS : 0) + (TWISTING ? TWISTING_SLOTS : 0);
+  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;  // our first slot's angle column
+  // The grains and angles of the block's pairs. No test of the overlap here: without a branch
+  // the loads of many pairs are in flight at once (the grains are scattered in memory). The
+  // pairs out of contact go through the kernel for nothing and are dropped after it.
+  const Grain *g = grains_.data();
+  const int *type = atom->type;
+  for (int k = 0; k < n; k++) {
+    if (!ONE_TYPE) b.pair_type[k] = (type[b.i[k]] - 1) * ntypes_ + (type[b.j[k]] - 1);
+    const Grain &gi = g[b.i[k]], &gj = g[b.j[k]];
+    const double dx = gi.x[0] - gj.x[0], dy = gi.x[1] - gj.x[1], dz = gi.x[2] - gj.x[2];
+    b.del[0][k] = dx;
+    b.del[1][k] = dy;
+    b.del[2][k] = dz;
+    b.wrel[0][k] = gi.omega[0] - gj.omega[0];
+    b.wrel[1][k] = gi.omega[1] - gj.omega[1];
+    b.wrel[2][k] = gi.omega[2] - gj.omega[2];
+    b.rsq[k] = dx * dx + dy * dy + dz * dz;
+    b.radsum[k] = gi.radius + gj.radius;
+    b.radius_product[k] = gi.radius * gj.radius;
+    b.inertia_product[k] = gi.inertia * gj.inertia;
+    b.inertia_sum[k] = gi.inertia + gj.inertia;
+    const double *slots = b.slots[k];
+    for (int s = 0; s < NSLOTS; s++) b.angle[FIRST_ANGLE + s][k] = slots[s];
+  }
+
   const double twice_eta = 2.0 * damping_ratio_;
   const ContactConstants *table = constants_.data();
   // A setup (dt = 0) decides on the caps with a rule of its own (contact_torque_law.h).
@@ -387,8 +387,6 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
     spring_kernel<ONE_TYPE, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
 
   // What needs the contact's history and the grains, one contact after the other.
-  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;
-  constexpr int LAST_ANGLE = TWISTING ? 4 : ROLLING_SLOTS;
   double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain
   const int nlocal = atom->nlocal;
   // Local sums: the compiler cannot keep members in registers across the stores to torque[]
@@ -401,7 +399,14 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
   // additions in the same order as through memory.
   int current = -1;
   double torque_i[3] = {0.0, 0.0, 0.0};
+  double ghost_row[3];  // what a ghost j would get: its owner applies its own half
   for (int k = 0; k < n; k++) {
+    double *slots = b.slots[k];
+    if (b.rsq[k] >= b.radsum[k] * b.radsum[k]) {
+      // Out of contact: the springs are unloaded (a new contact starts from zero).
+      for (int s = 0; s < NSLOTS; s++) slots[s] = 0.0;
+      continue;
+    }
     const int i = b.i[k], j = b.j[k];
     if (i != current) {
       if (current >= 0)
@@ -409,8 +414,7 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
       current = i;
       for (int d = 0; d < 3; d++) torque_i[d] = torque[3 * i + d];
     }
-    double *slots = b.slots[k];
-    for (int s = FIRST_ANGLE; s < LAST_ANGLE; s++) slots[s - FIRST_ANGLE] = b.angle[s][k];
+    for (int s = 0; s < NSLOTS; s++) slots[s] = b.angle[FIRST_ANGLE + s][k];
     // A contact with a ghost is seen from both of its owners: count each view as a half.
     const double share = (j < nlocal) ? 1.0 : 0.5;
     contacts += share;
@@ -428,8 +432,8 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
     }
     // A pure couple: equal and opposite on the two grains (newton off: j only if owned).
     for (int d = 0; d < 3; d++) torque_i[d] += b.moment[d][k];
-    if (j < nlocal)
-      for (int d = 0; d < 3; d++) torque[3 * j + d] -= b.moment[d][k];
+    double *torque_j = j < nlocal ? torque + 3 * j : ghost_row;
+    for (int d = 0; d < 3; d++) torque_j[d] -= b.moment[d][k];
   }
   if (current >= 0)
     for (int d = 0; d < 3; d++) torque[3 * current + d] = torque_i[d];

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "fix.h"
+#include "lmptype.h"
 
 namespace LAMMPS_NS {
 
@@ -101,7 +102,13 @@ class FixContactTorques : public Fix {
     double x[3], radius, inertia, omega[3];
   };
   std::vector<Grain> grains_;  // owned grains, then ghosts
-  std::vector<int> flagged_;   // the flagged pairs of one grain's neighbour list
+  struct ListedPair {
+    int i, j;
+    double *slots;       // the pair's first history slot of ours
+    const int *touched;  // the pair style's flag: seen in contact since the list was built
+  };
+  std::vector<ListedPair> pairs_;  // the neighbour list's pairs (list_pairs())
+  void list_pairs();
 
   std::unique_ptr<ContactBlock> block_;
   struct TorqueSums {
@@ -124,6 +131,7 @@ class FixContactTorques : public Fix {
   double dissipated_energy_;  // this rank's share of [5], summed over its steps
   double exchanged_energy_;   // of [6]; only the sum over the ranks has a meaning
   bool seen_a_step_;          // stored_energy_ holds [4] of an earlier call
+  bigint pairs_listed_at_;    // neighbor->ncalls when pairs_ was listed
 };
 
 }  // namespace LAMMPS_NS
