@@ -263,12 +263,13 @@ void FixContactTorques::apply_torques(bool advance)
     }
   }
 
-  // Two passes over blocks of contacts (small enough to stay in the L1 cache):
-  // 1. collect the contacts (pairs the pair style flagged that overlap now), with what the
-  //    kernel reads of them and of their history;
-  // 2. torque_block: their geometry, springs and dashpots in SIMD lanes (the square roots and
+  // Blocks of contacts (small enough to stay in the L1 cache), four loops each:
+  // 1. collect_contacts: the pairs the pair style flagged, from a flat copy of the list;
+  // 2. torque_block: what the kernel reads of their grains and history;
+  // 3. the kernel: geometry, springs and dashpots in SIMD lanes (the square roots and
   //    divisions of a contact, a chain that stalled a single loop, run for many contacts at
-  //    once, and no branch on the caps), then the history, torques and sums in the order of
+  //    once, and no branch on the caps);
+  // 4. the pairs out of contact dropped, then the history, torques and sums in the order of
   //    the neighbour list.
   // The arithmetic of each contact is the single loop's, term by term: same bits.
   if (pairs_listed_at_ != neighbor->ncalls) list_pairs();

@@ -71,15 +71,15 @@ class FixContactTorques : public Fix {
     double twisting_cap = 0.0;
   };
 
-  // A block of this step's contacts, one column per quantity (apply_torques' passes). Fixed
+  // A block of this step's flagged pairs, one column per quantity (apply_torques' loops). Fixed
   // columns of one object: the compiler sees that they do not overlap and runs the kernel in
   // SIMD lanes. 128 contacts: their columns (29 kB) stay in the L1 cache.
   static constexpr int BLOCK = 128;
   struct alignas(64) ContactBlock {
     int i[BLOCK], j[BLOCK], pair_type[BLOCK];  // pair_type: index in constants_
     double *slots[BLOCK];                      // the contact's first history slot of ours
-    // collected: x_i - x_j, omega_i - omega_j, |x_i - x_j|^2, R_i + R_j, R_i R_j, I_i I_j,
-    // I_i + I_j
+    // read from the grains: x_i - x_j, omega_i - omega_j, |x_i - x_j|^2, R_i + R_j, R_i R_j,
+    // I_i I_j, I_i + I_j
     double del[3][BLOCK], wrel[3][BLOCK], rsq[BLOCK], radsum[BLOCK], radius_product[BLOCK];
     double inertia_product[BLOCK], inertia_sum[BLOCK];
     double angle[4][BLOCK];   // the springs' angles (rolling x, y, z, twist): read, advanced
