@@ -150,9 +150,15 @@ FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
     } else if (key == "damping") {
       damping_ratio_ = dryconv::parse_real(cur, "damping", 0.0, true);
       if (damping_ratio_ > 1.0) cur.fail("'damping' (fraction of critical) must be in [0, 1]");
+    } else if (key == "simd") {
+      simd_request_ = cur.value("simd");
+      if (simd_request_ != "auto" && simd_request_ != "base" && simd_request_ != "avx2" &&
+          simd_request_ != "avx512")
+        cur.fail("'simd' must be 'auto', 'base', 'avx2' or 'avx512', got '" + simd_request_ +
+                 "'");
     } else {
-      cur.fail_unknown("'rolling', 'twisting', 'rolling_coefficient', 'twisting_coefficient' or "
-                       "'damping'");
+      cur.fail_unknown("'rolling', 'twisting', 'rolling_coefficient', 'twisting_coefficient', "
+                       "'damping' or 'simd'");
     }
   }
   if (!rolling_ && !twisting_)
@@ -197,10 +203,19 @@ void FixContactTorques::init()
     dryconv::fix_fail(error, this, "needs 'communicate single vel yes': ghost grains must carry "
                                    "their angular velocity");
   history_offset_ = dryconv::extra_history_offset(this, pair_, error);
+  // The kernel's SIMD lanes: the widest this CPU has, or the one asked for (`simd`, so that
+  // the tests can hold every kernel against the others on one machine: same bits).
   __builtin_cpu_init();
-  simd_ = __builtin_cpu_supports("avx512f") ? Simd::AVX512
-          : __builtin_cpu_supports("avx2")  ? Simd::AVX2
-                                            : Simd::BASE;
+  const bool avx512 = __builtin_cpu_supports("avx512f"), avx2 = __builtin_cpu_supports("avx2");
+  if ((simd_request_ == "avx512" && !avx512) || (simd_request_ == "avx2" && !avx2))
+    dryconv::fix_fail(error, this, "simd " + simd_request_ + " is not supported by this CPU: "
+                                   "use 'auto' (the default) or 'base'");
+  if (simd_request_ == "auto")
+    simd_ = avx512 ? Simd::AVX512 : avx2 ? Simd::AVX2 : Simd::BASE;
+  else
+    simd_ = simd_request_ == "avx512" ? Simd::AVX512
+            : simd_request_ == "avx2" ? Simd::AVX2
+                                      : Simd::BASE;
 
   ntypes_ = atom->ntypes;
   auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);

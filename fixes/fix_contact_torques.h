@@ -1,5 +1,6 @@
 // fix ID all contact/torques [rolling yes|no] [twisting yes|no] [rolling_coefficient MU_R]
 //                            [twisting_coefficient MU_T] [damping ETA]
+//                            [simd auto|base|avx2|avx512]
 //
 // Rolling and twisting resistance at grain contacts, "contact torques for twist and rolling
 // with their respective sliding and rolling criteria" (Rognon & Einav, PRL 105, 218301 (2010),
@@ -38,6 +39,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "fix.h"
@@ -121,7 +123,8 @@ class FixContactTorques : public Fix {
   void torque_block(int n, double dt, TorqueSums &sums);
 
   enum class Simd { BASE, AVX2, AVX512 };
-  Simd simd_;  // the widest SIMD lanes of this CPU, for the kernel (init())
+  Simd simd_;  // the kernel's SIMD lanes (init()): the CPU's widest, or `simd`'s
+  std::string simd_request_ = "auto";
 
   class PairGran *pair_;
   int history_offset_;  // first of our slots in each contact's history

@@ -151,3 +151,14 @@ def test_an_overlap_beyond_the_bound_stops_the_run_naming_the_grains(driver, tmp
         assert "too soft" in line
     else:
         assert code == 0, out[-2000:]
+
+
+def test_contact_torques_name_a_bad_simd_request(driver, tmp_path):
+    positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
+    packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
+    script = granular_header("p.data", 341.25, 1e-3) + \
+        "fix t all contact/torques simd sse9\nrun 1\n"
+    code, out = run_driver(tmp_path, script, check=False)
+    assert code != 0
+    line = [line for line in out.splitlines() if line.startswith("ERROR")][0]
+    assert "'simd' must be 'auto', 'base', 'avx2' or 'avx512', got 'sse9'" in line, line

@@ -7,6 +7,7 @@ exerts no torque and all of it is ours.
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -544,3 +545,40 @@ def test_two_grain_types_use_their_pair_constants(driver, tmp_path):
     ystar = 1.0 / ((1 - NU**2) / YOUNGS + (1 - NU**2) / (2 * YOUNGS))
     _, a, _ = contact()
     assert row["t1y"] == pytest.approx(-4.0 / 3.0 * ystar * a**3 * 2 * w * steps * DT, rel=1e-10)
+
+
+def cpu_flags():
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("flags"):
+                return set(line.split(":", 1)[1].split())
+    return set()
+
+
+@pytest.mark.parametrize("torques", ["rolling", "rolling_twisting"])
+def test_every_simd_kernel_gives_the_same_bits(driver, tmp_path, torques):
+    """The kernel of the springs is built for plain SSE2, AVX2 and AVX-512 and the fix picks
+    the widest this CPU has; the three do the same operations in each lane (no FMA contraction),
+    so 300 sheared grains over 40 steps must give the same positions, spins, torques and
+    energies [4]-[6] to the last bit with each kernel this machine can run (`simd`)."""
+    body = sheared_input(tmp_path, torques)
+    flags = cpu_flags()
+    kernels = ["base"] + [k for k, flag in (("avx2", "avx2"), ("avx512", "avx512f"))
+                          if flag in flags]
+    outputs = {}
+    for kernel in kernels:
+        script = body.replace("contact/torques rolling", f"contact/torques simd {kernel} rolling")
+        assert script != body
+        script += (f"dump            d all custom 10 {kernel}.dump id x y z omegax omegay omegaz "
+                   "tqx tqy tqz\n"
+                   'dump_modify     d sort id format "%d' + ' %.17g' * 9 + '"\n'
+                   "thermo_style    custom step ke f_torques[4] f_torques[5] f_torques[6]\n"
+                   'thermo_modify   format float %.17g\n'
+                   "thermo          10\nrun             40\n")
+        _, out = run_driver(tmp_path, script)
+        rows = [l for l in out.splitlines() if re.match(r"\s*\d+\s+\S+\s+\S+\s+\S+\s+\S+\s*$", l)]
+        assert len(rows) >= 5
+        outputs[kernel] = ((tmp_path / f"{kernel}.dump").read_text(), rows)
+    print(f"kernels compared: {kernels}")
+    for kernel in kernels[1:]:
+        assert outputs[kernel] == outputs["base"], kernel
