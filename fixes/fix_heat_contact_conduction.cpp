@@ -231,7 +231,9 @@ void FixHeatContactConduction::prepare_work_columns()
   inverse_mass_.resize(nlocal);
   for (int i = 0; i < nlocal; i++) inverse_mass_[i] = 1.0 / atom->rmass[i];
   work_stride_ = nall;
-  work_.assign(static_cast<size_t>(nfields) * nall, 0.0);
+  // not zeroed: the owned part is copied below, and a stage sends the ghosts of the fields it
+  // moves before it reads them (conduct())
+  work_.resize(static_cast<size_t>(nfields) * nall);
   for (int k = 0; k < nfields; k++) {
     double *w = &work_[static_cast<size_t>(k) * nall];
     for (int i = 0; i < nlocal; i++) w[i] = theta(i, k);
