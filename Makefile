@@ -87,6 +87,7 @@ $(RHEOLOGY_RUNS): rheology/%:
 # by make's own job server; finished cases are kept and interrupted ones resume, so running it
 # again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and the ranks;
 # CAMPAIGN_SEEDS="1 2 3" runs every I once per packing seed (honest error bars in Fig. 2).
+# HEAT_METHOD=euler runs the stiff heat fields as the campaigns before 2026-12-12 did.
 CAMPAIGN_I     ?= 3e-3 1e-2 3e-2 1e-1
 CAMPAIGN_SEEDS ?= 1
 CAMPAIGN_TAU   ?= 1e-2 3e-2 1e-1 3e-1 1e0 3e0 1e1 3e1 1e2 3e2 1e3 3e3 1e4 3e4 1e5
@@ -95,7 +96,8 @@ CAMPAIGN_PRESET ?= paper
 CASES_DIR      ?= cases
 CAMPAIGN_ARGS   = --I='$(CAMPAIGN_I)' --tau='$(CAMPAIGN_TAU)' --seeds='$(CAMPAIGN_SEEDS)' \
                   --preset='$(CAMPAIGN_PRESET)' \
-                  --N='$(N)' --strain='$(STRAIN)' --np='$(CAMPAIGN_NP)' --cases-dir='$(abspath $(CASES_DIR))'
+                  --N='$(N)' --strain='$(STRAIN)' --np='$(CAMPAIGN_NP)' --cases-dir='$(abspath $(CASES_DIR))' \
+                  --heat-method='$(HEAT_METHOD)'
 CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) * $(words $(CAMPAIGN_SEEDS)) - 1 ))))
 .PHONY: $(CAMPAIGN_RUNS)
 

@@ -506,17 +506,23 @@ def prepared_state(case, opts, cases_dir, progress):
         return base, record
 
 
-def same_parameters(a, b):
-    """Same inputs: every field of CaseParameters and of Options (not the derived values). A
-    key that a case written by an older version lacks counts as its default (a new option,
-    such as energy_budget, does not make every finished case "other"), unless the option
-    changed what such a case ran: LEGACY_DEFAULTS holds what they ran."""
+def differing_parameters(a, b):
+    """The inputs in which two parameter records differ, as {key: (a's, b's)}: every field of
+    CaseParameters and of Options (not the derived values). A key that a case written by an
+    older version lacks counts as its default (a new option, such as energy_budget, does not
+    make every finished case "other"), unless the option changed what such a case ran:
+    LEGACY_DEFAULTS holds what they ran."""
     defaults = {f.name: f.default for f in dataclasses.fields(P.CaseParameters)
                 if f.default is not dataclasses.MISSING}
     defaults.update(Options().as_dict())
     defaults.update(LEGACY_DEFAULTS)
-    return all(a.get(k, defaults.get(k)) == b.get(k, defaults.get(k)) for k in defaults.keys()
-               | {f.name for f in dataclasses.fields(P.CaseParameters)})
+    keys = defaults.keys() | {f.name for f in dataclasses.fields(P.CaseParameters)}
+    values = {k: (a.get(k, defaults.get(k)), b.get(k, defaults.get(k))) for k in sorted(keys)}
+    return {k: v for k, v in values.items() if v[0] != v[1]}
+
+
+def same_parameters(a, b):
+    return not differing_parameters(a, b)
 
 
 def join_parts(work, pattern, out, parts):
@@ -649,8 +655,10 @@ def main(argv):
             if same_parameters(record_old, record):
                 print(f"[{name}] already finished: {final}/summary.json")
                 return 0
-            raise CaseError(f"{final} holds a finished case with other parameters; it is kept. "
-                            "Move it away, or give this run another SEED or NAME.")
+            other = ", ".join(f"{k} {old!r} there, {new!r} now" for k, (old, new) in
+                              differing_parameters(record_old, record).items())
+            raise CaseError(f"{final} holds a finished case with other parameters ({other}); "
+                            "it is kept. Move it away, or give this run another SEED or NAME.")
         resume = False
         if os.path.exists(os.path.join(work, "params.json")):
             with open(os.path.join(work, "params.json")) as f:

@@ -44,6 +44,8 @@ def options(argv):
     ap.add_argument("--seeds", default="1", help="packing seeds, space separated: one case "
                     "per I and seed")
     ap.add_argument("--np", default="1", help="MPI ranks per case")
+    ap.add_argument("--heat-method", default="", help="stages of the stiff heat fields "
+                    "(cases/run_case.py --heat-method; default: the runner's)")
     ap.add_argument("--cases-dir", default=os.path.join(ROOT, "cases"))
     ap.add_argument("--hours", default="24", help="Slurm time limit per case")
     ap.add_argument("--partition", default="", help="Slurm partition")
@@ -71,6 +73,8 @@ def case_arguments(opts):
                 args.append(f"--N={opts.N}")
             if opts.strain:
                 args.append(f"--strain={opts.strain}")
+            if opts.heat_method:
+                args.append(f"--heat-method={opts.heat_method}")
             cases.append(args)
     return cases
 

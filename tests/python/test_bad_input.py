@@ -62,6 +62,7 @@ def test_a_finished_case_is_never_overwritten(tmp_path):
     assert again.returncode == 0 and "already finished" in again.stdout
     other = run_case(*small[:-2], "--name", "kept", "--seed", "2")
     assert other.returncode == 2 and "holds a finished case with other parameters" in other.stderr
+    assert "seed 1 there, 2 now" in other.stderr
     assert (tmp_path / "kept" / "summary.json").read_text() == summary
     assert json.loads(summary)["lost_atoms"] == 0
 

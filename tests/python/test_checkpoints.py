@@ -116,6 +116,7 @@ def test_a_case_written_before_the_chebyshev_stages_ran_euler_sub_steps():
     assert new["heat_method"] == "chebyshev"
     old = {k: v for k, v in new.items() if k != "heat_method"}
     assert not run_case.same_parameters(old, new)
+    assert run_case.differing_parameters(old, new) == {"heat_method": ("euler", "chebyshev")}
     assert run_case.same_parameters(old, {**new, "heat_method": "euler"})
     _, euler, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=0.01 1",
                                      "--heat-method=euler"])
