@@ -82,11 +82,12 @@ def test_a_diverging_run_reports_liggghts_error_and_keeps_finished_cases(tmp_pat
         rc.run_liggghts(str(work), rc.command(1, "in.prepare"))
 
 
-def bad_fix(tmp_path, fix_args):
+def bad_fix(tmp_path, fix_args, style="stress/servo"):
+    """The ERROR line of a run of 200 dilute grains with `fix ... style fix_args`."""
     positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
     packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
     script = granular_header("p.data", 341.25, 1e-3) + \
-        f"fix s all stress/servo {fix_args}\nrun 1\n"
+        f"fix s all {style} {fix_args}\nrun 1\n"
     code, out = run_driver(tmp_path, script, check=False)
     assert code != 0
     return [line for line in out.splitlines() if line.startswith("ERROR")][0]
@@ -112,13 +113,7 @@ def test_stress_servo_names_the_bad_keyword(driver, tmp_path, fix_args, message)
     ("gradient 1 capacity 1 stages 3", "unknown keyword 'stages', expecting 'gradient'"),
 ])
 def test_heat_conduction_names_the_bad_keyword(driver, tmp_path, fix_args, message):
-    positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
-    packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
-    script = granular_header("p.data", 341.25, 1e-3) + \
-        f"fix h all heat/contact_conduction {fix_args}\nrun 1\n"
-    code, out = run_driver(tmp_path, script, check=False)
-    assert code != 0
-    line = [line for line in out.splitlines() if line.startswith("ERROR")][0]
+    line = bad_fix(tmp_path, fix_args, "heat/contact_conduction")
     assert "heat/contact_conduction" in line and message in line, line
 
 
@@ -155,11 +150,5 @@ def test_an_overlap_beyond_the_bound_stops_the_run_naming_the_grains(driver, tmp
 
 
 def test_contact_torques_name_a_bad_simd_request(driver, tmp_path):
-    positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
-    packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
-    script = granular_header("p.data", 341.25, 1e-3) + \
-        "fix t all contact/torques simd sse9\nrun 1\n"
-    code, out = run_driver(tmp_path, script, check=False)
-    assert code != 0
-    line = [line for line in out.splitlines() if line.startswith("ERROR")][0]
+    line = bad_fix(tmp_path, "simd sse9", "contact/torques")
     assert "'simd' must be 'auto', 'base', 'avx2' or 'avx512', got 'sse9'" in line, line
