@@ -220,11 +220,11 @@ def case_name(case, opts=None):
     if not case.tau:
         return mech
     tau = "_tau" + "-".join(f"{t:g}" for t in case.tau)
-    every = f"_every{opts.heat_every}" if opts.heat_every != P.HEAT_EVERY else ""
+    heat = f"_every{opts.heat_every}" if opts.heat_every != P.HEAT_EVERY else ""
     if opts.heat_method != HEAT_METHOD:
-        every += f"_{opts.heat_method}"
+        heat += f"_{opts.heat_method}"
     head, tail = mech.split("_kappa", 1)
-    return f"{head}{tau}{every}_kappa{tail}"
+    return f"{head}{tau}{heat}_kappa{tail}"
 
 
 class Schedule:
