@@ -1,14 +1,21 @@
 # dryconv front door. `make` lists the targets; `make case` and `make test` set up everything
 # they need (Debian packages, configure, build) on a fresh machine.
 
-PYTHON := /usr/bin/python3
+# Debian's Python sees Debian's numpy and matplotlib (the first python3 on PATH may not);
+# PYTHON=... picks another interpreter that has them.
+PYTHON ?= /usr/bin/python3
+DRYCONV = PYTHONPATH='$(CURDIR)' $(PYTHON) -m dryconv
 BUILD  := build
 JOBS   := $(shell nproc 2>/dev/null || echo 2)
+# DEPS=no skips the Debian package step (LIGGGHTS built from source, another distribution,
+# no root); by default it runs only when a tool the build needs is missing.
+DEPS   ?= auto
 
-# Case parameters (see README.md): inertial number, thermal number(s), preset (quick: N=2000,
-# STRAIN=5; paper: N=5000, STRAIN=10, cases/params.py), grains and measured shear strain (empty:
-# the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing, servo mass
-# per area in m/d^2, contact torques (none, rolling, rolling_twisting), strain between VTK dumps.
+# Case parameters (README.md, docs/cases.md): inertial number, thermal number(s), preset
+# (quick: N=2000, STRAIN=5; paper: N=5000, STRAIN=10), grains and measured shear strain
+# (empty: the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing,
+# servo mass per area in m/d^2, contact torques, strain between VTK dumps, energy budget,
+# heat method, cases folder.
 I          ?= 1e-2
 tau        ?=
 PRESET     ?= quick
@@ -22,10 +29,25 @@ TORQUES    ?= rolling_twisting
 VTK_STRAIN ?= 1
 ENERGY_BUDGET ?= no
 HEAT_METHOD ?= chebyshev
+CASES_DIR  ?= cases
+
+# A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
+quote = '$(subst ','\'',$(1))'
+
+# Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
+# is refused with the list, instead of running the default case silently.
+KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
+    HEAT_METHOD CASES_DIR PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
+    CAMPAIGN_PRESET HOURS SLURM_PARTITION
+UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
+    $(if $(filter command line,$(origin $(v))),$(v))))
+ifneq ($(strip $(UNKNOWN_VARIABLES)),)
+$(error unknown variable(s) $(UNKNOWN_VARIABLES); the known ones: $(KNOWN_VARIABLES))
+endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak
+        campaign campaign-runs campaign-slurm accuracy soak version
 
 ## help: list the targets
 help:
@@ -33,7 +55,7 @@ help:
 
 ## deps: install the missing Debian packages (needs root; silent when all are there)
 deps:
-	@bash tools/install_deps.sh
+	@DEPS=$(call quote,$(DEPS)) bash tools/install_deps.sh
 
 $(BUILD)/CMakeCache.txt: CMakeLists.txt tests/CMakeLists.txt | deps
 	@mkdir -p $(BUILD)
@@ -46,12 +68,14 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR=]
 case: build
-	@$(PYTHON) cases/run_case.py --I='$(I)' --tau='$(tau)' --preset='$(PRESET)' --N='$(N)' --strain='$(STRAIN)' \
-	  --np='$(NP)' --kappa='$(KAPPA)' --seed='$(SEED)' --servo-mass='$(M)' \
-	  --torques='$(TORQUES)' --vtk-strain='$(VTK_STRAIN)' --energy-budget='$(ENERGY_BUDGET)' \
-	  --heat-method='$(HEAT_METHOD)'
+	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
+	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
+	  --np=$(call quote,$(NP)) --kappa=$(call quote,$(KAPPA)) --seed=$(call quote,$(SEED)) \
+	  --servo-mass=$(call quote,$(M)) --torques=$(call quote,$(TORQUES)) \
+	  --vtk-strain=$(call quote,$(VTK_STRAIN)) --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
+	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build
@@ -59,10 +83,14 @@ test: build
 
 ## bench: measure speed (steps/s) and write BENCHMARKS.md
 bench: build
-	@$(PYTHON) tools/bench.py
+	@$(DRYCONV) bench
 
-# The rheology of issue 3: 5000 grains at kappa = 1e-3 for four I, torques off and on, and
-# one I at kappa = 1e-4; each point is a case folder, run in parallel by make's own job server.
+## version: the project's version, the checkout's commit and the LIGGGHTS version
+version:
+	@$(DRYCONV) version
+
+# The rheology: 5000 grains at kappa = 1e-3 for four I, torques off and on, and one I at
+# kappa = 1e-4; each point is a case folder, run in parallel by make's own job server.
 RHEOLOGY_I      := 3e-3 1e-2 3e-2 1e-1
 RHEOLOGY_STRAIN_3e-3 := 6
 RHEOLOGY_STRAIN_1e-2 := 10
@@ -75,68 +103,63 @@ RHEOLOGY_RUNS   := $(foreach i,$(RHEOLOGY_I),$(foreach t,none rolling_twisting,r
 ## rheology: mu(I), nu(I), z(I) with and without torques (5000 grains; ~30 min on 2 cores)
 rheology: build
 	@$(MAKE) --no-print-directory -j $(JOBS) rheology-runs
-	@$(PYTHON) postprocess/fig_rheology.py
+	@$(DRYCONV) rheology $(call quote,$(CASES_DIR))
 
 rheology-runs: $(RHEOLOGY_RUNS)
 
 $(RHEOLOGY_RUNS): rheology/%:
-	@$(PYTHON) cases/run_case.py --I=$(word 1,$(subst /, ,$*)) --torques=$(word 2,$(subst /, ,$*)) \
-	  --kappa=$(word 3,$(subst /, ,$*)) --N=5000 --strain=$(RHEOLOGY_STRAIN_$(word 1,$(subst /, ,$*)))
+	@$(DRYCONV) case --I=$(word 1,$(subst /, ,$*)) --torques=$(word 2,$(subst /, ,$*)) \
+	  --kappa=$(word 3,$(subst /, ,$*)) --N=5000 --strain=$(RHEOLOGY_STRAIN_$(word 1,$(subst /, ,$*))) \
+	  --cases-dir=$(call quote,$(CASES_DIR))
 
-# The paper's campaign (tools/campaign.py): one case per I with all its tau, run in parallel
-# by make's own job server; finished cases are kept and interrupted ones resume, so running it
-# again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and the ranks;
-# CAMPAIGN_SEEDS="1 2 3" runs every I once per packing seed (honest error bars in Fig. 2).
-# HEAT_METHOD=euler runs the stiff heat fields as the campaigns before 2026-12-12 did.
+# The paper's campaign (dryconv/studies/campaign.py): one case per I with all its tau, run in
+# parallel by make's own job server; finished cases are kept and interrupted ones resume, so
+# running it again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and
+# the ranks; CAMPAIGN_SEEDS="1 2 3" runs every I once per packing seed (honest error bars in
+# Fig. 2). HEAT_METHOD=euler runs the stiff heat fields with Euler sub-steps.
 CAMPAIGN_I     ?= 3e-3 1e-2 3e-2 1e-1
 CAMPAIGN_SEEDS ?= 1
 CAMPAIGN_TAU   ?= 1e-2 3e-2 1e-1 3e-1 1e0 3e0 1e1 3e1 1e2 3e2 1e3 3e3 1e4 3e4 1e5
 CAMPAIGN_NP    ?= 1
 CAMPAIGN_PRESET ?= paper
-CASES_DIR      ?= cases
-CAMPAIGN_ARGS   = --I='$(CAMPAIGN_I)' --tau='$(CAMPAIGN_TAU)' --seeds='$(CAMPAIGN_SEEDS)' \
-                  --preset='$(CAMPAIGN_PRESET)' \
-                  --N='$(N)' --strain='$(STRAIN)' --np='$(CAMPAIGN_NP)' --cases-dir='$(abspath $(CASES_DIR))' \
-                  --heat-method='$(HEAT_METHOD)'
+CAMPAIGN_ARGS   = --I=$(call quote,$(CAMPAIGN_I)) --tau=$(call quote,$(CAMPAIGN_TAU)) \
+                  --seeds=$(call quote,$(CAMPAIGN_SEEDS)) --preset=$(call quote,$(CAMPAIGN_PRESET)) \
+                  --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) --np=$(call quote,$(CAMPAIGN_NP)) \
+                  --cases-dir=$(call quote,$(abspath $(CASES_DIR))) \
+                  --heat-method=$(call quote,$(HEAT_METHOD))
 CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) * $(words $(CAMPAIGN_SEEDS)) - 1 ))))
 .PHONY: $(CAMPAIGN_RUNS)
 
 ## campaign: the paper's grid, 4 I x 15 tau, 5000 grains (PRESET paper); then the figures
 campaign: build
-	@echo "start $$(date -u +%FT%TZ) $$(date +%s) make campaign" >> '$(CASES_DIR)/campaign-wall.log'
+	@mkdir -p $(call quote,$(CASES_DIR))
+	@echo "start $$(date -u +%FT%TZ) $$(date +%s) make campaign" >> $(call quote,$(CASES_DIR)/campaign-wall.log)
 	@$(MAKE) --no-print-directory -j $(JOBS) campaign-runs; status=$$?; \
-	  echo "end $$(date -u +%FT%TZ) $$(date +%s) exit $$status" >> '$(CASES_DIR)/campaign-wall.log'; \
+	  echo "end $$(date -u +%FT%TZ) $$(date +%s) exit $$status" >> $(call quote,$(CASES_DIR)/campaign-wall.log); \
 	  exit $$status
-	@$(MAKE) --no-print-directory figures CASES_DIR='$(CASES_DIR)'
+	@$(MAKE) --no-print-directory figures
 
 campaign-runs: $(CAMPAIGN_RUNS)
 
 $(CAMPAIGN_RUNS): campaign/%:
-	@$(PYTHON) tools/campaign.py run $* $(CAMPAIGN_ARGS)
+	@$(DRYCONV) campaign run $* $(CAMPAIGN_ARGS)
 
 ## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it)
 campaign-slurm:
-	@$(PYTHON) tools/campaign.py slurm $(CAMPAIGN_ARGS) --hours='$(or $(HOURS),24)' \
-	  --partition='$(SLURM_PARTITION)'
+	@$(DRYCONV) campaign slurm $(CAMPAIGN_ARGS) --hours=$(call quote,$(or $(HOURS),24)) \
+	  --partition=$(call quote,$(SLURM_PARTITION))
 
-## accuracy: what accuracy costs in time (tools/accuracy.py; table and plot in postprocess/figures)
+## accuracy: what accuracy costs in time (table and plot in postprocess/figures)
 accuracy: build
-	@$(PYTHON) tools/accuracy.py
+	@$(DRYCONV) accuracy
 
-## soak: the hard cases run long and checked (tools/soak.py; table in postprocess/figures/soak.md)
+## soak: the hard cases run long and checked (table in postprocess/figures/soak.md)
 soak: build
-	@$(PYTHON) tools/soak.py
+	@$(DRYCONV) soak
 
 ## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
-# (each script says so and goes on when it finds nothing to draw, e.g. no heat case yet)
-FIGURE_SCRIPTS = "fig_rheology.py '$(CASES_DIR)'" "fig2_fluxes.py '$(CASES_DIR)' postprocess/figures" \
-                 "fig3_transients.py --cases-dir '$(CASES_DIR)'" \
-                 "summary_table.py --cases-dir '$(CASES_DIR)'" "case_page.py --cases-dir '$(CASES_DIR)'" \
-                 "fig_vtk_views.py"
 figures:
-	@failed=0; for s in $(FIGURE_SCRIPTS); do \
-	  eval $(PYTHON) postprocess/$$s || failed=$$((failed + 1)); done; \
-	  [ $$failed -eq 0 ] || echo "figures: $$failed script(s) had nothing to draw or failed (see above)"
+	@$(DRYCONV) figures --cases-dir=$(call quote,$(CASES_DIR))
 
 ## clean: remove the build tree (case folders under cases/ are kept)
 clean:

@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Installs the Debian packages dryconv needs, without recommends (liggghts would otherwise pull
-# in ParaView). Silent and quick when everything is already there.
+# in ParaView). Silent and quick when everything is already there. DEPS=no skips it (LIGGGHTS
+# built from source, another distribution, no root: CMake then finds or misses the tools).
 set -euo pipefail
+
+if [ "${DEPS:-auto}" = "no" ]; then
+  exit 0
+fi
+if ! command -v dpkg-query >/dev/null 2>&1; then
+  echo "dryconv: not a Debian system: skipping the package step (install LIGGGHTS 3.8, MPI," \
+       "CMake, GoogleTest and Python's numpy, matplotlib and pytest yourself; DEPS=no" \
+       "silences this)" >&2
+  exit 0
+fi
 
 PACKAGES=(liggghts libliggghts-dev openmpi-bin libopenmpi-dev cmake g++ make libgtest-dev
           python3-numpy python3-matplotlib python3-pytest)

@@ -7,16 +7,15 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import granular_header, PYTHON, ROOT, mpi_env, run_driver
-import packing
-import params as P
+from helpers import CASE_COMMAND, ROOT, granular_header, project_env, run_driver
+from dryconv.inputs import packing
+from dryconv.core import params as P
 
-RUN_CASE = os.path.join(ROOT, "cases", "run_case.py")
 
 
 def run_case(*args, env=None):
-    return subprocess.run([PYTHON, RUN_CASE, *args], capture_output=True, text=True,
-                          env=env or mpi_env(), timeout=600)
+    return subprocess.run([*CASE_COMMAND, *args], capture_output=True, text=True,
+                          env=env or project_env(), timeout=600)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -40,7 +39,7 @@ def test_bad_case_parameters_are_named(tmp_path, args, message):
 
 
 def test_missing_build_says_how_to_build(tmp_path):
-    env = dict(mpi_env(), DRYCONV_DRIVER=str(tmp_path / "nowhere" / "dryconv"))
+    env = dict(project_env(), DRYCONV_DRIVER=str(tmp_path / "nowhere" / "dryconv"))
     proc = run_case("--I", "0.1", "--cases-dir", str(tmp_path), env=env)
     assert proc.returncode == 2
     assert "is not built: run `make build`" in proc.stderr
@@ -70,16 +69,19 @@ def test_a_finished_case_is_never_overwritten(tmp_path):
 def test_a_diverging_run_reports_liggghts_error_and_keeps_finished_cases(tmp_path):
     """A time step far above the contact time blows the packing up; LIGGGHTS's own message
     is shown and the case stays in its .partial folder."""
-    import run_case as rc
+    from dryconv.core.errors import CaseError
+    from dryconv.core.options import Options
+    from dryconv.inputs.liggghts_input import write_prepare
+    from dryconv.run.liggghts import command, run_liggghts
     case = P.CaseParameters(inertial_number=0.1, grains=200, strain=1.0, steps_per_contact=10.0)
     work = tmp_path / "boom.partial"
     work.mkdir()
-    rc.write_prepare(str(work), case, rc.Options())
+    write_prepare(str(work), case, Options())
     text = (work / "in.prepare").read_text()
     (work / "in.prepare").write_text(text.replace(f"variable        dt equal {case.timestep:.12g}",
                                                   f"variable        dt equal {50 * case.timestep}"))
-    with pytest.raises(rc.CaseError, match="LIGGGHTS stopped"):
-        rc.run_liggghts(str(work), rc.command(1, "in.prepare"))
+    with pytest.raises(CaseError, match="LIGGGHTS stopped"):
+        run_liggghts(str(work), command(1, "in.prepare"))
 
 
 def bad_fix(tmp_path, fix_args, style="stress/servo"):

@@ -1,4 +1,4 @@
-"""The campaign (tools/campaign.py through `make campaign-runs`): killed in the middle, it
+"""The campaign (dryconv/studies/campaign.py through `make campaign-runs`): killed in the middle, it
 resumes without redoing finished work and ends with the same results as a run never killed;
 the Slurm job array it writes runs the same cases."""
 
@@ -7,7 +7,7 @@ import signal
 import subprocess
 import time
 
-from conftest import PYTHON, ROOT, mpi_env
+from helpers import CAMPAIGN_COMMAND, ROOT, project_env
 
 GRID = ["CAMPAIGN_I=0.1 0.05", "CAMPAIGN_TAU=1 100", "N=200", "STRAIN=2",
         "CAMPAIGN_PRESET=quick"]
@@ -18,8 +18,8 @@ def make_campaign(cases_dir, **popen):
     cmd = ["make", "-s", "-C", ROOT, "-j1", "campaign-runs", *GRID, f"CASES_DIR={cases_dir}"]
     if popen:
         return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=mpi_env(), start_new_session=True)
-    return subprocess.run(cmd, capture_output=True, text=True, env=mpi_env(), timeout=600)
+                                env=project_env(), start_new_session=True)
+    return subprocess.run(cmd, capture_output=True, text=True, env=project_env(), timeout=600)
 
 
 def finished(cases_dir):
@@ -53,9 +53,9 @@ def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
     third = make_campaign(killed)
     assert third.stdout.count("already finished") == 2
     # and the cost table of make bench lists both cases
-    table = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "times",
+    table = subprocess.run([*CAMPAIGN_COMMAND, "times",
                             "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
-                            "--cases-dir", str(killed)], capture_output=True, text=True)
+                            "--cases-dir", str(killed)], capture_output=True, text=True, env=project_env())
     assert table.returncode == 0, table.stderr
     assert table.stdout.count("| 200 | 2 |") == 2
 
@@ -70,10 +70,10 @@ def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
     assert subprocess.run(["bash", "-n"], input=script, text=True).returncode == 0
     # the array task command, as Slurm would run it for task 1 (the larger I comes second)
     line = [l for l in script.splitlines() if l.startswith("exec ")][0]
-    listing = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list",
+    listing = subprocess.run([*CAMPAIGN_COMMAND, "list",
                               "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
                               "--N", "200", "--strain", "2", "--cases-dir", str(tmp_path)],
-                             capture_output=True, text=True).stdout.splitlines()
+                             capture_output=True, text=True, env=project_env()).stdout.splitlines()
     assert "--I=0.05" in listing[0] and "--I=0.1" in listing[1]
     assert "--I '0.1 0.05'" in line and "--N 200" in line and f"--cases-dir {tmp_path}" in line
 
@@ -81,21 +81,21 @@ def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
 def test_seeds_give_one_case_per_inertial_number_and_seed(tmp_path):
     grid = ["--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick", "--seeds", "1 2",
             "--cases-dir", str(tmp_path)]
-    listing = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list", *grid],
-                             capture_output=True, text=True).stdout.splitlines()
+    listing = subprocess.run([*CAMPAIGN_COMMAND, "list", *grid],
+                             capture_output=True, text=True, env=project_env()).stdout.splitlines()
     order = [(l.split("--I=")[1].split()[0], l.split("--seed=")[1].split()[0]) for l in listing]
     assert order == [("0.05", "1"), ("0.05", "2"), ("0.1", "1"), ("0.1", "2")]
     # make runs as many tasks, and the Slurm array has as many
     dry = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", *GRID,
                           "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}"],
                          capture_output=True, text=True, timeout=60)
-    assert dry.stdout.count("tools/campaign.py run") == 4
+    assert dry.stdout.count("dryconv campaign run") == 4
     out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *GRID, "CAMPAIGN_SEEDS=1 2",
                           f"CASES_DIR={tmp_path}"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     script = open(os.path.join(ROOT, "campaign.sbatch")).read()
     os.remove(os.path.join(ROOT, "campaign.sbatch"))
     assert "#SBATCH --array=0-3" in script and "--seeds '1 2'" in script
-    bad = subprocess.run([PYTHON, os.path.join(ROOT, "tools", "campaign.py"), "list", *grid[:-4],
-                          "--seeds", "one"], capture_output=True, text=True)
+    bad = subprocess.run([*CAMPAIGN_COMMAND, "list", *grid[:-4],
+                          "--seeds", "one"], capture_output=True, text=True, env=project_env())
     assert bad.returncode == 2 and "CAMPAIGN_SEEDS" in bad.stderr

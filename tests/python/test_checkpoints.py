@@ -1,5 +1,5 @@
 """Checkpoints and the shared warm-up: a case runs as a chain of processes, each one starting
-from the restart file the previous one wrote (cases/run_case.py). A run killed at any moment
+from the restart file the previous one wrote (dryconv/case/runner.py). A run killed at any moment
 resumes from its last finished part and ends with the same bits as a run never killed, which
 goes through the very same files; a second case of the same mechanics reuses the warm-up."""
 
@@ -11,17 +11,19 @@ import time
 
 import pytest
 
-from conftest import PYTHON, ROOT, mpi_env
+from helpers import CASE_COMMAND, project_env
+from dryconv.case.args import parse
+from dryconv.core import naming
+from dryconv.core.errors import CaseError
 
-RUN_CASE = os.path.join(ROOT, "cases", "run_case.py")
 CASE = ["--I", "0.03", "--N", "500", "--strain", "1.2", "--tau", "1 100", "--seed", "2",
         "--checkpoint-strain", "0.3", "--warmup-strain", "0.5"]
 OUTPUTS = ("timeseries.dat", "fluxes.dat", "transients.dat", "profile.dat")
 
 
 def run(cases_dir, extra=()):
-    return subprocess.run([PYTHON, RUN_CASE, *CASE, *extra, "--cases-dir", str(cases_dir),
-                           "--name", "c"], capture_output=True, text=True, env=mpi_env(),
+    return subprocess.run([*CASE_COMMAND, *CASE, *extra, "--cases-dir", str(cases_dir),
+                           "--name", "c"], capture_output=True, text=True, env=project_env(),
                           timeout=600)
 
 
@@ -29,8 +31,8 @@ def test_a_killed_run_resumes_and_ends_with_the_same_bits(tmp_path):
     whole = tmp_path / "whole"
     assert run(whole).returncode == 0
     killed = tmp_path / "killed"
-    proc = subprocess.Popen([PYTHON, RUN_CASE, *CASE, "--cases-dir", str(killed), "--name", "c"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=mpi_env(),
+    proc = subprocess.Popen([*CASE_COMMAND, *CASE, "--cases-dir", str(killed), "--name", "c"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=project_env(),
                             start_new_session=True)
     work = killed / "c.partial"
     deadline = time.time() + 300
@@ -59,10 +61,10 @@ def test_a_second_case_of_the_same_mechanics_reuses_the_warm_up(tmp_path):
     prepared = list((tmp_path / "prepared").glob("*/prepared.json"))
     assert len(prepared) == 1
     stamp = prepared[0].stat().st_mtime_ns
-    other = subprocess.run([PYTHON, RUN_CASE, "--I", "0.03", "--N", "500", "--seed", "2",
+    other = subprocess.run([*CASE_COMMAND, "--I", "0.03", "--N", "500", "--seed", "2",
                             "--tau", "10", "--strain", "0.3",
                             "--warmup-strain", "0.5", "--cases-dir", str(tmp_path)],
-                           capture_output=True, text=True, env=mpi_env(), timeout=600)
+                           capture_output=True, text=True, env=project_env(), timeout=600)
     assert other.returncode == 0, other.stdout + other.stderr
     assert "warm-up:" not in other.stdout
     assert prepared[0].stat().st_mtime_ns == stamp
@@ -75,9 +77,9 @@ def test_a_second_case_of_the_same_mechanics_reuses_the_warm_up(tmp_path):
 def test_a_missing_restart_is_reported_and_the_run_can_be_redone(tmp_path):
     """A checkpoint deleted by hand: the case stops before running, naming the file; the
     finished parts are kept and the message says how to go on."""
-    proc = subprocess.Popen([PYTHON, RUN_CASE, *CASE, "--cases-dir", str(tmp_path), "--name",
+    proc = subprocess.Popen([*CASE_COMMAND, *CASE, "--cases-dir", str(tmp_path), "--name",
                              "c"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            env=mpi_env(), start_new_session=True)
+                            env=project_env(), start_new_session=True)
     work = tmp_path / "c.partial"
     deadline = time.time() + 300
     while time.time() < deadline and proc.poll() is None and not (work / "part1.done").exists():
@@ -97,30 +99,28 @@ def test_a_case_written_before_an_option_existed_is_still_the_same_case():
     """params.json of an older version lacks the options added since (energy_budget): they
     count as their defaults, so `make case` / `make campaign` keep such a finished case
     instead of calling it "other parameters"; a non-default value still differs."""
-    import run_case
-    case, opts, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=1 10"])
+    case, opts, _, _ = parse(["--I=0.1", "--N=300", "--tau=1 10"])
     new = dict(case.as_dict(), **opts.as_dict())   # as main() records it
     old = {k: v for k, v in new.items() if k != "energy_budget"}
-    assert run_case.same_parameters(old, new) and run_case.same_parameters(new, old)
-    assert not run_case.same_parameters(old, {**new, "energy_budget": True})
-    assert not run_case.same_parameters(old, {**new, "seed": 2})
+    assert naming.same_parameters(old, new) and naming.same_parameters(new, old)
+    assert not naming.same_parameters(old, {**new, "energy_budget": True})
+    assert not naming.same_parameters(old, {**new, "seed": 2})
 
 
 def test_a_case_written_before_the_chebyshev_stages_ran_euler_sub_steps():
     """Cases written before `heat_method` existed ran the Euler sub-steps: such a params.json
     is the same case as --heat-method=euler, not as today's default (chebyshev), so a rerun
     does not silently take old Euler results for new ones."""
-    import run_case
-    case, opts, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=0.01 1"])
+    case, opts, _, _ = parse(["--I=0.1", "--N=300", "--tau=0.01 1"])
     new = dict(case.as_dict(), **opts.as_dict())
     assert new["heat_method"] == "chebyshev"
     old = {k: v for k, v in new.items() if k != "heat_method"}
-    assert not run_case.same_parameters(old, new)
-    assert run_case.differing_parameters(old, new) == {"heat_method": ("euler", "chebyshev")}
-    assert run_case.same_parameters(old, {**new, "heat_method": "euler"})
-    _, euler, _, _ = run_case.parse(["--I=0.1", "--N=300", "--tau=0.01 1",
+    assert not naming.same_parameters(old, new)
+    assert naming.differing_parameters(old, new) == {"heat_method": ("euler", "chebyshev")}
+    assert naming.same_parameters(old, {**new, "heat_method": "euler"})
+    _, euler, _, _ = parse(["--I=0.1", "--N=300", "--tau=0.01 1",
                                      "--heat-method=euler"])
-    assert run_case.case_name(case, euler) == run_case.case_name(case, opts).replace(
+    assert naming.case_name(case, euler) == naming.case_name(case, opts).replace(
         "_kappa", "_euler_kappa", 1)
-    with pytest.raises(run_case.CaseError, match="HEAT_METHOD='rk4' is not known"):
-        run_case.parse(["--I=0.1", "--tau=1", "--heat-method=rk4"])
+    with pytest.raises(CaseError, match="HEAT_METHOD='rk4' is not known"):
+        parse(["--I=0.1", "--tau=1", "--heat-method=rk4"])

@@ -1,14 +1,13 @@
 """Our driver: the triclinic workaround, the registered styles, the Hertz mapping."""
 
-import math
 import re
 
 import numpy as np
 import pytest
 
-import packing
-import params as P
-from conftest import granular_header, run_driver, thermo_rows
+from dryconv.inputs import packing
+from dryconv.core import params as P
+from helpers import granular_header, run_driver, thermo_rows
 
 YOUNGS = P.liggghts_youngs_modulus(1000.0, P.POISSON)
 

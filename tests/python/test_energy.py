@@ -4,37 +4,16 @@ energy, U = sum_c 8/15 Y* sqrt(R*) delta^(5/2) (the integral of F_n = 4/3 Y* sqr
 Velocity Verlet keeps the total within O((dt / t_c)^2) of its start and does not drift; a
 time step too large for the stiffness, or overlaps the force law cannot hold, would show here."""
 
-import math
-
-import numpy as np
 import pytest
 
-import params as P
-from conftest import granular_header, run_driver
-from test_heat_physics import Network, compress, data_section, read_data_file
+from dryconv.core import params as P
+from helpers import compress, granular_header, run_driver, total_energy
 
 GRAINS = 300
 SNAPSHOTS = 5
 # Measured here for 50 steps per contact: |E - E_0| / E_0 between 1e-4 and 3.7e-4 in the four
 # cases below; the tolerance is a few times that, and the 10x larger step must do worse.
 TOLERANCE = 2e-3
-
-
-def velocities(path):
-    """vx vy vz wx wy wz by atom id from the Velocities section of a data file."""
-    return data_section(path.read_text().splitlines(), "Velocities")[:, 1:]
-
-
-def total_energy(path, youngs):
-    snap = read_data_file(path)
-    net = Network(snap)
-    # Y* of two equal grains: 1/Y* = 2 (1 - nu^2) / Y (LIGGGHTS normal_model_hertz.h)
-    ystar = youngs / (2.0 * (1.0 - P.POISSON**2))
-    elastic = (8.0 / 15.0 * ystar * np.sqrt(net.reff) * net.overlap**2.5).sum()
-    v = velocities(path)
-    inertia = 0.4 * snap["mass"] * snap["radius"]**2
-    kinetic = 0.5 * (snap["mass"] * (v[:, :3]**2).sum(1) + inertia * (v[:, 3:]**2).sum(1)).sum()
-    return kinetic + elastic, kinetic, elastic, (net.overlap / (4 * net.reff)).max()  # d_ij = 4 R*
 
 
 def run_elastic(workdir, pack, dt, steps, speed):

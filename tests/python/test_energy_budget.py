@@ -23,10 +23,9 @@ The tolerance, 1e-3, is 7 to 11 times the measured closure.
 import numpy as np
 import pytest
 
-import params as P
-from conftest import granular_header, run_driver, thermo_rows
-from test_energy import total_energy
-from test_heat_physics import Network, compress, frozen_header, read_data_file
+from dryconv.core import params as P
+from helpers import granular_header, run_driver, thermo_rows
+from helpers import Network, compress, frozen_header, read_data_file, total_energy
 
 GRAINS = 500
 SHEAR_RATE = 0.1     # I = 0.1 in units of t_i
@@ -304,11 +303,12 @@ def test_budget_of_chained_runs_through_the_case_tool(tmp_path, packing):
     """The lines of tools/energy_budget.py in a servo cell run as two runs (a case's parts
     chain runs the same way): the budget carries across the second setup, where fix deform puts
     the images one step ahead at once (W_lag), and the tool reads and judges it."""
-    import energy_budget
+    from dryconv.inputs import energy_budget_input
+    from dryconv.read import energy_budget
     copy(packing, tmp_path)
     dt = packing["case"].timestep
     steps = strain_steps(dt, 1.0)
-    fix, printer = energy_budget.template_lines("budget", steps // ROWS, "part1",
+    fix, printer = energy_budget_input.template_lines("budget", steps // ROWS, "part1",
                                                 str(SHEAR_RATE))
     script = shear_input(packing, dt, steps // 2, True)
     script = script.replace(f"fix             eb all energy/budget shear_rate {SHEAR_RATE}\n",
@@ -333,7 +333,7 @@ def test_oblique_collision_of_two_grains_books_what_the_grains_lose(tmp_path):
     dt/2, 1.4e-4 at dt/4 (dt = t_c/50); run at dt/2, tolerance 1e-3. (The spring energy a
     contact takes along when it opens, booked in S_kt, is small here: the contact opens sliding,
     at mu F_n -> 0; leaving it out gave 4.7e-4 at dt/2.)"""
-    import packing as pk
+    from dryconv.inputs import packing as pk
     case = P.CaseParameters(inertial_number=0.1, grains=300, kappa=1e-3)
     positions = np.array([[3.0, 3.0, 3.0], [4.1, 3.3, 3.0]])
     pk.write_data_file(tmp_path / "pair.data", positions, np.array([1.0, 1.1]), (8, 8, 8),

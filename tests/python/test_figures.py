@@ -9,11 +9,11 @@ import os
 import numpy as np
 import pytest
 
-import case_page
-import fig3_transients
-import heat_summary
-import summary_table
-from conftest import DRIVER
+from dryconv.figures import case_page
+from dryconv.figures import fig3_transients
+from dryconv.read import tables
+from dryconv.figures import summary_table
+from helpers import DRIVER
 
 TAUS = [1.0, 10.0, 100.0]
 
@@ -22,7 +22,7 @@ TAUS = [1.0, 10.0, 100.0]
 def case(tmp_path_factory):
     if not os.access(DRIVER, os.X_OK):
         pytest.fail(f"driver {DRIVER} not built: run `make build`")
-    import run_case
+    from dryconv.case import command as run_case
     cases = tmp_path_factory.mktemp("cases")
     assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
                           "--torques=none", "--warmup-strain=0.5", "--cases-dir", str(cases),
@@ -46,10 +46,10 @@ def check_stale_logic(path, run):
 
 
 def test_transients_are_read_with_their_names(case):
-    names, data = heat_summary.read_transients(str(case), TAUS)
-    assert names == heat_summary.column_names(TAUS)
+    names, data = tables.read_transients(str(case), TAUS)
+    assert names == tables.flux_column_names(TAUS)
     # a row every series interval over the measured strain, i.e. 10x the flux snapshots
-    _, fluxes = heat_summary.read_fluxes(str(case), TAUS)
+    _, fluxes = tables.read_fluxes(str(case), TAUS)
     assert len(data) >= 9 * len(fluxes)
     assert np.all(np.diff(data[:, 1]) > 0)
     # transients.tsv: the same table, named like fluxes.tsv
@@ -151,8 +151,8 @@ def test_summary_table(case, tmp_path):
 
 
 def test_fig2_merges_the_seeds_of_one_point():
-    import fig2_fluxes
-    from stats import replica_mean
+    from dryconv.figures import fig2_fluxes
+    from dryconv.read.stats import replica_mean
     a = {"tau": 10.0, "q_cond": 0.17, "q_cond_err": 0.001, "q_conv": 0.04, "q_conv_err": 0.002,
          "q_conv_eq3": 0.041, "q_conv_eq3_err": 0.002}
     b = {"tau": 10.0, "q_cond": 0.16, "q_cond_err": 0.001, "q_conv": 0.05, "q_conv_err": 0.003,
@@ -168,7 +168,7 @@ def test_fig2_merges_the_seeds_of_one_point():
 
 
 def test_fig2_trends_find_the_crossings_of_a_power_law():
-    import fig2_fluxes
+    from dryconv.figures import fig2_fluxes
     tau = np.array([1.0, 10.0, 100.0, 1000.0])
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 1.0) == pytest.approx(100.0)
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 0.3) == pytest.approx(30.0)

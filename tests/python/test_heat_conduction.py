@@ -7,9 +7,9 @@ import re
 import numpy as np
 import pytest
 
-import packing
-import params as P
-from conftest import granular_header, run_driver
+from dryconv.inputs import packing
+from dryconv.core import params as P
+from helpers import granular_header, run_driver
 
 E = 1000.0
 YOUNGS = P.liggghts_youngs_modulus(E, P.POISSON)
@@ -109,10 +109,12 @@ def sheared_cell(tmp_path, capacities, ranks=1, every_step=False, steps=400):
     """A small dense sheared cell as a case prepares it (compression, no warm-up: the 1 vs 2 rank
     comparison needs a short trajectory), then `steps` with the heat fix. every_step: also print the total heat of each field and P_y every step
     (budget.dat)."""
-    import run_case
+    from dryconv.core.options import Options
+    from dryconv.inputs.liggghts_input import write_prepare
+    from dryconv.run.liggghts import command
     case = P.CaseParameters(inertial_number=0.1, grains=300, seed=5, torques="none")
     tmp_path.mkdir(exist_ok=True)
-    run_case.write_prepare(str(tmp_path), case, run_case.Options(ranks=ranks))
+    write_prepare(str(tmp_path), case, Options(ranks=ranks))
     text = re.sub(r"variable        warmup_steps equal \d+", "variable        warmup_steps equal 0",
                   (tmp_path / "in.prepare").read_text())
     columns = " ".join(f"f_heat_theta[{k + 1}]" for k in range(len(capacities)))
@@ -138,8 +140,8 @@ def sheared_cell(tmp_path, capacities, ranks=1, every_step=False, steps=400):
         text = text.replace("units           si", f"units           si\nprocessors      1 {ranks} 1")
     (tmp_path / "in.prepare").write_text(text)
     import subprocess
-    from conftest import mpi_env
-    cmd = run_case.command(ranks, "in.prepare")
+    from helpers import mpi_env
+    cmd = command(ranks, "in.prepare")
     proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, errors="replace",
                           env=mpi_env(), timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:]
@@ -217,7 +219,7 @@ thermo_modify   format float %.15g
 run             1
 """
     _, out = run_driver(tmp_path, script, ranks=ranks)
-    from conftest import thermo_rows
+    from helpers import thermo_rows
     return thermo_rows(out)[-1]
 
 
@@ -257,14 +259,14 @@ thermo_style    custom step v_qconv v_qeq3
 run             10
 """
     _, out = run_driver(tmp_path, script)
-    from conftest import thermo_rows
+    from helpers import thermo_rows
     row = thermo_rows(out)[-1]
     assert row["qconv"] == 0.0 and row["qeq3"] == 0.0
 
 
 def test_a_case_with_thermal_numbers_writes_fluxes_and_their_averages(tmp_path):
     import json
-    import run_case
+    from dryconv.case import command as run_case
     taus = [1.0, 100.0]
     assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 100", "--torques=none",
                           "--cases-dir", str(tmp_path), "--name", "heat"]) == 0
@@ -283,6 +285,6 @@ def test_a_case_with_thermal_numbers_writes_fluxes_and_their_averages(tmp_path):
     last = max((case / "post").glob("grains_[0-9]*.vtk"), key=lambda p: int(p.stem.split("_")[1]))
     assert "heat_theta" in last.read_text()
     # Figure 2 from this real (short) run
-    import fig2_fluxes
-    assert fig2_fluxes.main(["fig2", str(tmp_path), str(tmp_path / "figures")]) == 0
+    from dryconv.figures import fig2_fluxes
+    assert fig2_fluxes.main([str(tmp_path), str(tmp_path / "figures")]) == 0
     assert (tmp_path / "figures" / "fig2.png").stat().st_size > 10000

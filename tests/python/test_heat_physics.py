@@ -4,259 +4,27 @@ Every check compares the driver with an independent computation: contacts, condu
 fluxes recomputed here in numpy from dumped positions, radii and theta (all at %.17g), closed
 forms of the explicit scheme, and LIGGGHTS's own fix heat/gran/conduction.
 
-Units as everywhere (cases/params.py): d = m = sigma_yy = 1, k_s = 1, so tau = c and the
+Units as everywhere (dryconv/core/params.py): d = m = sigma_yy = 1, k_s = 1, so tau = c and the
 fluxes of compute heat/fluxes come in units of q_s = k_s G, positive from hot to cold.
 
 The static tests share one dense packing: 500 grains compressed by our servo to sigma_yy = 1 at
 kappa = 1e-3 (as a case's compression), then frozen: no integration fix and zero velocities,
 so the contact network is fixed and advection is nil. Its heat dynamics is then the linear
 system m_i c dtheta_i/dt = sum_j g_ij (G dy_ij + theta_j - theta_i), g = 2 k a, whose pieces
-(graph Laplacian L, mass matrix M, modes of M^-1/2 L M^-1/2) are built by `Network` below.
+(graph Laplacian L, mass matrix M, modes of M^-1/2 L M^-1/2) are built by `Network` (helpers.py).
 """
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 
-import packing
-import params as P
-from conftest import granular_header, run_driver, thermo_rows
+from helpers import (CHEBYSHEV_PEAK, Network, chebyshev_stages, copy_packing, dump_command,
+                     euler_evolution, euler_substeps, frozen_header, mass_norm, read_snapshots,
+                     run_driver, thermo_rows, update_factor)
 
-GRAINS = 500
-SEED = 3
 GRADIENT = 1.0
-NO_INTEGRATION = "fix             integrate all nve/sphere\n"
 
-
-# --- reading the driver's output ---------------------------------------------------------------
-
-def read_snapshots(path, box=None):
-    """All snapshots of a `dump custom` file: list of dicts (columns sorted by id, plus 'step',
-    'lo', 'hi', 'tilt'). A dump writes the box with 6 digits only: `box` (a snapshot of
-    read_data_file) replaces it with the exact one of a static run."""
-    lines = path.read_text().splitlines()
-    snaps, k = [], 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            step = int(lines[k + 1])
-            natoms = int(lines[k + 3])
-            header = lines[k + 4].split()[3:]
-            bounds = np.array([l.split() for l in lines[k + 5:k + 8]], dtype=float)
-            names = lines[k + 8].split()[2:]
-            data = np.array([l.split() for l in lines[k + 9:k + 9 + natoms]], dtype=float)
-            data = data[np.argsort(data[:, names.index("id")])]
-            snap = {n: data[:, c] for c, n in enumerate(names)}
-            if "xy" in header:  # triclinic: bounds hold the tilt-enlarged extents
-                xy, xz, yz = bounds[:, 2]
-                lo = bounds[:, 0] - np.array([min(0, xy, xz, xy + xz), min(0, yz), 0])
-                hi = bounds[:, 1] - np.array([max(0, xy, xz, xy + xz), max(0, yz), 0])
-                tilt = (xy, xz, yz)
-            else:
-                lo, hi, tilt = bounds[:, 0], bounds[:, 1], (0.0, 0.0, 0.0)
-            snap.update(step=step, lo=lo, hi=hi, tilt=tilt)
-            if box is not None:
-                snap.update(lo=box["lo"], hi=box["hi"], tilt=box["tilt"])
-            snaps.append(snap)
-            k += 9 + natoms
-        else:
-            k += 1
-    return snaps
-
-
-def dump_command(name, path, every, columns):
-    """A full-precision `dump custom` of id and `columns` (image flags are integers)."""
-    fmt = "%d" + "".join(" %d" if c in ("ix", "iy", "iz") else " %.17g" for c in columns)
-    return (f"dump            {name} all custom {every} {path} id {' '.join(columns)}\n"
-            f"dump_modify     {name} format \"{fmt}\"\n")
-
-
-def data_section(lines, name):
-    """The first 7 columns of a section ("Atoms", "Velocities") of a data file, by atom id."""
-    start = lines.index(name) + 2
-    rows = []
-    for line in lines[start:]:
-        if not line.strip():
-            break
-        rows.append(line.split()[:7])
-    a = np.array(rows, dtype=float)
-    return a[np.argsort(a[:, 0])]
-
-
-def read_data_file(path):
-    """Positions, radii, masses and box of a LIGGGHTS data file (atom_style granular)."""
-    lines = path.read_text().splitlines()
-    box, tilt = {}, (0.0, 0.0, 0.0)
-    for line in lines[:30]:
-        w = line.split()
-        for axis in "xyz":
-            if line.endswith(f"{axis}lo {axis}hi"):
-                box[axis] = (float(w[0]), float(w[1]))
-        if line.endswith("xy xz yz"):
-            tilt = tuple(float(v) for v in w[:3])
-    a = data_section(lines, "Atoms")
-    d = a[:, 2]
-    return {"id": a[:, 0], "radius": 0.5 * d, "mass": a[:, 3] * math.pi / 6.0 * d**3,
-            "x": a[:, 4], "y": a[:, 5], "z": a[:, 6],
-            "lo": np.array([box[c][0] for c in "xyz"]), "hi": np.array([box[c][1] for c in "xyz"]),
-            "tilt": tilt}
-
-
-# --- the contact network, recomputed here ------------------------------------------------------
-
-class Network:
-    """The contacts of a snapshot, found here by brute force over the 27 periodic images (with
-    the box tilt, i.e. the Lees-Edwards image when the box is sheared), each contact once.
-
-    For contact c between grains i < j: `d[c]` = x_j(touching image) - x_i, the overlap, the
-    Hertz radius a = sqrt(R* delta) and the conductance g = 2 k a of the paper.
-    """
-
-    def __init__(self, snap, conductivity=1.0):
-        x = np.column_stack([snap["x"], snap["y"], snap["z"]])
-        r = snap["radius"]
-        self.mass = snap["mass"]
-        self.y = snap["y"]
-        self.lo, self.hi = snap["lo"], snap["hi"]
-        length = self.hi - self.lo
-        xy, xz, yz = snap["tilt"]
-        n = len(r)
-        upper = np.triu(np.ones((n, n), bool), 1)
-        parts_i, parts_j, parts_d = [], [], []
-        for nx, ny, nz in itertools.product((-1, 0, 1), repeat=3):
-            shift = np.array([nx * length[0] + ny * xy + nz * xz, ny * length[1] + nz * yz,
-                              nz * length[2]])
-            sep = x[:, None, :] - (x + shift)[None, :, :]     # x_i - x_j(image), as LIGGGHTS
-            rsq = (sep**2).sum(-1)
-            touching = (rsq < (r[:, None] + r[None, :])**2) & upper
-            i, j = np.nonzero(touching)
-            parts_i.append(i)
-            parts_j.append(j)
-            parts_d.append(-sep[i, j])
-        self.i = np.concatenate(parts_i)
-        self.j = np.concatenate(parts_j)
-        self.d = np.concatenate(parts_d)
-        radsum = r[self.i] + r[self.j]
-        self.distance = np.sqrt((self.d**2).sum(1))
-        self.overlap = radsum - self.distance
-        self.reff = r[self.i] * r[self.j] / radsum
-        self.a = np.sqrt(self.reff * self.overlap)
-        self.g = 2.0 * conductivity * self.a
-        self.r_i, self.r_j = r[self.i], r[self.j]
-        self.n = n
-        self.area = length[0] * length[2]
-        self.volume = length[0] * length[1] * length[2]
-        self.height = length[1]
-
-    def laplacian(self, weights=None):
-        """Weighted graph Laplacian (L theta)_i = sum_j w_ij (theta_i - theta_j)."""
-        w = self.g if weights is None else weights
-        lap = np.zeros((self.n, self.n))
-        np.add.at(lap, (self.i, self.j), -w)
-        np.add.at(lap, (self.j, self.i), -w)
-        lap[np.diag_indices(self.n)] = -lap.sum(1)
-        return lap
-
-    def max_rate(self, weights=None):
-        """max_i sum_j w_ij / m_i (per unit capacity): the rate that sets the fix's sub-steps."""
-        w = self.g if weights is None else weights
-        total = np.bincount(self.i, w, self.n) + np.bincount(self.j, w, self.n)
-        return float((total / self.mass).max())
-
-    def modes(self, weights=None):
-        """Eigen-pairs of the symmetric B = M^-1/2 L M^-1/2 (rates per unit capacity): theta
-        relaxes as M^-1/2 V exp(-lambda t / c) V^T M^1/2 theta_0 (Euler: (1 - lambda h / c)^n)."""
-        s = 1.0 / np.sqrt(self.mass)
-        return np.linalg.eigh(self.laplacian(weights) * s[:, None] * s[None, :])
-
-    def steady_theta(self, gradient):
-        """The steady state of the static network with the mean gradient: L theta = b with
-        b_i = G sum_j g_ij dy_ij; the solution with zero mass-weighted mean on every connected
-        cluster (what the fix conserves from theta = 0; rattlers keep theta = 0)."""
-        b = np.bincount(self.i, self.g * gradient * self.d[:, 1], self.n) \
-            - np.bincount(self.j, self.g * gradient * self.d[:, 1], self.n)
-        lam, vec = self.modes()
-        keep = lam > 1e-10 * lam[-1]
-        s = 1.0 / np.sqrt(self.mass)
-        coef = vec[:, keep].T @ (s * b) / lam[keep]
-        return s * (vec[:, keep] @ coef)
-
-    def temperature_jump(self, theta, gradient):
-        """T_j(image) - T_i across every contact, T = G y + theta."""
-        return gradient * self.d[:, 1] + theta[self.j] - theta[self.i]
-
-    def plane_heat_rate(self, theta, gradient, y0):
-        """Heat per unit time crossing the plane y = y0 (and its periodic copies) upwards: the
-        sum of g (T_i - T_j) sign(dy) over the contacts whose segment straddles the plane."""
-        y_start = self.y[self.i]
-        y_end = y_start + self.d[:, 1]
-        low, high = np.minimum(y_start, y_end), np.maximum(y_start, y_end)
-        h = self.height
-        crossings = np.floor((high - y0) / h) - np.ceil((low - y0) / h) + 1
-        upward = -self.g * self.temperature_jump(theta, gradient) * np.sign(self.d[:, 1])
-        return float((crossings * upward).sum())
-
-
-def mass_norm(values, mass):
-    return float(np.sqrt((mass * values**2).sum()))
-
-
-# --- the shared packings -----------------------------------------------------------------------
-
-def compress(workdir, kappa, grains, polydispersity=P.POLYDISPERSITY):
-    """A dilute packing of `grains` grains closed by our servo to sigma_yy = 1 at stiffness kappa
-    and damped as a case's compression (2 (H0 - W) / damp + 20 t_i), written by write_data
-    (full precision)."""
-    case = P.CaseParameters(inertial_number=0.1, grains=grains, kappa=kappa, seed=SEED,
-                            polydispersity=polydispersity)
-    positions, diameters, box = packing.dilute_packing(grains, case.cell_width,
-                                                       case.polydispersity, SEED)
-    packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
-    steps = P.SERVO_EVERY * math.ceil((2.0 * (box[1] - box[0]) + 20.0)
-                                      / case.timestep / P.SERVO_EVERY)
-    script = granular_header("dilute.data", case.youngs_modulus, case.timestep) + f"""
-fix             servo all stress/servo target 1 mass {P.SERVO_MASS} damp 1 every {P.SERVO_EVERY}
-thermo_style    custom step atoms f_servo[1] f_servo[3] f_servo[6]
-thermo_modify   norm no format float %.10g
-thermo          {steps // 4}
-run             {steps}
-thermo_style    custom step atoms
-unfix           servo
-write_data      packed.data
-"""
-    _, out = run_driver(workdir, script)
-    last = [r for r in thermo_rows(out) if "servo[3]" in r][-1]
-    assert last["servo[3]"] == pytest.approx(1.0, abs=0.01)   # compressed to the target stress
-    assert last["servo[6]"] < 1e-3 * grains                  # and nearly at rest
-    snapshot = read_data_file(workdir / "packed.data")
-    return {"data": workdir / "packed.data", "case": case, "grains": snapshot,
-            "network": Network(snapshot)}
-
-
-@pytest.fixture(scope="module")
-def packings(tmp_path_factory):
-    made = {}
-
-    def get(kappa, grains=GRAINS):
-        if (kappa, grains) not in made:
-            made[(kappa, grains)] = compress(
-                tmp_path_factory.mktemp(f"kappa{kappa:g}_N{grains}"), kappa, grains)
-        return made[(kappa, grains)]
-    return get
-
-
-def frozen_header(pack, dt):
-    """The packing with every grain at rest and no time integration: a fixed contact network."""
-    return (granular_header(pack["data"].name, pack["case"].youngs_modulus, dt)
-            .replace(NO_INTEGRATION, "") + "velocity        all set 0 0 0\n")
-
-
-def copy_packing(pack, workdir):
-    (workdir / pack["data"].name).write_text(pack["data"].read_text())
-
-
-# --- 1. the static steady state ----------------------------------------------------------------
 
 CAPACITY_STATIC = 0.1
 STEADY_DECAY = 1e-13   # the slowest mode's remnant at the end of the static run
@@ -376,203 +144,11 @@ run             1
     assert slope == pytest.approx(GRADIENT, rel=0.02)
 
 
-# --- 2. a sheared cell at large tau ------------------------------------------------------------
-
-SHEAR_GRAINS = 1000
-SHEAR_RATE = 0.1          # I = 0.1 (t_i = 1)
-WARMUP_STRAIN = 1.0
-HEAT_STRAIN = 2.0
-TAU_SLOW = 1e4
-PURE_ADVECTION = 1e15     # a second field whose conduction is nil (theta moves < 1e-13 by it)
-
-
-@pytest.fixture(scope="module")
-def sheared(tmp_path_factory, packings):
-    """I = 0.1, 1000 grains: the compressed packing sheared at constant sigma_yy = 1 (our servo
-    + fix deform, Lees-Edwards, as a case), heat from T = G y after 1 strain, for 2 strains
-    with two fields: tau = 1e4 and tau = 1e15 (pure advection). Positions, image flags, v_y and
-    f_y are dumped at every servo step (every 10 steps, when the servo may move H)."""
-    pack = packings(1e-3, SHEAR_GRAINS)
-    work = tmp_path_factory.mktemp("sheared")
-    copy_packing(pack, work)
-    case = pack["case"]
-    dt = case.timestep
-    # the heat run starts and ends on dumped steps, every one of them a thermo (servo) step
-    warm = P.SERVO_EVERY * int(round(WARMUP_STRAIN / (SHEAR_RATE * dt) / P.SERVO_EVERY))
-    heat = int(round(HEAT_STRAIN / WARMUP_STRAIN)) * warm
-    columns = ["y", "iy", "radius", "mass", "f_heat_theta[1]", "f_heat_theta[2]"]
-    script = granular_header(pack["data"].name, case.youngs_modulus, dt) + f"""
-fix             servo all stress/servo target 1 mass {P.SERVO_MASS} shear_rate {SHEAR_RATE} &
-                every {P.SERVO_EVERY}
-variable        tilt equal f_servo[7]
-variable        tilt_rate equal f_servo[8]
-fix             shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
-variable        u_half equal 0.5*{SHEAR_RATE}*ly
-variable        y_bottom equal ylo
-variable        y_top equal yhi
-velocity        all ramp vx -${{u_half}} ${{u_half}} y ${{y_bottom}} ${{y_top}} sum yes units box
-variable        strain equal f_servo[9]
-variable        hdot equal f_servo[2]
-variable        sigma equal f_servo[3]
-thermo_style    custom step atoms v_strain v_sigma ly v_hdot
-thermo_modify   lost error norm no format float %.17g
-thermo          {P.SERVO_EVERY}
-run             {warm}
-fix             heat all heat/contact_conduction gradient {GRADIENT} capacity {TAU_SLOW} \
-{PURE_ADVECTION}
-{dump_command("d", "theta.dump", warm, columns)}
-{dump_command("p", "path.dump", P.SERVO_EVERY, ["y", "iy", "vy", "fy"])}
-run             {heat}
-"""
-    _, out = run_driver(work, script)
-    rows = {int(r["Step"]): r for r in thermo_rows(out) if "Ly" in r}
-    snaps = read_snapshots(work / "theta.dump")
-    assert [s["step"] for s in snaps] == [warm, 2 * warm, warm + heat]
-    assert rows[warm + heat]["Atoms"] == SHEAR_GRAINS
-    assert rows[warm + heat]["strain"] == pytest.approx((warm + heat) * SHEAR_RATE * dt,
-                                                        rel=1e-9)
-    path = read_snapshots(work / "path.dump")
-    assert [p["step"] for p in path] == list(range(warm, warm + heat + 1, P.SERVO_EVERY))
-    centre = 0.5 * (pack["grains"]["lo"][1] + pack["grains"]["hi"][1])
-    return {"start": snaps[0], "end": snaps[-1], "path": path, "rows": rows, "dt": dt,
-            "centre": centre}
-
-
-def test_sheared_cell_at_large_tau_keeps_the_imposed_linear_profile(driver, sheared):
-    """tau = 1e4: conduction is negligible over t = 20 t_i: it moves theta by at most about
-    t r_max max|T_j - T_i| / tau ~ 20 * 2.6 * 3 / 1e4 ~ 0.016 G d, 3 % of std(theta) (r_max =
-    max_i sum_j g_ij / m_i of the compressed packing; checked against the tau = 1e15 field,
-    allowing 10 %), so each grain keeps its temperature while it moves:
-    theta_i = -G dy_i and T_i = G (y_i - dy_i), with a periodic jump of G H for the grains that
-    crossed y. In a homogeneous cell a grain's displacement is independent of where it ends, so
-    E[T | y] = G y: the binned mean of T against y has slope G. Its random error is about
-    std(theta) / (sqrt(N) std(y)) ~ 0.6 % here for independent grains (1000 grains; printed),
-    more with the correlated motion of the grains, inside the 2 % asked.
-    """
-    end = sheared["end"]
-    y = end["y"]
-    height = sheared["rows"][end["step"]]["Ly"]
-    theta = end["f_heat_theta[1]"]
-    advected = end["f_heat_theta[2]"]
-    assert np.abs(theta - advected).max() < 0.1 * theta.std()    # tau = 1e4: barely conducts
-    assert theta.std() > 0.1 * GRADIENT                          # the grains did move
-    temperature = GRADIENT * y + theta
-    ylo = sheared["centre"] - 0.5 * height
-    bins = np.clip(((y - ylo) / height * 8).astype(int), 0, 7)
-    y_bin = np.array([y[bins == b].mean() for b in range(8)])
-    t_bin = np.array([temperature[bins == b].mean() for b in range(8)])
-    slope = np.polyfit(y_bin, t_bin, 1)[0]
-    error = theta.std() / math.sqrt(len(y)) / y.std()
-    print(f"binned slope {slope / GRADIENT:.4f} G (random error ~{error:.4f}), "
-          f"std(theta) {theta.std():.3f} G d, conduction moved theta by up to "
-          f"{np.abs(theta - advected).max():.2e} G d")
-    assert slope == pytest.approx(GRADIENT, rel=0.02)
-
-
-def remap_displacement(sheared):
-    """What moves y besides v dt: the servo's affine remap about the (fixed) cell centre,
-    y <- y_c + (y - y_c) H'/H, at the start of the step after each servo step, on y after that
-    step's drift dt v_y(half step) = dt (v_y + dt f_y / 2m). In unwrapped coordinates
-    Y = y + iy H it is (Y + dt v_half - y_c)(H'/H - 1) (the iy H part is the unwrapping's
-    own dilation)."""
-    path, rows, dt = sheared["path"], sheared["rows"], sheared["dt"]
-    mass = sheared["end"]["mass"]
-    total = np.zeros_like(mass)
-    for now, after in zip(path[:-1], path[1:]):
-        h_now, h_after = rows[now["step"]]["Ly"], rows[after["step"]]["Ly"]
-        drifted = now["y"] + now["iy"] * h_now + dt * (now["vy"] + 0.5 * dt * now["fy"] / mass)
-        total += (drifted - sheared["centre"]) * (h_after / h_now - 1.0)
-    return total
-
-
-def advection_residual(sheared):
-    """theta (tau = 1e15) + G (Y_end - Y_start), which is G x (the y displacement not made by
-    v dt), and the number of y-boundary crossings of every grain."""
-    start, end, rows = sheared["start"], sheared["end"], sheared["rows"]
-    y_start = start["y"] + start["iy"] * rows[start["step"]]["Ly"]
-    y_end = end["y"] + end["iy"] * rows[end["step"]]["Ly"]
-    residual = end["f_heat_theta[2]"] + GRADIENT * (y_end - y_start)
-    path = sheared["path"]
-    wraps = sum(np.abs(b["iy"] - a["iy"]) for a, b in zip(path[:-1], path[1:]))
-    return residual, wraps
-
-
-def test_sheared_cell_advection_keeps_each_grains_temperature(driver, sheared):
-    """Closed form of the advection: a grain's theta falls by G times its y displacement, so
-    theta_i(t) = -G (Y_i(t) - Y_i(0)) + G (servo remap displacement of grain i), the remap
-    (not a motion of the grain relative to the cell, not advected) summed here exactly from
-    the dumped path. For the grains that never crossed the y boundary, the equality holds to
-    round-off (2760 additions of ~1e-3: 1e-12)."""
-    residual, wraps = advection_residual(sheared)
-    expected = GRADIENT * remap_displacement(sheared)
-    stayed = wraps == 0
-    print(f"{stayed.sum()} grains never crossed y; |residual| up to {np.abs(residual).max():.3e}"
-          f" G d, after the remap {np.abs(residual - expected)[stayed].max():.3e}")
-    assert stayed.sum() > 0.5 * SHEAR_GRAINS
-    assert np.abs(residual - expected)[stayed].max() < 1e-10 * GRADIENT
-    # the check can fail: the remap is a real, resolved part of the residual
-    assert np.abs(expected[stayed]).max() > 1e3 * np.abs(residual - expected)[stayed].max()
-
-
-def test_sheared_cell_advection_across_the_y_boundary(driver, sheared):
-    """The same closed form for the grains that crossed y (wrapping keeps T but for the
-    periodic jump G H, which theta = T - G y absorbs): it must hold to round-off too.
-
-    This test found a defect, now fixed: the fix advected in post_force, after Domain::pbc()
-    (fix deform remap v, servo h_rate[1] = dH/dt) had changed a wrapping grain's v_y by
-    -/+ dH/dt, so theta was off by G dt (dH/dt) per crossing (7e-4 G d here). It advects in
-    post_integrate now, with the v that moved the grain."""
-    residual, wraps = advection_residual(sheared)
-    expected = GRADIENT * remap_displacement(sheared)
-    crossed = wraps > 0
-    assert crossed.sum() > 0
-    off = np.abs(residual - expected)[crossed].max()
-    print(f"{crossed.sum()} grains crossed y; residual after the remap up to {off:.3e} G d")
-    assert off < 1e-10 * GRADIENT
-
-
 # --- 3. stiff fields: sub-steps, boundedness, time-step convergence ----------------------------
 
 STIFF_CAPACITIES = [1e-3, 1e-2]
 STIFF_SPAN = 32      # mechanical steps of the comparison
 STIFF_EVERY = 4      # mechanical steps between compared snapshots
-CHEBYSHEV_PEAK = 0.25  # heat_conduction_law.h: ChebyshevStages::PEAK
-
-
-def euler_substeps(dt, rate):
-    """The fix's Euler sub-steps (heat_conduction_law.h): ceil(2 dt rate), at least 1."""
-    return max(1, math.ceil(2.0 * dt * rate))
-
-
-def chebyshev_stages(stiffness):
-    """The fix's damped Chebyshev stages (heat_conduction_law.h, written again here from the
-    formulas): the fewest s with beta_s = (1 + w0) / w1 >= stiffness, T_s(w0) = 2 / PEAK - 1,
-    w1 = (1 + T_s(w0)) / T_s'(w0). Returns (s, w0, w1, T_s(w0))."""
-    ts = 2.0 / CHEBYSHEV_PEAK - 1.0
-    s = 1
-    while True:
-        u = math.acosh(ts) / s
-        w0 = math.cosh(u)
-        slope = 1.0 if s == 1 else s * math.sinh(s * u) / math.sinh(u)
-        w1 = (1.0 + ts) / slope
-        if (1.0 + w0) / w1 >= stiffness:
-            return s, w0, w1, ts
-        s += 1
-
-
-def update_factor(method, z, stiffness):
-    """The factor of mode z = lambda dt per update over dt: (1 - z / n)^n for n Euler
-    sub-steps, (1 + T_s(w0 - w1 z)) / (1 + T_s(w0)) for s Chebyshev stages."""
-    if method == "euler":
-        n = max(1, math.ceil(stiffness))
-        return (1.0 - z / n)**n
-    s, w0, w1, ts = chebyshev_stages(stiffness)
-    w = np.clip(w0 - w1 * z, -1.0, None)
-    tw = np.where(w <= 1.0, np.cos(s * np.arccos(np.clip(w, -1.0, 1.0))),
-                  np.cosh(s * np.arccosh(np.maximum(w, 1.0))))
-    return (1.0 + tw) / (1.0 + ts)
-
-
 def test_chebyshev_factor_stays_in_zero_one_and_is_first_order():
     """The polynomial of the stages, from its closed form: in [0, 1] on [0, beta_s], 1 - z to
     first order, below PEAK beyond its first zero, and about 0.66 s^2 wide (8 stages where
@@ -697,13 +273,6 @@ def lens_conductance(net, k_stock):
     return 4.0 * k_stock * k_stock / (2.0 * k_stock) * np.sqrt(area)
 
 
-def euler_evolution(net, weights, u0, h, steps):
-    """theta after `steps` explicit steps h of m_i c dtheta_i/dt = sum_j w_ij (theta_j - theta_i)
-    (G = 0): M^-1/2 V (1 - h lambda / c)^n V^T M^1/2 u0, exact to round-off."""
-    lam, vec = net.modes(weights)
-    s = np.sqrt(net.mass)
-    return (vec @ ((1.0 - h * lam / STOCK_CAPACITY)**steps * (vec.T @ (s * u0)))) / s
-
 
 def stock_comparison(workdir, pack):
     """Our fix (G = 0) and the stock one side by side on the frozen packing, both from
@@ -777,8 +346,8 @@ def test_matches_the_stock_heat_gran_conduction_to_order_delta_over_r(driver, tm
         eps_lead = -net.overlap / 4 * (s / rij - 3 / s)
         eps_max = float(np.abs(eps).max())
         # the two laws, evolved exactly here, and what each fix did
-        ours_pred = euler_evolution(net, net.g, u0, h, steps)
-        stock_pred = euler_evolution(net, stock_g, u0, h, steps)
+        ours_pred = euler_evolution(net, net.g, u0, h, steps, STOCK_CAPACITY)
+        stock_pred = euler_evolution(net, stock_g, u0, h, steps, STOCK_CAPACITY)
         spread = mass_norm(u0 - (mass * u0).sum() / mass.sum(), mass)
         assert mass_norm(last["f_ours_theta"] - ours_pred, mass) < 1e-10 * spread
         assert mass_norm(last["f_Temp"] - stock_pred, mass) < 1e-10 * spread

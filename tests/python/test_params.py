@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-import params as P
+from dryconv.core import params as P
 
 
 def test_youngs_modulus_mapping_reproduces_the_paper_hertz_law():

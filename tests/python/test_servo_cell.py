@@ -1,15 +1,14 @@
-"""The sheared, stress-controlled cell end to end, on a small case run by cases/run_case.py."""
+"""The sheared, stress-controlled cell end to end, on a small case run by the case runner."""
 
 import json
-import os
 import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import PYTHON, ROOT, mpi_env, thermo_rows
-from mechanics_summary import read_timeseries
-from stats import block_standard_error
+from helpers import CASE_COMMAND, project_env, thermo_rows
+from dryconv.read.tables import read_timeseries
+from dryconv.read.stats import block_standard_error
 
 # The cell's own mechanics, without contact torques (tested in test_contact_torques.py).
 # A short warm-up: the 1 vs 2 rank comparison needs the early, round-off-close trajectory.
@@ -19,9 +18,9 @@ CASE = ["--I", "0.1", "--N", "300", "--strain", "10", "--seed", "3", "--torques"
 
 def run_case(tmp_path, ranks, case=CASE):
     out_dir = tmp_path / f"np{ranks}"
-    proc = subprocess.run([PYTHON, os.path.join(ROOT, "cases", "run_case.py"), *case,
+    proc = subprocess.run([*CASE_COMMAND, *case,
                            "--np", str(ranks), "--cases-dir", str(out_dir), "--name", "small"],
-                          capture_output=True, text=True, env=mpi_env(), timeout=600)
+                          capture_output=True, text=True, env=project_env(), timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return out_dir / "small"
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stats import block_standard_error, linear_fit, mser_truncation, replica_mean
+from dryconv.read.stats import block_standard_error, linear_fit, mser_truncation, replica_mean
 
 
 def ar1(n, phi, rng):

@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-import fig_vtk_views
-import vtk_legacy
+from dryconv.figures import fig_vtk_views
+from dryconv.read import vtk_legacy
 
 # Version 5.1, as LIGGGHTS writes it: OFFSETS/CONNECTIVITY, packed FIELD arrays.
 V51 = """# vtk DataFile Version 5.1
@@ -94,7 +94,7 @@ def test_the_minimum_image_folds_contacts_across_the_tilted_cell():
 
 
 def test_views_of_a_real_short_case(tmp_path, driver):
-    import run_case
+    from dryconv.case import command as run_case
     taus = [1.0, 10.0, 100.0]
     assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
                           "--torques=none", "--cases-dir", str(tmp_path), "--name", "views"]) == 0

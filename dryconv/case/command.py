@@ -1,0 +1,20 @@
+"""`python3 -m dryconv case ...` (make case): parse and check the command line first (no
+numpy needed, so --help and bad values are answered anywhere), then run the case."""
+
+import sys
+
+from dryconv.case.args import parse
+from dryconv.core import params as P
+from dryconv.core.errors import CaseError
+
+
+def main(argv):
+    """Exit status 0 when the case finished, 2 on an error (one message)."""
+    try:
+        case, opts, cases_dir, name = parse(argv)
+        from dryconv.case.runner import run_case   # numpy and the LIGGGHTS chain from here on
+        run_case(case, opts, cases_dir, name)
+        return 0
+    except (CaseError, P.ParameterError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2

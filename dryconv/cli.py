@@ -1,0 +1,53 @@
+"""The command line: `python3 -m dryconv COMMAND ...` (the Makefile's targets call these).
+
+Each command's module is imported only when it runs, so that `--help` works without numpy."""
+
+import importlib
+import sys
+
+# command: (module, what it does)
+COMMANDS = {
+    "case": ("dryconv.case.command", "run, resume or find one case (make case)"),
+    "campaign": ("dryconv.studies.campaign", "the paper's grid: list, run INDEX, slurm, times"),
+    "figures": ("dryconv.figures.all", "redraw every stale figure from the finished cases"),
+    "fig2": ("dryconv.figures.fig2_fluxes", "Fig. 2: the fluxes against tau, per I"),
+    "fig3": ("dryconv.figures.fig3_transients", "Fig. 3: the transients of one case"),
+    "rheology": ("dryconv.figures.fig_rheology", "mu(I), nu(I) of every case"),
+    "summary-table": ("dryconv.figures.summary_table", "summary.md / summary.csv of every case"),
+    "case-page": ("dryconv.figures.case_page", "the one-page picture of each case"),
+    "vtk-views": ("dryconv.figures.fig_vtk_views", "Fig. 1 and 4-like views from the VTK dumps"),
+    "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
+    "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
+    "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),
+    "bench": ("dryconv.studies.bench", "speed, written to BENCHMARKS.md (make bench)"),
+    "version": ("dryconv.core.provenance", "the project's version, commit and LIGGGHTS version"),
+}
+
+
+def usage():
+    width = max(len(c) for c in COMMANDS)
+    lines = ["usage: python3 -m dryconv COMMAND [ARGS]   (COMMAND --help for its options)", "",
+             "commands:"]
+    lines += [f"  {name:<{width}}  {what}" for name, (_, what) in COMMANDS.items()]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(usage())
+        return 0
+    name, rest = argv[0], argv[1:]
+    if name not in COMMANDS:
+        print(f"error: unknown command {name!r}\n\n{usage()}", file=sys.stderr)
+        return 2
+    try:
+        module = importlib.import_module(COMMANDS[name][0])
+        return module.main(rest)
+    except ModuleNotFoundError as err:
+        if err.name not in ("numpy", "matplotlib", "PIL"):
+            raise
+        print(f"error: `{name}` needs {err.name}, which {sys.executable} does not see: run it "
+              "with Debian's /usr/bin/python3 (apt-get install python3-numpy "
+              "python3-matplotlib)", file=sys.stderr)
+        return 2

@@ -1,0 +1,61 @@
+"""A case's folder name from its parameters, and whether two parameter records are the same
+case (a finished or interrupted case is only reused when they are)."""
+
+import dataclasses
+
+from dryconv.core import params as P
+from dryconv.core.options import HEAT_METHOD, Options
+from dryconv.core.schema import older_defaults
+
+PREPARED = "prepared"   # the shared warm-ups' folder under a cases folder
+
+
+def mechanics_name(case, opts):
+    """Name of the mechanics alone: the prepared state is shared by the cases with this name."""
+    extra = ""
+    if case.polydispersity != P.POLYDISPERSITY:
+        extra += f"_poly{case.polydispersity:g}"
+    if case.steps_per_contact != 50.0:
+        extra += f"_spc{case.steps_per_contact:g}"
+    if opts.skin != P.SKIN:
+        extra += f"_skin{opts.skin:g}"
+    if opts.warmup_strain != P.WARMUP_STRAIN:
+        extra += f"_warmup{opts.warmup_strain:g}"
+    if opts.energy_budget:
+        extra += "_budget"   # fix energy/budget adds contact-history slots from the warm-up on
+    return (f"I{case.inertial_number:g}_kappa{case.kappa:g}_N{case.grains}"
+            f"_M{case.servo_mass:g}_{case.torques}{extra}_seed{case.seed}")
+
+
+def case_name(case, opts=None):
+    opts = opts or Options()
+    mech = mechanics_name(case, opts)
+    if not case.tau:
+        return mech
+    tau = "_tau" + "-".join(f"{t:g}" for t in case.tau)
+    heat = f"_every{opts.heat_every}" if opts.heat_every != P.HEAT_EVERY else ""
+    if opts.heat_method != HEAT_METHOD:
+        heat += f"_{opts.heat_method}"
+    head, tail = mech.split("_kappa", 1)
+    return f"{head}{tau}{heat}_kappa{tail}"
+
+
+def differing_parameters(a, b):
+    """The inputs in which two parameter records differ, as {key: (a's, b's)}: every field of
+    CaseParameters and of Options (not the derived values). A key that a record lacks counts as
+    what the cases of its schema ran (dryconv/core/schema.py), else as today's default, so that
+    a new option does not make every finished case "other"."""
+    defaults = {f.name: f.default for f in dataclasses.fields(P.CaseParameters)
+                if f.default is not dataclasses.MISSING}
+    defaults.update(Options().as_dict())
+    keys = defaults.keys() | {f.name for f in dataclasses.fields(P.CaseParameters)}
+
+    def value(record, key):
+        return record.get(key, older_defaults(record).get(key, defaults.get(key)))
+
+    values = {k: (value(a, k), value(b, k)) for k in sorted(keys)}
+    return {k: v for k, v in values.items() if v[0] != v[1]}
+
+
+def same_parameters(a, b):
+    return not differing_parameters(a, b)

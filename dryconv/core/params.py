@@ -1,0 +1,181 @@
+"""Every number of a case, derived from its dimensionless inputs.
+
+Unit system (stated once, used everywhere): lengths in d, the mean grain diameter; masses in m,
+the mass of a grain of diameter d; stresses in sigma_target, the imposed normal stress. The
+time unit is then the inertial time t_i = sqrt(m / (d sigma_yy)) of Rognon & Einav, PRL 105,
+218301 (2010). LIGGGHTS runs in `units si` with these numbers (d = 1, m = 1, sigma = 1): its
+formulas are unit-consistent, so si is only a label.
+"""
+
+import math
+from dataclasses import dataclass, asdict, field
+
+# The paper's grains (PRL 105, 218301, "Thermomechanics of grain contacts").
+FRICTION = 0.4
+RESTITUTION = 0.8
+# Not given in the paper; it sets LIGGGHTS's tangential stiffness 8 G* a.
+POISSON = 0.3
+# Diameters uniform in [d (1 - P), d (1 + P)]: "slightly polydisperse (d +/- 20 %)".
+POLYDISPERSITY = 0.2
+# Cell: square cross-section Lx = Lz, height H ~ Lx once dense, at this first guess of nu.
+NU_GUESS = 0.60
+MIN_GRAINS = 200
+# Servo mass per unit area M (note [13] of the paper), in m/d^2. The paper uses M = 1; measured
+# here (README, "Servo mass"), M = 1 makes the cell ring at I = 0.1 (sigma_yy fluctuates by 2.6 %
+# in 5000 grains) while M = 0.1 holds it within 1 % at every I without changing mu or nu.
+SERVO_MASS = 0.1
+# The servo measures sigma_yy and moves H every SERVO_EVERY steps (its period is ~220 steps at
+# M = 0.1): the virial then costs 1.5 % of a step instead of 10 % (BENCHMARKS.md).
+SERVO_EVERY = 10
+
+DENSITY = 6.0 / math.pi  # m = 1 for d = 1
+# Every case shears this much strain before its measured STRAIN (the steady windows of our
+# 5000-grain runs start between 0.2 and 1.2 strain, README); heat starts after it. The
+# warmed-up state is kept and reused by every case of the same mechanics (dryconv/case/runner.py).
+WARMUP_STRAIN = 2.0
+# Conduction is applied every HEAT_EVERY steps over the steps since the last one (fix
+# heat/contact_conduction `every`); the error this costs is measured in `make accuracy`.
+HEAT_EVERY = 10
+# A contact overlapping by more than this fraction of d_ij stops the run (compute coordination
+# max_overlap): the Hertz law means nothing there. The softest hard case, kappa = 1e-2, reached
+# 0.35 d_ij (tests/python/test_energy.py); kappa = 1e-3 about 0.15.
+MAX_OVERLAP = 0.5
+# Presets of `make case PRESET=...` and the campaign: grains and measured strain (after the
+# warm-up). quick: a few minutes on a laptop; paper: the paper's protocol, 5000 grains and 100
+# snapshots 0.1 strain apart (README, "Accuracy" for what the quick one costs in error).
+PRESETS = {"quick": {"grains": 2000, "strain": 5.0}, "paper": {"grains": 5000, "strain": 10.0}}
+# Neighbour skin, in d (LIGGGHTS `neighbor`).
+SKIN = 0.1
+# Contact torques (fixes/fix_contact_torques.h); the paper has rolling and twisting.
+TORQUES = ("none", "rolling", "rolling_twisting")
+
+
+class ParameterError(ValueError):
+    """A case parameter outside its allowed range; the message names it."""
+
+
+def mean_cube_diameter(polydispersity):
+    """<d^3> for d uniform in [1-p, 1+p] (in units of d^3)."""
+    lo, hi = 1.0 - polydispersity, 1.0 + polydispersity
+    if polydispersity == 0.0:
+        return 1.0
+    return (hi**4 - lo**4) / (4.0 * (hi - lo))
+
+
+def liggghts_youngs_modulus(paper_modulus, poisson):
+    """LIGGGHTS's youngsModulus Y that gives the paper's Hertz law F_n = E a^3 / d.
+
+    LIGGGHTS (normal_model_hertz.h): F_n = 4/3 Y* sqrt(R*) delta^(3/2), with
+    1/Y* = (1-nu_1^2)/Y_1 + (1-nu_2^2)/Y_2 = 2 (1-nu^2)/Y for equal grains and R* = R1 R2/(R1+R2).
+    Its contact radius is a = sqrt(R* delta), so F_n = 4/3 Y* a^3 / R*. The paper's law
+    F_n = E a^3 / d_ij, with d_ij = 4 R* (the diameter itself for equal grains, the harmonic mean
+    2 d_i d_j / (d_i + d_j) otherwise), is the same law when Y* = 3 E / 16.
+    """
+    effective = 3.0 * paper_modulus / 16.0
+    return 2.0 * (1.0 - poisson**2) * effective
+
+
+def hertz_force(paper_modulus, d_i, d_j, overlap):
+    """F_n = E a^3 / d_ij with a = sqrt(R* delta) (the paper's law, for tests)."""
+    reff = 0.25 * d_i * d_j / (0.5 * (d_i + d_j))  # R* = R_i R_j / (R_i + R_j)
+    a = math.sqrt(reff * overlap)
+    return paper_modulus * a**3 / (4.0 * reff)
+
+
+def contact_time(paper_modulus):
+    """Half-period of a Hertz contact between two mean grains loaded by F = sigma d^2.
+
+    Linearised stiffness k_n = dF/d(delta) = 3/2 F/delta at that force; reduced mass m/2.
+    """
+    force = 1.0
+    reff = 0.25
+    effective = 3.0 * paper_modulus / 16.0
+    overlap = (force / (4.0 / 3.0 * effective * math.sqrt(reff))) ** (2.0 / 3.0)
+    stiffness = 1.5 * force / overlap
+    return math.pi * math.sqrt(0.5 / stiffness)
+
+
+def _check_number(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(f"{name} must be a finite number, got {value!r}")
+
+
+@dataclass
+class CaseParameters:
+    inertial_number: float
+    kappa: float = 1e-3
+    grains: int = 2000
+    seed: int = 1
+    strain: float = 5.0
+    servo_mass: float = SERVO_MASS  # M of the paper's note [13], in m / d^2
+    steps_per_contact: float = 50.0
+    polydispersity: float = POLYDISPERSITY
+    torques: str = "rolling_twisting"
+    tau: list = field(default_factory=list)
+
+    def __post_init__(self):
+        for name in ("inertial_number", "kappa", "strain", "servo_mass", "steps_per_contact",
+                     "polydispersity"):
+            _check_number(name, getattr(self, name))
+        if not 0.0 < self.inertial_number <= 1.0:
+            raise ParameterError(f"I must be in (0, 1] (the paper: 3e-3 ... 1e-1), "
+                                 f"got {self.inertial_number:g}")
+        if not 0.0 < self.kappa < 0.1:
+            raise ParameterError(f"KAPPA must be in (0, 0.1) (the paper: 1e-3), got {self.kappa:g}")
+        if not isinstance(self.grains, int) or self.grains < MIN_GRAINS:
+            raise ParameterError(f"N must be an integer >= {MIN_GRAINS} (the cell must be several "
+                                 f"grains wide), got {self.grains!r}")
+        if not isinstance(self.seed, int) or self.seed < 1:
+            raise ParameterError(f"SEED must be a positive integer, got {self.seed!r}")
+        if not self.strain > 0.0:
+            raise ParameterError(f"STRAIN must be > 0, got {self.strain:g}")
+        if not self.servo_mass > 0.0:
+            raise ParameterError(f"M (servo mass) must be > 0, got {self.servo_mass:g}")
+        if not self.steps_per_contact >= 10.0:
+            raise ParameterError(f"steps_per_contact must be >= 10, got {self.steps_per_contact:g}")
+        if not 0.0 <= self.polydispersity < 0.5:
+            raise ParameterError(f"polydispersity must be in [0, 0.5), got {self.polydispersity:g}")
+        if self.torques not in TORQUES:
+            raise ParameterError(f"TORQUES must be one of {', '.join(TORQUES)}, "
+                                 f"got {self.torques!r}")
+        for t in self.tau:
+            _check_number("tau", t)
+            if not t > 0.0:
+                raise ParameterError(f"tau must be > 0, got {t:g}")
+
+    # --- derived mechanics -------------------------------------------------------------------
+    @property
+    def paper_modulus(self):
+        return 1.0 / self.kappa  # kappa = sigma_yy / E with sigma_yy = 1
+
+    @property
+    def youngs_modulus(self):
+        return liggghts_youngs_modulus(self.paper_modulus, POISSON)
+
+    @property
+    def shear_rate(self):
+        return self.inertial_number  # I = gammadot t_i, t_i = 1
+
+    @property
+    def timestep(self):
+        return contact_time(self.paper_modulus) / self.steps_per_contact
+
+    @property
+    def grain_volume(self):
+        return self.grains * math.pi / 6.0 * mean_cube_diameter(self.polydispersity)
+
+    @property
+    def cell_width(self):
+        """Lx = Lz: a cube at the guessed dense solid fraction."""
+        return (self.grain_volume / NU_GUESS) ** (1.0 / 3.0)
+
+    @property
+    def shear_steps(self):
+        return int(math.ceil(self.strain / (self.shear_rate * self.timestep)))
+
+    def as_dict(self):
+        out = asdict(self)
+        for name in ("paper_modulus", "youngs_modulus", "shear_rate", "timestep", "grain_volume",
+                     "cell_width", "shear_steps"):
+            out[name] = getattr(self, name)
+        return out

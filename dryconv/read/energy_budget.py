@@ -1,0 +1,78 @@
+"""Energy budget closure of a case run with fix energy/budget (fixes/fix_energy_budget.h).
+
+A case writes the fix's vector with `fix print` (dryconv/inputs/energy_budget_input.py), one
+file per part (energy_budget.<part>.dat); every part is one LIGGGHTS process whose budget
+starts at its setup. `closure` reads them and reports, per part, the largest |residual| / W_in
+and the terms at its end; `python3 -m dryconv energy-budget CASE_DIR` prints that as a table.
+
+Closure within TOLERANCE (1e-3, tests/python/test_energy_budget.py: measured 1e-4 at 50 steps
+per contact) is healthy; the force and spring reconstruction errors must stay at round-off
+(FORCE_TOL), else the fix no longer books the pair's forces (another contact model?).
+"""
+
+import glob
+import os
+import re
+
+import numpy as np
+
+from dryconv.core.layouts import ENERGY_BUDGET as COLUMNS
+
+TOLERANCE = 1e-3
+FORCE_TOL = 1e-10
+
+
+def read_budget(path):
+    """One file of `fix print` rows: dict column -> array, with 'step'."""
+    rows = np.loadtxt(path, comments="#", ndmin=2)
+    if rows.shape[1] != len(COLUMNS) + 1:
+        raise ValueError(f"{path}: {rows.shape[1]} columns, expected {len(COLUMNS) + 1}")
+    out = {"step": rows[:, 0]}
+    out.update({name: rows[:, k + 1] for k, name in enumerate(COLUMNS)})
+    return out
+
+
+def part_closure(budget):
+    """The largest |residual| over the part, relative to the work W_in done over the whole part
+    (early rows, with little work done, would otherwise weigh the part's start: a restarted
+    part's first steps leave ~1e-3 of residual, 1e-5 of a part's work), and the last row's
+    terms."""
+    w_in = abs(float(budget["W_in"][-1]))
+    worst = float(np.max(np.abs(budget["residual"]))) / w_in if w_in > 0.0 else 0.0
+    last = {name: float(budget[name][-1]) for name in COLUMNS}
+    return {"closure": worst, "force_err": float(np.max(budget["force_err"])),
+            "spring_err": float(np.max(budget["spring_err"])), "last": last,
+            "healthy": worst < TOLERANCE and float(np.max(budget["force_err"])) < FORCE_TOL
+            and float(np.max(budget["spring_err"])) < FORCE_TOL
+            and float(budget["torques"][-1]) >= 0}
+
+
+def closure(case_dir):
+    """{part: part_closure} for every energy_budget.<part>.dat of a case folder."""
+    parts = {}
+    for path in sorted(glob.glob(os.path.join(case_dir, "energy_budget.*.dat"))):
+        part = re.match(r"energy_budget\.(.+)\.dat$", os.path.basename(path)).group(1)
+        parts[part] = part_closure(read_budget(path))
+    return parts
+
+
+def table(parts):
+    lines = ["| part | closure | W_in | dE | D_n | D_t | D_slide | S_kt | W_dil (sigma dV) | "
+             "W_dil | health |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for part, c in parts.items():
+        t = c["last"]
+        lines.append(f"| {part} | {c['closure']:.2e} | {t['W_in']:.5g} | {t['dE']:.4g} | "
+                     f"{t['D_n']:.4g} | {t['D_t']:.4g} | {t['D_slide']:.5g} | {t['S_kt']:.3g} | "
+                     f"{t['W_dil_sigma']:.4g} | {t['W_dil']:.4g} | "
+                     f"{'healthy' if c['healthy'] else 'OFF'} |")
+    return "\n".join(lines)
+
+
+def report(case_dir):
+    """Print a case's budget table; exit status 0 when every part is healthy."""
+    parts = closure(case_dir)
+    if not parts:
+        print(f"{case_dir}: no energy_budget.*.dat (the case ran without fix energy/budget)")
+        return 1
+    print(table(parts))
+    return 0 if all(c["healthy"] for c in parts.values()) else 2

@@ -1,0 +1,115 @@
+"""Running LIGGGHTS through our driver: the command line (mpirun for several ranks), the MPI
+environment, a run whose output is saved and followed, and what its output says (loop times,
+thermo rows, lost grains)."""
+
+import os
+import re
+import subprocess
+import time
+
+from dryconv.core.errors import CaseError
+from dryconv.core.paths import driver
+
+LOOP_TIME = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
+THERMO_ROW = re.compile(r"^\s*(\d+)\s+(\d+)\s+([-+0-9.eE]+)")
+
+
+def command(ranks, input_file, log="log.liggghts"):
+    binary = driver()
+    if not os.access(binary, os.X_OK):
+        raise CaseError(f"the driver {binary} is not built: run `make build` (or `make case`, "
+                        "which builds it)")
+    cmd = [binary, "-in", input_file, "-log", log]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"] + cmd
+    return cmd
+
+
+def mpi_environment():
+    env = dict(os.environ)
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    # Open MPI's shared-memory transport sends messages above its eager limit (4 kB) through
+    # a rendezvous and a process_vm_readv system call; a ghost exchange of one heat field
+    # across two ranks is ~8 kB, one per sub-step (BENCHMARKS.md: 64 kB makes 8 heat fields on
+    # 2 ranks cheaper). Only the shared-memory (vader) transport reads it; set it to override.
+    env.setdefault("OMPI_MCA_btl_vader_eager_limit", "65536")
+    return env
+
+
+def loop_times(text):
+    """(seconds, steps) of every run in a LIGGGHTS output."""
+    return [(float(t), int(n)) for t, n in LOOP_TIME.findall(text)]
+
+
+class Progress:
+    """Prints `[label] what: strain done / target, elapsed, time left` every 10 s at most,
+    the time left from the speed of the current stage."""
+
+    def __init__(self, label):
+        self.label, self.start, self.last = label, time.time(), 0.0
+
+    def stage(self, what, strain_from, done_before, target):
+        self.what, self.strain_from, self.done_before, self.target = (what, strain_from,
+                                                                      done_before, target)
+        self.t0, self.s0 = None, None
+
+    def thermo(self, strain):
+        now = time.time()
+        done = self.done_before + strain - self.strain_from
+        if self.t0 is None:
+            self.t0, self.s0 = now, done
+        elif now - self.last > 10.0 and done > self.s0:
+            left = (now - self.t0) * (self.target - done) / (done - self.s0)
+            print(f"[{self.label}] {self.what}: strain {done:.2f} / {self.target:g}, "
+                  f"{now - self.start:.0f} s elapsed, ~{left:.0f} s left", flush=True)
+            self.last = now
+
+
+def run_liggghts(work, cmd, progress=None, stdout="stdout.txt"):
+    """Run the driver in `work`, saving its output; feed the progress line as it goes."""
+    start = time.time()
+    shearing = False
+    last_lines = []
+    with open(os.path.join(work, stdout), "w", buffering=1) as log:   # tail -f shows it live
+        proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, errors="replace", env=mpi_environment(), bufsize=1)
+        for line in proc.stdout:
+            log.write(line)
+            last_lines = (last_lines + [line.rstrip()])[-30:]
+            if line.split()[:3] == ["Step", "Atoms", "strain"]:
+                shearing = True
+            m = THERMO_ROW.match(line)
+            if m and shearing and progress:
+                progress.thermo(float(m.group(3)))
+        proc.wait()
+    if proc.returncode != 0:
+        errors = [l for l in last_lines if l.startswith("ERROR")]
+        reason = errors[0] if errors else "\n".join(last_lines[-5:])
+        if "Lost atoms" in reason:
+            reason += ("\n  Grains left the cell: the run diverged. Use a smaller time step "
+                       "(--steps-per-contact 100), or check KAPPA and I.")
+        raise CaseError(f"LIGGGHTS stopped (exit {proc.returncode}) in {work}:\n  {reason}\n"
+                        f"The full output is in {os.path.join(work, stdout)}.")
+    return time.time() - start
+
+
+def last_thermo_strain(path):
+    strain = None
+    with open(path) as f:
+        for line in f:
+            m = THERMO_ROW.match(line)
+            if m:
+                strain = float(m.group(3))
+    return strain
+
+
+def lost_atoms(stdout_path, grains):
+    """Grains missing from the last thermo row (thermo_modify lost error stops on a loss)."""
+    count = grains
+    with open(stdout_path) as f:
+        for line in f:
+            m = THERMO_ROW.match(line)
+            if m:
+                count = int(m.group(2))
+    return grains - count

@@ -1,0 +1,319 @@
+"""Speed of the sheared cell: `make bench` runs this and writes BENCHMARKS.md.
+
+Measures steps/s of 5000 grains in a dense sheared state on 1 and 2 MPI ranks:
+  stock    /usr/bin/liggghts, orthogonal box, no shear (the stock binary is wrong for any
+           triclinic box, so this is the only fair like-for-like comparison)
+  driver   our driver on the very same input: the cost of registering our styles (none expected)
+  shear    our driver, triclinic Lees-Edwards cell, fix deform xy erate, fixed height
+  servo    as shear, plus our stress/servo fix holding sigma_yy (virial every step)
+  rolling  as shear, plus fix contact/torques with rolling resistance only
+  torques  as shear, plus fix contact/torques with rolling and twisting resistance
+  heat1, heat4, heat8, heat15   as shear, plus our fix heat/contact_conduction with 1, 4, 8
+           or 15 fields from tau = 0.01 (conduction every HEAT_EVERY steps, as the cases run it);
+           heat8_every1 the same at every step; slow8 eight fields from tau = 1
+  fluxes   as heat1, plus compute heat/fluxes defined but not written (it must cost nothing)
+  stockheat  as shear, plus LIGGGHTS's own fix heat/gran/conduction (one field)
+  case     the mechanics the cases run: torques on, servo every 10 steps
+  case_heat8, case_heat15   as case, plus heat8's or heat15's fields (cost read against case)
+Each configuration runs REPEATS times interleaved; the best time is kept (the machine is noisy).
+Costs are ratios of times measured in the same run of this script.
+`python3 -m dryconv bench --compare heat8,slow8 [--ranks 2]` times only those (and their
+references) and prints the ratios, writing nothing: for a quick look while changing a fix.
+"""
+
+import argparse
+import datetime
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+
+from dryconv.case import command
+from dryconv.core import params as P
+from dryconv.core.paths import ROOT, driver
+from dryconv.inputs.granular import granular_setup
+from dryconv.run.liggghts import loop_times, mpi_environment
+from dryconv.studies import campaign
+
+WORK = os.path.join(ROOT, "bench", "work")
+GRAINS = 5000
+STEPS = 4000
+REPEATS = 3
+STOCK = "/usr/bin/liggghts"
+CASE = P.CaseParameters(inertial_number=1e-2, grains=GRAINS, strain=0.5, torques="none")
+
+SHEAR = "fix shear all deform 1 xy erate {rate} remap v flip yes\n"
+ROLLING = "fix torques all contact/torques twisting no\n"
+TORQUES = "fix torques all contact/torques\n"
+STOCK_HEAT = """fix ftco all property/global thermalConductivity peratomtype 1.0
+fix ftca all property/global thermalCapacity peratomtype 100.0
+fix stockheat all heat/gran/conduction initial_temperature 0.0
+"""
+SERVO = """fix servo all stress/servo target 1 mass {mass} shear_rate {rate} every {every}
+variable tilt equal f_servo[7]
+variable tilt_rate equal f_servo[8]
+fix shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
+"""
+
+
+def prepare():
+    """A sheared steady state of 5000 grains, as triclinic and orthogonal data files."""
+    prep_data = os.path.join(WORK, "prep", "sheared.data")
+    if not os.path.exists(prep_data):
+        print("bench: preparing a sheared state of 5000 grains (one-off)", flush=True)
+        code = command.main([f"--I={CASE.inertial_number}", f"--N={GRAINS}",
+                              f"--strain={CASE.strain}", "--torques=none", "--cases-dir", WORK,
+                              "--name", "prep"])
+        if code != 0:
+            sys.exit("bench: the preparation run failed")
+    shutil.copy(prep_data, os.path.join(WORK, "sheared_tri.data"))
+    with open(os.path.join(WORK, "sheared_tri.data")) as f:
+        text = f.read()
+    # Same grains, same box lengths, no tilt line: an orthogonal box.
+    ortho = re.sub(r"^.*xy xz yz\s*\n", "", text, flags=re.M)
+    with open(os.path.join(WORK, "sheared_ortho.data"), "w") as f:
+        f.write(ortho)
+
+
+def inputs():
+    setup = "thermo 1000\n"
+    ortho = granular_setup("sheared_ortho.data", CASE.youngs_modulus, CASE.timestep) + setup + \
+        f"run {STEPS}\n"
+    tri = granular_setup("sheared_tri.data", CASE.youngs_modulus, CASE.timestep) + setup
+    runs = {
+        "stock": (STOCK, ortho),
+        "driver": (driver(), ortho),
+        "shear": (driver(), tri + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"),
+        "servo": (driver(), tri + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate,
+                                                   every=1) + f"run {STEPS}\n"),
+        "servo10": (driver(), tri + SERVO.format(mass=CASE.servo_mass,
+                                                       rate=CASE.shear_rate, every=10)
+                    + f"run {STEPS}\n"),
+        "rolling": (driver(), tri + ROLLING + SHEAR.format(rate=CASE.shear_rate) +
+                    f"run {STEPS}\n"),
+        "torques": (driver(), tri + TORQUES + SHEAR.format(rate=CASE.shear_rate) +
+                    f"run {STEPS}\n"),
+        "stockheat": (driver(), tri + STOCK_HEAT + SHEAR.format(rate=CASE.shear_rate) +
+                      f"run {STEPS}\n"),
+    }
+    shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
+    heated = {}
+    # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need stages), conduction every
+    # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7;
+    # heat8_euler: heat8 with the Euler sub-steps instead of the Chebyshev stages
+    for name, fields, first, every in (("heat1", 1, -2, P.HEAT_EVERY),
+                                       ("heat4", 4, -2, P.HEAT_EVERY),
+                                       ("heat8", 8, -2, P.HEAT_EVERY),
+                                       ("heat8_euler", 8, -2, P.HEAT_EVERY),
+                                       ("heat8_every1", 8, -2, 1),
+                                       ("slow8", 8, 0, P.HEAT_EVERY),
+                                       ("heat15", 15, -2, P.HEAT_EVERY)):
+        exponents = [first + k for k in range(fields)] if fields < 15 else \
+            [-2 + k / 2 for k in range(15)]   # the campaign's grid, two per decade
+        capacities = " ".join(f"{10.0 ** e:.6g}" for e in exponents)
+        method = "euler" if name.endswith("_euler") else "chebyshev"
+        heat = (f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
+                f"every {every} method {method}\n")
+        runs[name] = (driver(), tri + heat + shear)
+        if name == "heat1":
+            runs["fluxes"] = (driver(), tri + heat + "compute fluxes all heat/fluxes heat\n"
+                              + shear)
+        if name in ("heat8", "heat15"):
+            heated[name] = heat
+    # case: the mechanics the cases run (torques on, servo every 10 steps); case_heatN: plus
+    # the same heat fields, so their cost is read against the mechanics a user actually pays
+    servo10 = SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10) + \
+        f"run {STEPS}\n"
+    runs["case"] = (driver(), tri + TORQUES + servo10)
+    for name, heat in heated.items():
+        runs[f"case_{name}"] = (driver(), tri + TORQUES + heat + servo10)
+    return runs
+
+
+def reference(name):
+    """The configuration a ratio is taken against."""
+    if name in ("stock", "driver"):
+        return "stock"
+    return "case" if name.startswith("case_") else "shear"
+
+
+def time_one(name, binary, script, ranks):
+    path = os.path.join(WORK, f"in.{name}")
+    with open(path, "w") as f:
+        f.write(script)
+    cmd = [binary, "-in", path, "-log", "none"]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks)] + cmd
+    out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True,
+                         env=mpi_environment())
+    loops = loop_times(out.stdout)
+    if out.returncode != 0 or not loops:
+        sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
+    return loops[0][0]
+
+
+def compare(names, ranks):
+    """A quick look while developing: best of REPEATS interleaved runs of the named
+    configurations (and their references) on `ranks` ranks, printed as ratios; writes nothing."""
+    os.makedirs(WORK, exist_ok=True)
+    prepare()
+    runs = inputs()
+    names = list(dict.fromkeys([reference(n) for n in names] + names))
+    unknown = [n for n in names if n not in runs]
+    if unknown:
+        sys.exit(f"bench: unknown configuration(s) {', '.join(unknown)}; known: {', '.join(runs)}")
+    best = {}
+    for _ in range(REPEATS):
+        for name in names:
+            t = time_one(name, *runs[name], ranks)
+            best[name] = min(best.get(name, t), t)
+    for name in names:
+        ref = reference(name)
+        print(f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
+              f"time / {ref} {best[name] / best[ref]:.3f}")
+
+
+def machine():
+    model = "unknown CPU"
+    if os.path.exists("/proc/cpuinfo"):
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+
+
+def run_all():
+    """Every configuration on 1 and 2 ranks; rewrites BENCHMARKS.md."""
+    os.makedirs(WORK, exist_ok=True)
+    prepare()
+    runs = inputs()
+    best = {}
+    for ranks in (1, 2):
+        for rep in range(REPEATS):
+            for name, (binary, script) in runs.items():
+                t = time_one(name, binary, script, ranks)
+                key = (name, ranks)
+                best[key] = min(best.get(key, t), t)
+                print(f"bench: {name:6s} {ranks} rank(s) try {rep + 1}: {STEPS / t:7.0f} steps/s",
+                      flush=True)
+    lines = [
+        "# Benchmarks",
+        "",
+        f"Written by `make bench` (dryconv/studies/bench.py) on {datetime.date.today()}.",
+        f"Machine: {machine()}.",
+        f"State: {GRAINS} grains, dense sheared flow at I = {CASE.inertial_number:g}, "
+        f"kappa = {CASE.kappa:g}, dt = {CASE.timestep:.4g} t_i; {STEPS} steps per run, best of "
+        f"{REPEATS} interleaved runs. Command: `make bench`.",
+        "",
+        "## Mechanics: driver, servo and contact torques",
+        "",
+        "| configuration | ranks | steps/s | particle-steps/s | time / reference |",
+        "|---|---|---|---|---|",
+    ]
+    for ranks in (1, 2):
+        for name in runs:
+            t = best[(name, ranks)]
+            ref = best[(reference(name), ranks)]
+            lines.append(f"| {name} | {ranks} | {STEPS / t:.0f} | {GRAINS * STEPS / t:.3g} | "
+                         f"{t / ref:.3f} |")
+    lines += [
+        "",
+        "- stock: `/usr/bin/liggghts`, orthogonal box, no shear; driver: our `build/dryconv` on "
+        "the same input (ratio = time / stock).",
+        "- shear: our driver, triclinic Lees-Edwards cell, `fix deform xy erate`; servo: the "
+        "same plus `fix stress/servo` (every step, and every 10 steps as the cases run it); "
+        "rolling, torques: the same as shear plus `fix contact/torques` with rolling only, or "
+        "rolling and twisting; heatN: plus our `fix heat/contact_conduction` with N fields "
+        f"(capacities 0.01, 0.1, ...: the smallest need stages; heat15: 0.01 ... 1e5, two "
+        f"per decade, as the campaign), conduction every {P.HEAT_EVERY} steps as the cases run "
+        "it, damped Chebyshev stages (the default); heat8_euler: heat8 with the Euler sub-steps "
+        "(`method euler`); heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
+        "`compute heat/fluxes`, never written; stockheat: plus LIGGGHTS's "
+        "`fix heat/gran/conduction` (ratio = time / shear); case: the mechanics the cases run "
+        "(torques on, servo every 10 steps); case_heat8, case_heat15: plus heat8's or heat15's "
+        "fields (ratio = time / case).",
+        "",
+    ]
+    lines += ["## Against the targets of the issues", "",
+              "| what | target | measured here (1 rank, 2 ranks) |", "|---|---|---|"]
+
+    def cost(name):
+        return ", ".join(f"{100 * (best[(name, r)] / best[(reference(name), r)] - 1):.1f} %"
+                         for r in (1, 2))
+    driver = ", ".join(f"{100 * (best[('driver', r)] / best[('stock', r)] - 1):+.1f} %"
+                       for r in (1, 2))
+    lines += [f"| our driver against the stock binary | same speed | {driver} |",
+              f"| servo as the cases run it (every 10 steps) | < 3 % | {cost('servo10')} |",
+              f"| servo every step | (none) | {cost('servo')} |",
+              f"| rolling and twisting torques | < 25 % | {cost('torques')} |",
+              f"| 8 heat fields, tau = 0.01 ... 1e5, every {P.HEAT_EVERY} steps | <= 10 % | "
+              f"{cost('heat8')} |",
+              f"| the same 8 fields over the mechanics the cases run (torques, servo) | <= 10 % | "
+              f"{cost('case_heat8')} |",
+              f"| the same 8 fields with the Euler sub-steps (`method euler`) | (none) | "
+              f"{cost('heat8_euler')} |",
+              f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
+              f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
+              f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",
+              f"| the campaign's 15 fields over the case mechanics | (none) | "
+              f"{cost('case_heat15')} |",
+              "| compute heat/fluxes on steps where nothing is written | none | " +
+              ", ".join(f"{100 * (best[('fluxes', r)] / best[('heat1', r)] - 1):+.1f} %"
+                        for r in (1, 2)) + " (against heat1) |",
+              f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | "
+              f"{cost('stockheat')} |", ""]
+    lines += campaign_section()
+    with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
+        f.write("\n".join(lines))
+    print("\n".join(lines))
+
+
+CAMPAIGN_TITLE = "## The paper campaign"
+
+
+def campaign_section():
+    """The cost of the paper campaign's finished cases (`python3 -m dryconv campaign times`)."""
+    opts = campaign.options(["times"])
+    return [CAMPAIGN_TITLE, "",
+            f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
+            "the measured parts in core-seconds (LIGGGHTS loop times, one rank each, two cases "
+            "at a time on the two cores), and the wall clock of each invocation. Command: "
+            "`make campaign`; this section is rewritten by `make bench` or by "
+            "`python3 -m dryconv bench --campaign-only`.", "",
+            campaign.times(opts, campaign.case_arguments(opts)), ""]
+
+
+def rewrite_campaign_section():
+    path = os.path.join(ROOT, "BENCHMARKS.md")
+    with open(path) as f:
+        text = f.read()
+    head = text.split(CAMPAIGN_TITLE)[0].rstrip("\n") + "\n\n"
+    with open(path, "w") as f:
+        f.write(head + "\n".join(campaign_section()))
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(prog="python3 -m dryconv bench",
+                                 description=__doc__.split("\n\n")[0])
+    what = ap.add_mutually_exclusive_group()
+    what.add_argument("--compare", metavar="NAMES", help="comma-separated configurations "
+                      "to time against their references, printing ratios; writes nothing")
+    what.add_argument("--campaign-only", action="store_true",
+                      help="rewrite only BENCHMARKS.md's campaign section")
+    ap.add_argument("--ranks", type=int, default=1, help="MPI ranks of --compare")
+    a = ap.parse_args(argv)
+    if a.campaign_only:
+        rewrite_campaign_section()
+    elif a.compare:
+        known = list(inputs())
+        unknown = [n for n in a.compare.split(",") if n not in known]
+        if unknown:
+            ap.error(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        compare(a.compare.split(","), a.ranks)
+    else:
+        run_all()
+    return 0

@@ -1,0 +1,179 @@
+"""The paper's campaign: one case per inertial number, all thermal numbers of that I in one run.
+
+    python3 -m dryconv campaign list                 the cases, one command line each
+    python3 -m dryconv campaign run INDEX [--np N]   run case INDEX (0 = the longest)
+    python3 -m dryconv campaign slurm [--np N] [--hours H] [--partition P]
+                                                     write campaign.sbatch, a job array
+    python3 -m dryconv campaign times                the cost of the finished cases, as
+                                                     Markdown (make bench adds it)
+
+`make campaign` runs the cases in parallel on the local cores through make's own job server;
+on a cluster, `sbatch campaign.sbatch` runs the same cases as a Slurm job array. Either way a
+case already finished is kept and an interrupted one resumes from its last checkpoint
+(dryconv/case/runner.py), so rerunning the campaign redoes nothing that is done.
+Grid (Rognon & Einav, PRL 105, 218301 (2010), Fig. 2): I in {3e-3, 1e-2, 3e-2, 1e-1}, tau from
+1e-2 to 1e5 with two points per decade; the grid and preset can be changed with options (the
+Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, CAMPAIGN_SEEDS, PRESET, N, STRAIN). With several
+seeds (--seeds "1 2 3") every I runs once per seed, independent packings whose scatter gives
+Fig. 2 honest error bars (dryconv/read/stats.replica_mean).
+"""
+
+import argparse
+import os
+import shlex
+import sys
+
+from dryconv.case import command
+from dryconv.core.errors import CaseError
+from dryconv.core.paths import CASES, ROOT
+from dryconv.run.liggghts import loop_times
+
+INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
+THERMAL_NUMBERS = " ".join(f"{m}e{e}" for e in range(-2, 5) for m in (1, 3)) + " 1e5"
+
+
+def options(argv):
+    ap = argparse.ArgumentParser(prog="python3 -m dryconv campaign", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("action", choices=("list", "run", "slurm", "times"),
+                    help="list: the cases' command lines; run INDEX: run one; slurm: write "
+                    "campaign.sbatch; times: the finished cases' cost")
+    ap.add_argument("index", nargs="?", type=int, help="the case of `run` (0 = the longest)")
+    ap.add_argument("--I", default=INERTIAL_NUMBERS, help="inertial numbers, space separated")
+    ap.add_argument("--tau", default=THERMAL_NUMBERS, help="thermal numbers, space separated")
+    ap.add_argument("--preset", default="paper", help="quick or paper (dryconv/core/params.py)")
+    ap.add_argument("--N", default="", help="grains (default: the preset's)")
+    ap.add_argument("--strain", default="", help="measured strain (default: the preset's)")
+    ap.add_argument("--seeds", default="1", help="packing seeds, space separated: one case "
+                    "per I and seed")
+    ap.add_argument("--np", default="1", help="MPI ranks per case")
+    ap.add_argument("--heat-method", default="", help="stages of the stiff heat fields "
+                    "(the case's --heat-method; default: the runner's)")
+    ap.add_argument("--cases-dir", default=CASES)
+    ap.add_argument("--hours", default="24", help="Slurm time limit per case")
+    ap.add_argument("--partition", default="", help="Slurm partition")
+    return ap.parse_args(argv)
+
+
+def case_arguments(opts):
+    """The case arguments of every case: the slowest (smallest I) first, each I's seeds
+    together."""
+    values = []
+    for text in opts.I.split():
+        try:
+            values.append((float(text), text))
+        except ValueError:
+            raise CaseError(f"CAMPAIGN_I: {text!r} is not a number") from None
+    seeds = opts.seeds.split()
+    if not seeds or not all(s.isdigit() and int(s) >= 1 for s in seeds):
+        raise CaseError(f"CAMPAIGN_SEEDS: {opts.seeds!r} must be positive integers")
+    cases = []
+    for _, text in sorted(values):
+        for seed in seeds:
+            args = [f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
+                    f"--np={opts.np}", f"--seed={seed}", f"--cases-dir={opts.cases_dir}"]
+            if opts.N:
+                args.append(f"--N={opts.N}")
+            if opts.strain:
+                args.append(f"--strain={opts.strain}")
+            if opts.heat_method:
+                args.append(f"--heat-method={opts.heat_method}")
+            cases.append(args)
+    return cases
+
+
+def slurm_script(opts, cases):
+    lines = ["#!/bin/bash",
+             "# Written by `python3 -m dryconv campaign slurm`: the campaign as a Slurm job "
+             "array, one task per I.",
+             "#SBATCH --job-name=dryconv-campaign",
+             f"#SBATCH --array=0-{len(cases) - 1}",
+             f"#SBATCH --ntasks={opts.np}",
+             f"#SBATCH --time={int(float(opts.hours))}:00:00",
+             "#SBATCH --output=cases/campaign-%a.out"]
+    if opts.partition:
+        lines.append(f"#SBATCH --partition={opts.partition}")
+    lines += ["set -euo pipefail",
+              f"cd {shlex.quote(ROOT)}",
+              "# a finished case is kept, an interrupted one resumes: resubmitting is safe",
+              f"exec /usr/bin/python3 -m dryconv campaign run \"$SLURM_ARRAY_TASK_ID\" "
+              f"--np \"$SLURM_NTASKS\" --I {shlex.quote(opts.I)} --tau {shlex.quote(opts.tau)} "
+              f"--seeds {shlex.quote(opts.seeds)} "
+              f"--preset {shlex.quote(opts.preset)}"
+              + (f" --N {shlex.quote(opts.N)}" if opts.N else "")
+              + (f" --strain {shlex.quote(opts.strain)}" if opts.strain else "")
+              + f" --cases-dir {shlex.quote(opts.cases_dir)}", ""]
+    return "\n".join(lines)
+
+
+def times(opts, cases):
+    """Markdown table of the finished cases of this campaign's grid (every seed found): warm-up
+    and measured parts, from the prepared state's record and the parts' LIGGGHTS loop times
+    (core-seconds, 1 rank)."""
+    import glob
+    import json
+    rows = ["| I | seed | grains | tau fields | steps | warm-up s | measured parts s | total s |",
+            "|---|---|---|---|---|---|---|---|"]
+    total = 0.0
+    # every finished case of the grid's I and tau, whatever its seed (more seeds may have run
+    # than this invocation names)
+    inertial = sorted({float(dict(a.split("=", 1) for a in args)["--I"]) for args in cases})
+    found = [d for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
+             if not d.endswith(".partial/params.json")]
+    records = []
+    for path in found:
+        with open(path) as f:
+            records.append((json.load(f), os.path.dirname(path)))
+    for i in inertial:
+        grid = [(p, d) for p, d in records if p["inertial_number"] == i and
+                p["tau"] == [float(t) for t in opts.tau.split()]]
+        for params, case_dir in sorted(grid, key=lambda r: (r[0]["seed"], r[1])):
+            with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
+                warm = json.load(f)["wall_s"]
+            with open(os.path.join(case_dir, "stdout.txt")) as f:
+                parts = sum(t for t, _ in loop_times(f.read()))
+            total += warm + parts
+            rows.append(f"| {params['inertial_number']:g} | {params['seed']} | {params['grains']} | "
+                        f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
+                        f"{parts:.0f} | {warm + parts:.0f} |")
+    rows.append(f"| all | | | | | | | {total:.0f} core-s |")
+    # wall clock of each `make campaign` (the Makefile logs its start and end)
+    log = os.path.join(opts.cases_dir, "campaign-wall.log")
+    if os.path.exists(log):
+        rows.append("")
+        with open(log) as f:
+            words = [line.split() for line in f if line.strip()]
+        for start, end in zip(words, words[1:]):
+            if start[0] == "start" and end[0] == "end":
+                rows.append(f"- `make campaign` from {start[1]}: "
+                            f"{(int(end[2]) - int(start[2])) / 60:.1f} min, {' '.join(end[3:])}")
+    return "\n".join(rows)
+
+
+def main(argv):
+    opts = options(argv)
+    try:
+        cases = case_arguments(opts)
+    except CaseError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if opts.action == "list":
+        for args in cases:
+            print("python3 -m dryconv case " + " ".join(shlex.quote(a) for a in args))
+        return 0
+    if opts.action == "times":
+        print(times(opts, cases))
+        return 0
+    if opts.action == "slurm":
+        path = os.path.join(ROOT, "campaign.sbatch")
+        with open(path, "w") as f:
+            f.write(slurm_script(opts, cases))
+        print(f"wrote {path}: submit it with `sbatch campaign.sbatch` "
+              f"({len(cases)} array tasks of {opts.np} rank(s) each)")
+        return 0
+    if opts.index is None or not 0 <= opts.index < len(cases):
+        print(f"error: campaign case index must be 0 ... {len(cases) - 1}", file=sys.stderr)
+        return 2
+    return command.main(cases[opts.index])
+
+
