@@ -26,7 +26,8 @@ add_library(dryconv_fixes
   fixes/compute_coordination.cpp
   fixes/fix_heat_contact_conduction.cpp
   fixes/compute_heat_fluxes.cpp
-  fixes/fix_energy_budget.cpp)
+  fixes/fix_energy_budget.cpp
+  fixes/fix_displacement_y.cpp)
 target_include_directories(dryconv_fixes PUBLIC fixes)
 target_link_libraries(dryconv_fixes PUBLIC liggghts::liggghts MPI::MPI_CXX)
 # No errno from sqrt: lets the compiler inline it in the contact loops (we never read errno).

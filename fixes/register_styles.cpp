@@ -17,6 +17,7 @@
 #include "compute_coordination.h"
 #include "compute_heat_fluxes.h"
 #include "fix_contact_torques.h"
+#include "fix_displacement_y.h"
 #include "fix_energy_budget.h"
 #include "fix_heat_contact_conduction.h"
 #include "fix_stress_servo.h"
@@ -69,6 +70,7 @@ void register_styles(LAMMPS *lmp)
   fixes["contact/torques"] = &create_fix<FixContactTorques>;
   fixes["heat/contact_conduction"] = &create_fix<FixHeatContactConduction>;
   fixes["energy/budget"] = &create_fix<FixEnergyBudget>;
+  fixes["displacement/y"] = &create_fix<FixDisplacementY>;
   ComputeMap &computes = *(lmp->modify->*member_pointer(ModifyComputeMap()));
   computes["coordination"] = &create_compute<ComputeCoordination>;
   computes["heat/fluxes"] = &create_compute<ComputeHeatFluxes>;
