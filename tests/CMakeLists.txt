@@ -24,6 +24,7 @@ set(PYTHON_TESTS
   test_hard_cases
   test_energy
   test_energy_budget
+  test_grain_displacement
   test_vtk_views
   test_figures)
 foreach(name IN LISTS PYTHON_TESTS)
