@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-import packing
-import params as P
-from conftest import granular_header, run_driver, thermo_rows
+from dryconv.inputs import packing
+from dryconv.core import params as P
+from helpers import granular_header, run_driver, thermo_rows
 
 OUTPUTS = ["dy_mean", "dy2_mean", "dy_variance", "dy2_mean_number", "dy_vy_covariance",
            "q_eq3_per_tau"]
