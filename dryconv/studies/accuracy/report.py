@@ -156,7 +156,7 @@ def report():
     os.makedirs(FIGURES, exist_ok=True)
     write_csv(result, os.path.join(FIGURES, "accuracy.csv"))
     write_md(result, cases, rec, os.path.join(FIGURES, "accuracy.md"))
-    plot(result, os.path.join(FIGURES, "accuracy.png"))
+    plot(os.path.join(FIGURES, "accuracy.csv"), os.path.join(FIGURES, "accuracy.png"))
     print(f"accuracy: wrote {FIGURES}/accuracy.md, .csv, .png")
 
 
@@ -165,7 +165,13 @@ def main(argv):
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--jobs", type=int, default=2, help="cases run at once (at most 2 cores)")
     ap.add_argument("--no-run", action="store_true", help="only redraw from the finished cases")
+    ap.add_argument("--plot-only", action="store_true",
+                    help="only redraw accuracy.png from the committed accuracy.csv")
     a = ap.parse_args(argv)
+    if a.plot_only:
+        plot(os.path.join(FIGURES, "accuracy.csv"), os.path.join(FIGURES, "accuracy.png"))
+        print(f"accuracy: wrote {FIGURES}/accuracy.png from accuracy.csv")
+        return 0
     os.makedirs(CASES_DIR, exist_ok=True)
     failed = [] if a.no_run else run_all(a.jobs)
     if failed:
