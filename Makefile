@@ -11,7 +11,7 @@ JOBS   := $(shell nproc 2>/dev/null || echo 2)
 # no root); by default it runs only when a tool the build needs is missing.
 DEPS   ?= auto
 
-# Case parameters (README.md, docs/cases.md): inertial number, thermal number(s), preset
+# Case parameters (README.md, docs/running.md): inertial number, thermal number(s), preset
 # (quick: N=2000, STRAIN=5; paper: N=5000, STRAIN=10), grains and measured shear strain
 # (empty: the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing,
 # servo mass per area in m/d^2, contact torques, strain between VTK dumps, energy budget,
