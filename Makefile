@@ -29,6 +29,9 @@ TORQUES    ?= rolling_twisting
 VTK_STRAIN ?= 1
 ENERGY_BUDGET ?= no
 HEAT_METHOD ?= chebyshev
+ASPECT     ?= 1
+RESTITUTION ?= 0.8
+ROLLING_FRICTION ?= 0.4
 CASES_DIR  ?= cases
 
 # A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
@@ -37,8 +40,9 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD CASES_DIR PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
-    CAMPAIGN_PRESET HOURS SLURM_PARTITION
+    HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR PYTHON DEPS CAMPAIGN_I \
+    CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS SLURM_PARTITION STUDY \
+    STUDY_STRAIN
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -68,14 +72,16 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= ASPECT= RESTITUTION= ROLLING_FRICTION= CASES_DIR=]
 case: build
 	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
 	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
 	  --np=$(call quote,$(NP)) --kappa=$(call quote,$(KAPPA)) --seed=$(call quote,$(SEED)) \
 	  --servo-mass=$(call quote,$(M)) --torques=$(call quote,$(TORQUES)) \
 	  --vtk-strain=$(call quote,$(VTK_STRAIN)) --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
-	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR))
+	  --heat-method=$(call quote,$(HEAT_METHOD)) --aspect=$(call quote,$(ASPECT)) \
+	  --restitution=$(call quote,$(RESTITUTION)) \
+	  --rolling-friction=$(call quote,$(ROLLING_FRICTION)) --cases-dir=$(call quote,$(CASES_DIR))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build
@@ -148,6 +154,28 @@ $(CAMPAIGN_RUNS): campaign/%:
 campaign-slurm:
 	@$(DRYCONV) campaign slurm $(CAMPAIGN_ARGS) --hours=$(call quote,$(or $(HOURS),24)) \
 	  --partition=$(call quote,$(SLURM_PARTITION))
+
+# Issue 15's studies (dryconv/studies/grids.py), run like the campaign: one case per job of
+# make's job server, finished cases kept, interrupted ones resumed; their cases and estimated
+# cost: `python3 -m dryconv study NAME list`. STUDY_STRAIN changes the measured strain.
+STUDY_STRAIN ?= 5
+.PHONY: sizes stiffness sensitivity study-runs
+ifneq ($(STUDY),)
+STUDY_RUNS := $(addprefix study/,$(shell seq 0 $$(( $$($(DRYCONV) study $(STUDY) count) - 1 ))))
+.PHONY: $(STUDY_RUNS)
+endif
+
+## sizes: the cell size study (N = 2000 ... 40000, box aspect 2 and 0.5; ~8 core-hours)
+## stiffness: kappa = 1e-6 ... 1e-2 at I = 0.1 and 1e-2 (~1.5 core-hours)
+## sensitivity: torques, mu_r and restitution at I = 0.1 and 1e-2 (~0.4 core-hours)
+sizes stiffness sensitivity: build
+	@$(MAKE) --no-print-directory -j $(JOBS) study-runs STUDY=$@
+
+study-runs: $(STUDY_RUNS)
+
+$(STUDY_RUNS): study/%:
+	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \
+	  --cases-dir=$(call quote,$(abspath $(CASES_DIR))/$(STUDY))
 
 ## accuracy: what accuracy costs in time (table and plot in postprocess/figures)
 accuracy: build

@@ -17,6 +17,7 @@ COMMANDS = {
     "case-page": ("dryconv.figures.case_page", "the one-page picture of each case"),
     "vtk-views": ("dryconv.figures.fig_vtk_views", "Fig. 1 and 4-like views from the VTK dumps"),
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
+    "study": ("dryconv.studies.grids", "issue 15's grids: sizes, stiffness, sensitivity"),
     "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
     "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),
     "bench": ("dryconv.studies.bench", "speed, written to BENCHMARKS.md (make bench)"),
@@ -44,6 +45,8 @@ def main(argv=None):
     try:
         module = importlib.import_module(COMMANDS[name][0])
         return module.main(rest)
+    except BrokenPipeError:          # `... list | head`: the reader has all it wanted
+        return 0
     except ModuleNotFoundError as err:
         if err.name not in ("numpy", "matplotlib", "PIL"):
             raise

@@ -64,6 +64,11 @@ def parser():
                     help="servo mass M per unit area, in m/d^2")
     ap.add_argument("--torques", default="rolling_twisting",
                     help="contact torques: " + ", ".join(P.TORQUES))
+    ap.add_argument("--aspect", default=str(P.ASPECT), help="H / L of the dense cell (L = Lx = "
+                    "Lz); 2: twice as high as wide (the paper's note [13])")
+    ap.add_argument("--restitution", default=str(P.RESTITUTION), help="normal restitution")
+    ap.add_argument("--rolling-friction", default=str(P.FRICTION),
+                    help="mu_r: the rolling torque's cap is mu_r a F_n")
     ap.add_argument("--polydispersity", default=str(P.POLYDISPERSITY),
                     help="diameters uniform in d (1 +/- p)")
     ap.add_argument("--steps-per-contact", default="50", help="Hertz contact time / time step")
@@ -103,7 +108,9 @@ def parse(argv):
         grains=number("N", a.N, integer=True), seed=number("SEED", a.seed, integer=True),
         strain=number("STRAIN", a.strain), servo_mass=number("M", a.servo_mass), torques=a.torques,
         polydispersity=number("POLYDISPERSITY", a.polydispersity),
-        steps_per_contact=number("STEPS_PER_CONTACT", a.steps_per_contact), tau=taus)
+        steps_per_contact=number("STEPS_PER_CONTACT", a.steps_per_contact), tau=taus,
+        aspect=number("ASPECT", a.aspect), restitution=number("RESTITUTION", a.restitution),
+        rolling_friction=number("ROLLING_FRICTION", a.rolling_friction))
     ranks = number("NP", a.np, integer=True)
     if ranks < 1:
         raise CaseError(f"NP={a.np!r} must be >= 1")

@@ -21,6 +21,12 @@ def mechanics_name(case, opts):
         extra += f"_skin{opts.skin:g}"
     if opts.warmup_strain != P.WARMUP_STRAIN:
         extra += f"_warmup{opts.warmup_strain:g}"
+    if case.aspect != P.ASPECT:
+        extra += f"_aspect{case.aspect:g}"
+    if case.restitution != P.RESTITUTION:
+        extra += f"_e{case.restitution:g}"
+    if case.rolling_friction != P.FRICTION:
+        extra += f"_mur{case.rolling_friction:g}"
     if opts.energy_budget:
         extra += "_budget"   # fix energy/budget adds contact-history slots from the warm-up on
     return (f"I{case.inertial_number:g}_kappa{case.kappa:g}_N{case.grains}"

@@ -17,8 +17,10 @@ RESTITUTION = 0.8
 POISSON = 0.3
 # Diameters uniform in [d (1 - P), d (1 + P)]: "slightly polydisperse (d +/- 20 %)".
 POLYDISPERSITY = 0.2
-# Cell: square cross-section Lx = Lz, height H ~ Lx once dense, at this first guess of nu.
+# Cell: square cross-section Lx = Lz, height H ~ ASPECT Lx once dense, at this first guess of
+# nu. ASPECT = 1 is the paper's cube; note [13] of the paper checks cells twice as high.
 NU_GUESS = 0.60
+ASPECT = 1.0
 MIN_GRAINS = 200
 # Servo mass per unit area M (note [13] of the paper), in m/d^2. The paper uses M = 1; measured
 # here (README, "Servo mass"), M = 1 makes the cell ring at I = 0.1 (sigma_yy fluctuates by 2.6 %
@@ -112,10 +114,13 @@ class CaseParameters:
     polydispersity: float = POLYDISPERSITY
     torques: str = "rolling_twisting"
     tau: list = field(default_factory=list)
+    aspect: float = ASPECT                     # H / Lx of the dense cell (Lx = Lz)
+    restitution: float = RESTITUTION           # normal restitution of the contacts
+    rolling_friction: float = FRICTION         # mu_r of the rolling torque's cap mu_r a F_n
 
     def __post_init__(self):
         for name in ("inertial_number", "kappa", "strain", "servo_mass", "steps_per_contact",
-                     "polydispersity"):
+                     "polydispersity", "aspect", "restitution", "rolling_friction"):
             _check_number(name, getattr(self, name))
         if not 0.0 < self.inertial_number <= 1.0:
             raise ParameterError(f"I must be in (0, 1] (the paper: 3e-3 ... 1e-1), "
@@ -135,6 +140,12 @@ class CaseParameters:
             raise ParameterError(f"steps_per_contact must be >= 10, got {self.steps_per_contact:g}")
         if not 0.0 <= self.polydispersity < 0.5:
             raise ParameterError(f"polydispersity must be in [0, 0.5), got {self.polydispersity:g}")
+        if not 0.25 <= self.aspect <= 4.0:
+            raise ParameterError(f"ASPECT (H / L) must be in [0.25, 4], got {self.aspect:g}")
+        if not 0.0 < self.restitution <= 1.0:
+            raise ParameterError(f"RESTITUTION must be in (0, 1], got {self.restitution:g}")
+        if not self.rolling_friction >= 0.0:
+            raise ParameterError(f"ROLLING_FRICTION must be >= 0, got {self.rolling_friction:g}")
         if self.torques not in TORQUES:
             raise ParameterError(f"TORQUES must be one of {', '.join(TORQUES)}, "
                                  f"got {self.torques!r}")
@@ -166,8 +177,11 @@ class CaseParameters:
 
     @property
     def cell_width(self):
-        """Lx = Lz: a cube at the guessed dense solid fraction."""
-        return (self.grain_volume / NU_GUESS) ** (1.0 / 3.0)
+        """Lx = Lz of a cell whose dense height is `aspect` Lx at the guessed solid fraction
+        (aspect 1: a cube)."""
+        if self.aspect == 1.0:
+            return (self.grain_volume / NU_GUESS) ** (1.0 / 3.0)   # the cube, bit for bit
+        return (self.grain_volume / (NU_GUESS * self.aspect)) ** (1.0 / 3.0)
 
     @property
     def shear_steps(self):

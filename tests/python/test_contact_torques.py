@@ -188,8 +188,9 @@ def test_rolling_history_keeps_its_sign_when_the_pair_is_listed_the_other_way(dr
 
 @pytest.mark.parametrize("torques, line", [
     ("none", None),
-    ("rolling", "fix torques all contact/torques rolling yes twisting no"),
-    ("rolling_twisting", "fix torques all contact/torques rolling yes twisting yes"),
+    ("rolling", "fix torques all contact/torques rolling yes twisting no rolling_coefficient 0.4"),
+    ("rolling_twisting",
+     "fix torques all contact/torques rolling yes twisting yes rolling_coefficient 0.4"),
 ])
 def test_a_case_carries_only_the_torques_it_asks_for(tmp_path, torques, line):
     from dryconv.case import command as run_case

@@ -1,0 +1,125 @@
+"""The studies of issue 15 as grids of cases, run like the campaign: `make sizes`,
+`make stiffness`, `make sensitivity` (make's job server, resumable: a finished case is kept, an
+interrupted one resumes), or one Slurm array task per case.
+
+    python3 -m dryconv study NAME list        the cases, one command line each, with their cost
+    python3 -m dryconv study NAME count       how many (the Makefile's job list)
+    python3 -m dryconv study NAME run INDEX   run case INDEX (0 = the costliest)
+
+  sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
+               2000 ... 20000 at I = 3e-3 and 0.1; at N = 2000, 5000, 10000 also cells twice as
+               high as wide (ASPECT = 2, the paper's note [13]) and the converse (ASPECT = 0.5,
+               long in x and z, short in y); 80000 grains (about 42 d) on 2 ranks with
+               --with-largest. Tau in {1, 10, 100, 1e4, 1e5}.
+  stiffness    kappa = 1e-6 (the landslide row of Table I), 1e-5, 1e-4, 1e-3, 1e-2 at I = 0.1
+               and 1e-2, 5000 grains (the step follows kappa^(1/3): 1e-6 takes 10 times the
+               steps of 1e-3).
+  sensitivity  the model's choices at I = 1e-2 and 0.1, 5000 grains: torques none, rolling,
+               rolling and twisting; mu_r = 0.1 and 0.4; restitution 0.5 and 0.8.
+
+Cost estimates use the campaign's measured speed (BENCHMARKS.md: 5000 grains, 15 heat fields,
+torques and servo on one core run about 1.75e6 particle-steps per second).
+"""
+
+import argparse
+import sys
+
+from dryconv.core import params as P
+from dryconv.core.paths import CASES
+
+TAUS = "1 10 100 1e4 1e5"
+PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6   # BENCHMARKS.md, the paper campaign's cases
+STRAIN = 5.0
+SEEDS = (1, 2)
+
+
+def size_cases(with_largest=False):
+    cases = []
+    for inertial, sizes in ((1e-2, (2000, 5000, 10000, 20000, 40000)),
+                            (3e-2, (2000, 5000, 10000, 20000, 40000)),
+                            (3e-3, (2000, 5000, 10000, 20000)),
+                            (1e-1, (2000, 5000, 10000, 20000))):
+        for grains in sizes:
+            for seed in SEEDS:
+                cases.append(dict(I=inertial, N=grains, seed=seed))
+        if inertial in (1e-2, 3e-2):
+            for grains in (2000, 5000, 10000):
+                for aspect in (2.0, 0.5):
+                    cases.append(dict(I=inertial, N=grains, seed=1, aspect=aspect))
+            if with_largest:
+                cases.append(dict(I=inertial, N=80000, seed=1, np=2))
+    return cases
+
+
+def stiffness_cases():
+    return [dict(I=inertial, N=5000, seed=1, kappa=kappa)
+            for inertial in (1e-1, 1e-2) for kappa in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)]
+
+
+def sensitivity_cases():
+    variants = [dict(torques="none"), dict(torques="rolling"), dict(),
+                dict(rolling_friction=0.1), dict(restitution=0.5)]
+    return [dict(I=inertial, N=5000, seed=1, **v) for inertial in (1e-1, 1e-2) for v in variants]
+
+
+STUDIES = {"sizes": size_cases, "stiffness": stiffness_cases, "sensitivity": sensitivity_cases}
+OPTION = {"I": "--I", "N": "--N", "seed": "--seed", "aspect": "--aspect", "kappa": "--kappa",
+          "torques": "--torques", "rolling_friction": "--rolling-friction",
+          "restitution": "--restitution", "np": "--np"}
+
+
+def arguments(spec, cases_dir, strain=STRAIN):
+    """The `python3 -m dryconv case` arguments of one case of a study."""
+    args = [f"--tau={TAUS}", f"--strain={strain:g}", f"--cases-dir={cases_dir}"]
+    return args + [f"{OPTION[k]}={v:g}" if isinstance(v, float) else f"{OPTION[k]}={v}"
+                   for k, v in spec.items()]
+
+
+def cost(spec, strain=STRAIN):
+    """Core-seconds of the case and of its warm-up, from the measured speed."""
+    case = P.CaseParameters(inertial_number=spec["I"], grains=spec["N"],
+                            kappa=spec.get("kappa", 1e-3))
+    steps = (strain + P.WARMUP_STRAIN) / (case.shear_rate * case.timestep)
+    return spec["N"] * steps / PARTICLE_STEPS_PER_CORE_SECOND
+
+
+def study(name, with_largest=False):
+    """The cases of study `name`, the costliest first (a job server then ends soonest)."""
+    make = STUDIES[name]
+    cases = make(with_largest) if name == "sizes" else make()
+    return sorted(cases, key=cost, reverse=True)
+
+
+def options(argv):
+    ap = argparse.ArgumentParser(prog="python3 -m dryconv study", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("name", choices=list(STUDIES))
+    ap.add_argument("action", choices=("list", "count", "run"))
+    ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
+    ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
+    ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
+    ap.add_argument("--with-largest", action="store_true",
+                    help="sizes: also 80000 grains on 2 ranks")
+    return ap.parse_args(argv)
+
+
+def main(argv):
+    a = options(argv)
+    cases_dir = a.cases_dir or f"{CASES}/{a.name}"
+    cases = study(a.name, a.with_largest)
+    if a.action == "count":
+        print(len(cases))
+        return 0
+    if a.action == "list":
+        total = 0.0
+        for spec in cases:
+            total += cost(spec, a.strain)
+            print(f"# ~{cost(spec, a.strain) / 60:.0f} core-min\npython3 -m dryconv case "
+                  + " ".join(f"'{x}'" for x in arguments(spec, cases_dir, a.strain)))
+        print(f"# {len(cases)} cases, ~{total / 3600:.1f} core-hours in all")
+        return 0
+    if a.index is None or not 0 <= a.index < len(cases):
+        print(f"error: {a.name} case index must be 0 ... {len(cases) - 1}", file=sys.stderr)
+        return 2
+    from dryconv.case import command
+    return command.main(arguments(cases[a.index], cases_dir, a.strain))
