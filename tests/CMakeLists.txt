@@ -32,7 +32,8 @@ set(PYTHON_TESTS
   test_figures
   test_package
   test_regression
-  test_accuracy_report)
+  test_accuracy_report
+  test_naming)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

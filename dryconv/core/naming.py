@@ -8,6 +8,18 @@ from dryconv.core.options import HEAT_METHOD, Options
 from dryconv.core.schema import older_defaults
 
 PREPARED = "prepared"   # the shared warm-ups' folder under a cases folder
+# More thermal numbers than this are named by their range and count (tau0.01-1e5x15): a name
+# stays readable; two lists of the same range and count are told apart by params.json.
+NAMED_TAUS = 3
+
+
+def compact(value):
+    """The shorter of %g and a bare exponent form: 1e5 for 100000, 0.01 for 0.01."""
+    mantissa, exponent = f"{value:e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".")
+    short = f"{mantissa}e{int(exponent)}"
+    plain = f"{value:g}"
+    return short if len(short) < len(plain) else plain
 
 
 def mechanics_name(case, opts):
@@ -38,7 +50,10 @@ def case_name(case, opts=None):
     mech = mechanics_name(case, opts)
     if not case.tau:
         return mech
-    tau = "_tau" + "-".join(f"{t:g}" for t in case.tau)
+    if len(case.tau) > NAMED_TAUS:
+        tau = f"_tau{compact(min(case.tau))}-{compact(max(case.tau))}x{len(case.tau)}"
+    else:
+        tau = "_tau" + "-".join(f"{t:g}" for t in case.tau)
     heat = f"_every{opts.heat_every}" if opts.heat_every != P.HEAT_EVERY else ""
     if opts.heat_method != HEAT_METHOD:
         heat += f"_{opts.heat_method}"
