@@ -175,6 +175,29 @@ def compare(names, ranks):
               f"time / {ref} {best[name] / best[ref]:.3f}")
 
 
+def against(names, baseline, ranks):
+    """Our driver against another build of it (e.g. the last release's), the same inputs run
+    interleaved REPEATS times: the ratio of their best times says whether a change slowed a
+    configuration down, with the machine's noise shared by both."""
+    if not os.access(baseline, os.X_OK):
+        sys.exit(f"bench: the baseline driver {baseline} is not an executable")
+    os.makedirs(WORK, exist_ok=True)
+    prepare()
+    runs = inputs()
+    best = {}
+    for _ in range(REPEATS):
+        for name in names:
+            _, script = runs[name]
+            for label, binary in (("new", driver()), ("baseline", baseline)):
+                t = time_one(f"{name}_{label}", binary, script, ranks)
+                best[(name, label)] = min(best.get((name, label), t), t)
+    for name in names:
+        ratio = best[(name, "new")] / best[(name, "baseline")]
+        print(f"bench: {name:12s} {ranks} rank(s): new {STEPS / best[(name, 'new')]:6.0f} "
+              f"steps/s, baseline {STEPS / best[(name, 'baseline')]:6.0f} steps/s, "
+              f"time new / baseline {ratio:.3f}")
+
+
 def machine():
     model = "unknown CPU"
     if os.path.exists("/proc/cpuinfo"):
@@ -304,6 +327,9 @@ def main(argv):
                       "to time against their references, printing ratios; writes nothing")
     what.add_argument("--campaign-only", action="store_true",
                       help="rewrite only BENCHMARKS.md's campaign section")
+    ap.add_argument("--baseline", metavar="DRIVER", help="with --compare: time the named "
+                    "configurations with this other build of the driver instead of their "
+                    "references (interleaved), to see a change's cost")
     ap.add_argument("--ranks", type=int, default=1, help="MPI ranks of --compare")
     a = ap.parse_args(argv)
     if a.campaign_only:
@@ -313,7 +339,10 @@ def main(argv):
         unknown = [n for n in a.compare.split(",") if n not in known]
         if unknown:
             ap.error(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(known)}")
-        compare(a.compare.split(","), a.ranks)
+        if a.baseline:
+            against(a.compare.split(","), a.baseline, a.ranks)
+        else:
+            compare(a.compare.split(","), a.ranks)
     else:
         run_all()
     return 0
