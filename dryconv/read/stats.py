@@ -64,9 +64,9 @@ def replica_mean(values, errors):
 
     One replica: its own (block) error. Several: the larger of the replicas' scatter,
     std / sqrt(n), and their combined block errors, sqrt(sum e^2) / n. The scatter is the
-    honest error where block averaging underestimates slow correlations (seen: 2-2.6 times at
-    I = 1e-2, README "Accuracy"); with two or three replicas it is itself noisy, hence the
-    larger of the two. Returns (mean, error, n)."""
+    honest error where block averaging underestimates slow correlations (docs/accuracy.md);
+    with two or three replicas it is itself noisy, hence the larger of the two. Returns
+    (mean, error, n)."""
     v = np.asarray(values, dtype=float)
     e = np.asarray(errors, dtype=float)
     n = len(v)
