@@ -1,44 +1,14 @@
-// Pure formulas of the rolling and twisting contact torques (fix contact/torques).
+// Pure formulas of the rolling and twisting contact torques (fix contact/torques); their Hertz
+// stiffnesses are in hertz_contact.h.
 // Free functions so that unit tests can call them without a simulation.
 #ifndef DRYCONV_CONTACT_TORQUE_LAW_H
 #define DRYCONV_CONTACT_TORQUE_LAW_H
 
 #include <cmath>
 
+#include "hertz_contact.h"  // the stiffnesses and caps of the torques
+
 namespace dryconv {
-
-// 1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j, the effective Young's modulus of the pair
-// (LIGGGHTS's Yeff, global_properties.cpp, createYeff).
-inline double effective_youngs(double yi, double nui, double yj, double nuj)
-{
-  return 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
-}
-
-// Hertz contact radius and elastic normal force of two spheres pressed by `overlap`:
-// a = sqrt(R* delta), F_n = 4/3 Y* a^3 / R* (LIGGGHTS's normal_model_hertz.h; the same law as
-// the paper's F_n = E a^3 / d with Y* = 3E/16, see cases/params.py).
-inline double hertz_contact_radius(double reff, double overlap)
-{
-  return std::sqrt(reff * overlap);
-}
-
-inline double hertz_normal_force(double ystar, double reff, double contact_radius)
-{
-  return 4.0 / 3.0 * ystar * contact_radius * contact_radius * contact_radius / reff;
-}
-
-// Elastic stiffnesses of a circular contact of radius a (Johnson, Contact Mechanics, 1985):
-// tilting a flat circular contact, M = 4/3 E* a^3 theta, with 1/E* = sum (1 - nu^2)/E = 1/Y*;
-// twisting it without slip, M = 16/3 G* a^3 theta, with 1/G* = 1/G_i + 1/G_j.
-inline double rolling_stiffness(double ystar, double contact_radius)
-{
-  return 4.0 / 3.0 * ystar * contact_radius * contact_radius * contact_radius;
-}
-
-inline double twisting_stiffness(double gstar, double contact_radius)
-{
-  return 16.0 / 3.0 * gstar * contact_radius * contact_radius * contact_radius;
-}
 
 // One step of an elastic-plastic spring-dashpot torque (the EPSD model of Ai, Chen, Rotter &
 // Ooi, Powder Technol. 206, 269 (2011), used here for rolling and for twisting):

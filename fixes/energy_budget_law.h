@@ -11,61 +11,9 @@
 
 #include <cmath>
 
-#include "contact_torque_law.h"
+#include "hertz_contact.h"
 
 namespace dryconv {
-
-// --- coefficients ------------------------------------------------------------------------------
-
-// effective_youngs (Y*): contact_torque_law.h, shared with the contact torques.
-
-// Mindlin's 1/G* = 2 (2 - nu_i)(1 + nu_i)/Y_i + 2 (2 - nu_j)(1 + nu_j)/Y_j
-// (global_properties.cpp, createGeff; = (2 - nu_i)/G_i + (2 - nu_j)/G_j with G = Y/(2(1+nu))).
-inline double effective_shear(double yi, double nui, double yj, double nuj)
-{
-  return 1.0 / (2.0 * (2.0 - nui) * (1.0 + nui) / yi + 2.0 * (2.0 - nuj) * (1.0 + nuj) / yj);
-}
-
-// beta = ln(e) / sqrt(ln(e)^2 + pi^2) (global_properties.cpp, createBetaEff); <= 0, 0 for e = 1.
-inline double damping_beta(double restitution)
-{
-  const double log_e = std::log(restitution);
-  return log_e / std::sqrt(log_e * log_e + M_PI * M_PI);
-}
-
-// The Hertz contact of two spheres at overlap delta (normal_model_hertz.h):
-//   sqrt(R* delta) = a;  k_n = 4/3 Y* a  (F_n elastic = k_n delta = 4/3 Y* sqrt(R*) delta^3/2);
-//   k_t = S_t = 8 G* a;  S_n = 2 Y* a;
-//   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),  gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
-// (both >= 0 since beta <= 0), m* = m_i m_j / (m_i + m_j) (pair_gran_base.h).
-struct HertzContact {
-  double kn;       // F_n elastic / delta
-  double kt;       // tangential stiffness
-  double gamma_n;  // normal damping coefficient: F_n damping = -gamma_n v_n
-  double gamma_t;  // tangential damping coefficient: F_t damping = -gamma_t v_t,rel
-};
-
-inline HertzContact hertz_contact(double ystar, double gstar, double beta, double reff,
-                                  double meff, double overlap)
-{
-  const double sqrt_five_sixths = 0.91287092917527685576161630466800355658790782499663875;
-  const double a = std::sqrt(reff * overlap);
-  const double sn = 2.0 * ystar * a;
-  const double st = 8.0 * gstar * a;
-  HertzContact c;
-  c.kn = 4.0 / 3.0 * ystar * a;
-  c.kt = st;
-  c.gamma_n = -2.0 * sqrt_five_sixths * beta * std::sqrt(sn * meff);
-  c.gamma_t = -2.0 * sqrt_five_sixths * beta * std::sqrt(st * meff);
-  return c;
-}
-
-// Elastic energy of the Hertz normal spring: U = int_0^delta F(s) ds with F = k delta^3/2,
-// i.e. 2/5 F delta = 8/15 Y* sqrt(R*) delta^5/2.
-inline double hertz_elastic_energy(double elastic_force, double overlap)
-{
-  return 0.4 * elastic_force * overlap;
-}
 
 // --- one step of the incremental tangential spring (tangential_model_history.h) ----------------
 

@@ -64,8 +64,7 @@ inline __attribute__((always_inline)) void spring_kernel(Block &b, int n, double
     // gamma = 2 eta sqrt(k I_eff) with k = c a^3: one square root serves both dashpots.
     const double damping = twice_eta * std::sqrt(inertia_eff * a3);
     const double normal[3] = {b.del[0][k] * rinv, b.del[1][k] * rinv, b.del[2][k] * rinv};
-    // a F_n = a 4/3 Y* a^3 / R* = 4/3 Y* R* delta^2 (hertz_normal_force with a^2 = R* delta)
-    const double a_force = 4.0 / 3.0 * c.ystar * reff * overlap * overlap;
+    const double a_force = dryconv::hertz_normal_force_times_radius(c.ystar, reff, overlap);
     const double w[3] = {b.wrel[0][k], b.wrel[1][k], b.wrel[2][k]};
     const double spin = w[0] * normal[0] + w[1] * normal[1] + w[2] * normal[2];
     double moment[3] = {0.0, 0.0, 0.0};
@@ -218,28 +217,24 @@ void FixContactTorques::init()
                                       : Simd::BASE;
 
   ntypes_ = atom->ntypes;
-  auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);
-  auto *poisson = dryconv::material_table(modify, style, "poissonsRatio", false, ntypes_);
-  auto *friction = dryconv::material_table(modify, style, "coefficientFriction", true, ntypes_);
-  constants_.assign(ntypes_ * ntypes_, ContactConstants());
-  for (int i = 0; i < ntypes_; i++) {
-    for (int j = 0; j < ntypes_; j++) {
-      const double yi = youngs->compute_vector(i), yj = youngs->compute_vector(j);
-      const double ni = poisson->compute_vector(i), nj = poisson->compute_vector(j);
-      const double mu = friction->compute_array(i, j);
-      ContactConstants &c = constants_[i * ntypes_ + j];
-      // Y* as the pair's (contact_torque_law.h); 1/G* = 1/G_i + 1/G_j, G = Y / (2 (1 + nu)).
-      c.ystar = dryconv::effective_youngs(yi, ni, yj, nj);
-      const double gstar = 1.0 / (2.0 * (1.0 + ni) / yi + 2.0 * (1.0 + nj) / yj);
-      // Stiffnesses per a^3 (contact_torque_law.h) and their square roots for the dashpots.
-      c.rolling_stiffness = dryconv::rolling_stiffness(c.ystar, 1.0);
-      c.twisting_stiffness = dryconv::twisting_stiffness(gstar, 1.0);
-      c.rolling_sqrt_stiffness = std::sqrt(c.rolling_stiffness);
-      c.twisting_sqrt_stiffness = std::sqrt(c.twisting_stiffness);
-      c.rolling_cap = rolling_coefficient_ >= 0.0 ? rolling_coefficient_ : mu;
-      c.twisting_cap =
-          twisting_coefficient_ >= 0.0 ? twisting_coefficient_ : TWIST_FRICTION_FACTOR * mu;
-    }
+  const std::vector<dryconv::PairMaterial> materials =
+      dryconv::pair_materials(modify, style, ntypes_, false);
+  constants_.assign(materials.size(), ContactConstants());
+  for (size_t k = 0; k < materials.size(); k++) {
+    const dryconv::PairMaterial &m = materials[k];
+    ContactConstants &c = constants_[k];
+    // Y* as the pair's; twisting with Johnson's G*, not the pair's (Mindlin's) (hertz_contact.h)
+    c.ystar = dryconv::effective_youngs_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    const double gstar =
+        dryconv::johnson_effective_shear_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    // Stiffnesses per a^3 and their square roots for the dashpots.
+    c.rolling_stiffness = dryconv::rolling_stiffness(c.ystar, 1.0);
+    c.twisting_stiffness = dryconv::twisting_stiffness(gstar, 1.0);
+    c.rolling_sqrt_stiffness = std::sqrt(c.rolling_stiffness);
+    c.twisting_sqrt_stiffness = std::sqrt(c.twisting_stiffness);
+    c.rolling_cap = rolling_coefficient_ >= 0.0 ? rolling_coefficient_ : m.friction;
+    c.twisting_cap =
+        twisting_coefficient_ >= 0.0 ? twisting_coefficient_ : TWIST_FRICTION_FACTOR * m.friction;
   }
 }
 

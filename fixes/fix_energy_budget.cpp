@@ -42,9 +42,7 @@ inline double dot3(const double *a, const double *b);
 // Hertz elastic energy of a contact of type pair k at `overlap` (> 0).
 double FixEnergyBudget::hertz_energy(const Constants &k, double reff, double overlap)
 {
-  const dryconv::HertzContact h = dryconv::hertz_contact(k.ystar, k.gstar, 0.0, reff, 1.0,
-                                                         overlap);
-  return dryconv::hertz_elastic_energy(h.kn * overlap, overlap);
+  return dryconv::hertz_elastic_energy_at(k.ystar, reff, overlap);
 }
 
 namespace {
@@ -120,22 +118,17 @@ void FixEnergyBudget::init()
   history_offset_ = dryconv::extra_history_offset(this, pair_, error);
 
   ntypes_ = atom->ntypes;
-  auto *youngs = dryconv::material_table(modify, style, "youngsModulus", false, ntypes_);
-  auto *poisson = dryconv::material_table(modify, style, "poissonsRatio", false, ntypes_);
-  auto *restitution =
-      dryconv::material_table(modify, style, "coefficientRestitution", true, ntypes_);
-  auto *friction = dryconv::material_table(modify, style, "coefficientFriction", true, ntypes_);
-  constants_.assign(ntypes_ * ntypes_, Constants());
-  for (int a = 0; a < ntypes_; a++) {
-    for (int b = 0; b < ntypes_; b++) {
-      const double ya = youngs->compute_vector(a), yb = youngs->compute_vector(b);
-      const double na = poisson->compute_vector(a), nb = poisson->compute_vector(b);
-      Constants &c = constants_[a * ntypes_ + b];
-      c.ystar = dryconv::effective_youngs(ya, na, yb, nb);
-      c.gstar = dryconv::effective_shear(ya, na, yb, nb);
-      c.beta = dryconv::damping_beta(restitution->compute_array(a, b));
-      c.mu = friction->compute_array(a, b);
-    }
+  const std::vector<dryconv::PairMaterial> materials =
+      dryconv::pair_materials(modify, style, ntypes_, true);
+  constants_.assign(materials.size(), Constants());
+  for (size_t k = 0; k < materials.size(); k++) {
+    const dryconv::PairMaterial &m = materials[k];
+    Constants &c = constants_[k];
+    c.ystar = dryconv::effective_youngs_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    c.mindlin_gstar =
+        dryconv::mindlin_effective_shear_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    c.beta = dryconv::damping_beta(m.restitution);
+    c.mu = m.friction;
   }
   if (force->nktv2p != 1.0)
     dryconv::fix_fail(error, this, "expects units in which nktv2p = 1 (units si)");
@@ -285,7 +278,7 @@ void FixEnergyBudget::contact_pass(bool advance)
       const double radsum = radius[i] + radius[j];
       const double share = j < nlocal ? 1.0 : 0.5;
       const Constants &k = constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
-      const double reff = radius[i] * radius[j] / radsum;
+      const double reff = dryconv::effective_radius(radius[i], radius[j]);
       if (moved) {
         // The rescale multiplied the y-branch of every pair by `scale`: the normal springs'
         // energy before it, from the same pair (W_dil,exact).
@@ -331,7 +324,7 @@ void FixEnergyBudget::contact_pass(bool advance)
       const double overlap = radsum - r;
       const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
       const dryconv::HertzContact h =
-          dryconv::hertz_contact(k.ystar, k.gstar, k.beta, reff, meff, overlap);
+          dryconv::hertz_contact(k.ystar, k.mindlin_gstar, k.beta, reff, meff, overlap);
       const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       const double vn = dot3(vr, n);
       const double vt[3] = {vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]};

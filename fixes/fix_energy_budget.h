@@ -133,7 +133,7 @@ class FixEnergyBudget : public Fix {
   int history_offset_;
   int ntypes_;
   struct Constants {
-    double ystar = 0.0, gstar = 0.0, beta = 0.0, mu = 0.0;
+    double ystar = 0.0, mindlin_gstar = 0.0, beta = 0.0, mu = 0.0;
   };
   std::vector<Constants> constants_;
   static double hertz_energy(const Constants &k, double reff, double overlap);

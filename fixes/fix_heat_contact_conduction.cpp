@@ -17,8 +17,8 @@
 #include "update.h"
 
 #include "contact_loop.h"
-#include "contact_torque_law.h"
 #include "heat_conduction_law.h"
+#include "hertz_contact.h"
 #include "input_parsing.h"
 
 using namespace LAMMPS_NS;
@@ -160,7 +160,7 @@ void FixHeatContactConduction::collect_contacts()
   dryconv::for_each_overlap(
       pair_->list, x, radius,
       [&](int i, int j, double rsq, double radsum) {
-        const double reff = radius[i] * radius[j] / radsum;
+        const double reff = dryconv::effective_radius(radius[i], radius[j]);
         const double a = dryconv::hertz_contact_radius(reff, radsum - std::sqrt(rsq));
         const double g = dryconv::smooth_contact_conductance(conductivity_, a);
         const double dy = x[j][1] - x[i][1];  // y_j - y_i of the touching image

@@ -4,7 +4,7 @@ include(GoogleTest)
 # C++ unit tests of the pure formulas behind our fixes (no simulation needed).
 add_executable(unit_tests cpp/test_servo_law.cpp cpp/test_input_parsing.cpp
   cpp/test_contact_torque_law.cpp cpp/test_heat_conduction_law.cpp cpp/test_heat_flux_law.cpp
-  cpp/test_energy_budget_law.cpp)
+  cpp/test_energy_budget_law.cpp cpp/test_hertz_contact.cpp)
 target_link_libraries(unit_tests PRIVATE dryconv_fixes GTest::gtest_main)
 gtest_discover_tests(unit_tests)
 

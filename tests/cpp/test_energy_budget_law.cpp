@@ -14,10 +14,11 @@ TEST(EnergyBudgetLaw, EffectiveModuliOfEqualGrains)
 {
   const double y = 341.25, nu = 0.3;
   // 1/Y* = 2 (1 - nu^2) / Y: the Y* = 3E/16 of cases/params.py for E = 1000
-  EXPECT_NEAR(dryconv::effective_youngs(y, nu, y, nu), 187.5, 1e-12);
+  EXPECT_NEAR(dryconv::effective_youngs_modulus(y, nu, y, nu), 187.5, 1e-12);
   // Mindlin: 1/G* = 2 (2 - nu)/G, G = Y / (2 (1 + nu))
   const double g = y / (2.0 * (1.0 + nu));
-  EXPECT_NEAR(dryconv::effective_shear(y, nu, y, nu), g / (2.0 * (2.0 - nu)), 1e-12);
+  EXPECT_NEAR(dryconv::mindlin_effective_shear_modulus(y, nu, y, nu), g / (2.0 * (2.0 - nu)),
+              1e-12);
 }
 
 TEST(EnergyBudgetLaw, DampingVanishesForElasticGrainsAndGrowsAsRestitutionFalls)
