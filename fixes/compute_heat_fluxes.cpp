@@ -10,6 +10,7 @@
 #include "update.h"
 
 #include "fix_heat_contact_conduction.h"
+#include "heat_conduction_law.h"
 #include "heat_flux_law.h"
 
 using namespace LAMMPS_NS;
@@ -70,7 +71,9 @@ void ComputeHeatFluxes::compute_vector()
     const double share = j < nlocal ? 1.0 : 0.5;
     const double dy = heat_->contact_dy(c);
     for (int k = 0; k < nfields; k++) {
-      const double jump = gradient * dy + heat_->theta(j, k) - heat_->theta(i, k);
+      // the jump the conduction sees (heat_conduction_law.h), so that both agree to the bit
+      const double jump = dryconv::contact_temperature_difference(gradient, dy, heat_->theta(i, k),
+                                                                  heat_->theta(j, k));
       local[FIELD_SUMS * k + CONDUCTION] +=
           share * dryconv::conduction_flux_term(heat_->contact_conductance(c), jump, dy);
     }

@@ -289,8 +289,7 @@ void FixHeatContactConduction::conduction_substep(const int *fields, int stage)
     for (; c < end && ci[c] == i; c++) {
       const int j = cj[c];
       for (int a = 0; a < N; a++) {
-        const double q =
-            cg[c] * dryconv::contact_temperature_difference(gradient, cdy[c], wi[a], w[a][j]);
+        const double q = dryconv::contact_heat_flow(cg[c], gradient, cdy[c], wi[a], w[a][j]);
         sum[a] += q;
         if (owned_j) f[a][j] -= q;
       }

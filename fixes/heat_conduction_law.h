@@ -25,6 +25,14 @@ inline double contact_temperature_difference(double gradient, double dy_ji, doub
   return gradient * dy_ji + theta_j - theta_i;
 }
 
+// phi = g (T_j - T_i), the heat per unit time that flows into grain i through a contact of
+// conductance g: what the conduction moves and what compute heat/fluxes measures (Eq. (1)).
+inline double contact_heat_flow(double conductance, double gradient, double dy_ji,
+                                double theta_i, double theta_j)
+{
+  return conductance * contact_temperature_difference(gradient, dy_ji, theta_i, theta_j);
+}
+
 // Advection in theta = T - G y: a grain that moves by dy = v_y dt keeps its temperature, so
 // theta changes by -G v_y dt (shift = G dt).
 inline double advected_theta_change(double shift, double vy)
