@@ -36,16 +36,6 @@ enum Out {
 // caps dissipated (0-based 3 and 4 in compute_vector).
 const int TORQUE_ENERGY = 3, TORQUE_DISSIPATED = 4, TORQUE_SOURCE = 5;
 
-inline double dot3(const double *a, const double *b);
-}  // namespace
-
-// Hertz elastic energy of a contact of type pair k at `overlap` (> 0).
-double FixEnergyBudget::hertz_energy(const Constants &k, double reff, double overlap)
-{
-  return dryconv::hertz_elastic_energy_at(k.ystar, reff, overlap);
-}
-
-namespace {
 inline double dot3(const double *a, const double *b)
 {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -189,59 +179,12 @@ void FixEnergyBudget::end_of_step()
 void FixEnergyBudget::contact_pass(bool advance)
 {
   gathered_step_ = -1;
-  const double dt = update->dt;
-  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f;
-  const double *radius = atom->radius, *rmass = atom->rmass;
-  const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const double height = domain->boxhi[Y] - domain->boxlo[Y];
-  const double y_centre = 0.5 * (domain->boxlo[Y] + domain->boxhi[Y]);
-
-  // A servo move (fix stress/servo rescales y about the centre) since the last full step.
-  // Lees-Edwards images: fix deform tilts the box at the end of a step, so the ghosts of
-  // step k sit at the tilt of step k-1 while their velocities carry the tilt rate of step k.
-  // Steadily that is a constant lag, but the first step of a run does not advance the images
-  // (its setup placed them at the current tilt) and a later run's setup advances them without
-  // time passing. The image displacement beyond what the image velocity accounts for:
-  double tilt_extra = 0.0;
-  if (tilt_started_) {
-    tilt_extra = domain->xy - tilt_prev_;
-    if (advance) tilt_extra -= domain->h_rate[5] * dt;
-    // a flip of the box changes the tilt by a multiple of L_x: the same images
-    tilt_extra -= domain->xprd * std::round(tilt_extra / domain->xprd);
-  }
-  tilt_prev_ = domain->xy;
-  tilt_started_ = true;
-
-  // The image velocities the ghosts got for this step's forces (fix deform may change h_rate
-  // at the end of a step, the servo dH/dt at the start of one): the full-step ghost velocities
-  // of the last full-step pass took the shift of the forces before it, while the full-step
-  // velocity is the mean of the two half steps around it. When the shift changed, correct that
-  // pass's powers by the half change of the shift (they are linear in it).
-  if (advance && !records_.empty()) {
-    const double dh5 = 0.5 * (domain->h_rate[5] - comm_h_rate_[5]);
-    const double dh1 = 0.5 * (domain->h_rate[1] - comm_h_rate_[1]);
-    if (dh5 != 0.0 || dh1 != 0.0) {
-      double dp[P_COUNT] = {0.0};
-      for (const ContactRecord &c : records_) {
-        if (c.image_y == 0) continue;
-        // the ghost is j: the relative velocity v_i - v_j changes by -n (dh5, dh1, 0)
-        const double ds[3] = {-c.image_y * dh5, -c.image_y * dh1, 0.0};
-        const double ds_n = dot3(ds, c.n);
-        const double ds_t[3] = {ds[0] - ds_n * c.n[0], ds[1] - ds_n * c.n[1],
-                                ds[2] - ds_n * c.n[2]};
-        dp[P_DN] += c.share * (-c.damp_n * ds_n);
-        dp[P_DT] += c.share * (-dot3(c.damp_t, ds_t));
-        dp[P_SPRING] += c.share * dot3(c.spring, ds_t);
-        dp[P_NORMAL] += c.share * (-c.elastic * ds_n);
-        const double nonelastic_y = c.force[Y] - c.elastic * c.n[Y];
-        dp[P_IMAGE] += c.share * (c.force[X] * (-ds[X]) + nonelastic_y * (-ds[Y]));
-      }
-      for (int k = 0; k < P_COUNT; k++) power_[k].correct(correction_weight_ * dt * dp[k]);
-    }
-  }
+  const double tilt_extra = image_tilt_lag(advance);
+  if (advance && !records_.empty()) correct_image_shift_powers();
   for (int d = 0; d < 6; d++) comm_h_rate_[d] = domain->h_rate[d];
 
+  // A servo move (fix stress/servo rescales y about the centre) since the last full step.
+  const double height = domain->boxhi[Y] - domain->boxlo[Y];
   const bool moved = advance && height != height_prev_;
   const double scale = height / height_prev_;
   if (moved) pending_volume_change_ += (height - height_prev_) * domain->xprd * domain->zprd;
@@ -249,29 +192,113 @@ void FixEnergyBudget::contact_pass(bool advance)
 
   // Kinetic energy of the fluctuations at this half step, now, against its prediction at the
   // last full step: what the remapping in between (rescale, wraps through y) changed.
-  if (advance) {
-    double kinetic = 0.0;
-    for (int i = 0; i < nlocal; i++) {
-      const double y_mid = x[i][Y] - (integrated_ ? 0.5 * dt * v[i][Y] : 0.0);
-      const double cx = v[i][X] - shear_rate_ * (y_mid - y_centre);
-      kinetic += 0.5 * rmass[i] * (cx * cx + v[i][Y] * v[i][Y] + v[i][Z] * v[i][Z]);
-    }
-    local_[L_REMAP] += kinetic - kinetic_pred_;
-  }
+  if (advance) local_[L_REMAP] += half_step_kinetic_energy() - kinetic_pred_;
 
+  std::vector<double> f_rec(3 * static_cast<size_t>(atom->nlocal), 0.0);
+  const ContactSums sums = contact_loop(advance, moved ? scale : 0.0, tilt_extra, f_rec);
+  local_[L_UN] = sums.un;
+  local_[L_UT] = sums.ut;
+  virial_xy_ = sums.vxy;
+  virial_yy_ = sums.vyy;
+  check_forces(f_rec);
+  max_[M_SPRING_ERR] = advance ? sums.spring_err : 0.0;
+}
+
+// Lees-Edwards images: fix deform tilts the box at the end of a step, so the ghosts of step k
+// sit at the tilt of step k-1 while their velocities carry the tilt rate of step k. Steadily
+// that is a constant lag, but the first step of a run does not advance the images (its setup
+// placed them at the current tilt) and a later run's setup advances them without time passing.
+// Returns the image displacement beyond what the image velocity accounts for.
+double FixEnergyBudget::image_tilt_lag(bool advance)
+{
+  double tilt_extra = 0.0;
+  if (tilt_started_) {
+    tilt_extra = domain->xy - tilt_prev_;
+    if (advance) tilt_extra -= domain->h_rate[5] * update->dt;
+    // a flip of the box changes the tilt by a multiple of L_x: the same images
+    tilt_extra -= domain->xprd * std::round(tilt_extra / domain->xprd);
+  }
+  tilt_prev_ = domain->xy;
+  tilt_started_ = true;
+  return tilt_extra;
+}
+
+// The image velocities the ghosts got for this step's forces (fix deform may change h_rate at
+// the end of a step, the servo dH/dt at the start of one): the full-step ghost velocities of
+// the last full-step pass took the shift of the forces before it, while the full-step velocity
+// is the mean of the two half steps around it. When the shift changed, correct that pass's
+// powers by the half change of the shift (they are linear in it).
+void FixEnergyBudget::correct_image_shift_powers()
+{
+  const double dh5 = 0.5 * (domain->h_rate[5] - comm_h_rate_[5]);
+  const double dh1 = 0.5 * (domain->h_rate[1] - comm_h_rate_[1]);
+  if (dh5 == 0.0 && dh1 == 0.0) return;
+  double dp[P_COUNT] = {0.0};
+  for (const ContactRecord &c : records_) {
+    if (c.image_y == 0) continue;
+    // the ghost is j: the relative velocity v_i - v_j changes by -n (dh5, dh1, 0)
+    const double ds[3] = {-c.image_y * dh5, -c.image_y * dh1, 0.0};
+    const double ds_n = dot3(ds, c.n);
+    const double ds_t[3] = {ds[0] - ds_n * c.n[0], ds[1] - ds_n * c.n[1], ds[2] - ds_n * c.n[2]};
+    dp[P_DN] += c.share * (-c.damp_n * ds_n);
+    dp[P_DT] += c.share * (-dot3(c.damp_t, ds_t));
+    dp[P_SPRING] += c.share * dot3(c.spring, ds_t);
+    dp[P_NORMAL] += c.share * (-c.elastic * ds_n);
+    const double nonelastic_y = c.force[Y] - c.elastic * c.n[Y];
+    dp[P_IMAGE] += c.share * (c.force[X] * (-ds[X]) + nonelastic_y * (-ds[Y]));
+  }
+  for (int k = 0; k < P_COUNT; k++) power_[k].correct(correction_weight_ * update->dt * dp[k]);
+}
+
+// This rank's kinetic energy of the fluctuations at the half step that atom->v holds, the
+// positions taken back to the half step (fix nve/sphere drifted them by dt v).
+double FixEnergyBudget::half_step_kinetic_energy() const
+{
+  double **x = atom->x, **v = atom->v;
+  const double *rmass = atom->rmass;
+  const double dt = update->dt;
+  const double y_centre = 0.5 * (domain->boxlo[Y] + domain->boxhi[Y]);
+  double kinetic = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const double y_mid = x[i][Y] - (integrated_ ? 0.5 * dt * v[i][Y] : 0.0);
+    const double cx = v[i][X] - shear_rate_ * (y_mid - y_centre);
+    kinetic += 0.5 * rmass[i] * (cx * cx + v[i][Y] * v[i][Y] + v[i][Z] * v[i][Z]);
+  }
+  return kinetic;
+}
+
+// U_n of a pair at distance sqrt(dist_sq), 0 when it does not overlap.
+double FixEnergyBudget::elastic_energy(const Constants &k, double reff, double radsum,
+                                       double dist_sq)
+{
+  const double overlap = radsum - std::sqrt(dist_sq);
+  return overlap > 0.0 ? dryconv::hertz_elastic_energy_at(k.ystar, reff, overlap) : 0.0;
+}
+
+// Every listed pair of the pair style: the normal springs' energy the servo's rescale
+// (scale != 0) and the images' tilt lag put in, the springs of contacts that opened, and the
+// records, energies and virial of the contacts that touch. f_rec: the recomputed forces.
+FixEnergyBudget::ContactSums FixEnergyBudget::contact_loop(bool advance, double scale,
+                                                           double tilt_extra,
+                                                           std::vector<double> &f_rec)
+{
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double height = domain->boxhi[Y] - domain->boxlo[Y];
   NeighList *list = pair_->list;
   double **history = pair_->listgranhistory->firstdouble;
   const int dnum = pair_->dnum();
-  std::vector<double> f_rec(3 * static_cast<size_t>(nlocal), 0.0);
   records_.clear();
-  double un = 0.0, ut = 0.0, vxy = 0.0, vyy = 0.0, spring_err = 0.0;
+  ContactSums sums;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *hist = &history[i][dnum * jj];
-      double *shear = hist + PAIR_SHEAR;
+      const double *shear = hist + PAIR_SHEAR;
       double *slots = hist + history_offset_;
       const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
       const double rsq = dot3(del, del);
@@ -279,17 +306,13 @@ void FixEnergyBudget::contact_pass(bool advance)
       const double share = j < nlocal ? 1.0 : 0.5;
       const Constants &k = constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
       const double reff = dryconv::effective_radius(radius[i], radius[j]);
-      if (moved) {
+      const double energy = elastic_energy(k, reff, radsum, rsq);  // U_n now
+      if (scale != 0.0) {
         // The rescale multiplied the y-branch of every pair by `scale`: the normal springs'
         // energy before it, from the same pair (W_dil,exact).
         const double pre_sq = del[0] * del[0] + del[1] * del[1] / (scale * scale) +
                               del[2] * del[2];
-        const double overlap_pre = radsum - std::sqrt(pre_sq);
-        const double overlap_now = radsum - std::sqrt(rsq);
-        double change = 0.0;
-        if (overlap_now > 0.0) change += hertz_energy(k, reff, overlap_now);
-        if (overlap_pre > 0.0) change -= hertz_energy(k, reff, overlap_pre);
-        local_[L_DIL_EXACT] += share * change;
+        local_[L_DIL_EXACT] += share * (energy - elastic_energy(k, reff, radsum, pre_sq));
       }
       if (tilt_extra != 0.0 && j >= nlocal) {
         // W_lag: the extra image displacement n tilt_extra in x (n the y-image of the ghost)
@@ -297,106 +320,129 @@ void FixEnergyBudget::contact_pass(bool advance)
         const int image = static_cast<int>(std::floor((x[j][Y] - domain->boxlo[Y]) / height));
         if (image != 0) {
           const double rx = del[0] + image * tilt_extra;
-          const double overlap_pre = radsum - std::sqrt(rx * rx + del[1] * del[1] +
-                                                        del[2] * del[2]);
-          const double overlap_now = radsum - std::sqrt(rsq);
-          double change = 0.0;
-          if (overlap_now > 0.0) change += hertz_energy(k, reff, overlap_now);
-          if (overlap_pre > 0.0) change -= hertz_energy(k, reff, overlap_pre);
-          local_[L_LAG] += share * change;
+          const double pre_sq = rx * rx + del[1] * del[1] + del[2] * del[2];
+          local_[L_LAG] += share * (energy - elastic_energy(k, reff, radsum, pre_sq));
         }
       }
       if (rsq >= radsum * radsum) {
-        // Out of contact: the pair's spring (zero, or a stale value it keeps until the next
-        // neighbour build) is what a new contact would start from. A contact that has just
-        // opened had k_t > 0 at its last step: its spring energy went with k_t -> 0 (the
-        // source term, which books k_t's changes at fixed xi).
-        if (advance && slots[3] > 0.0)
-          local_[L_SOURCE] -= share * 0.5 * slots[3] * dot3(slots, slots);
-        for (int d = 0; d < 3; d++) slots[d] = shear[d];
-        slots[3] = 0.0;
+        release_spring(slots, shear, share, advance);
         continue;
       }
-      // surface_model_default.h and normal_model_hertz.h, as the pair computes them
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
-      const double overlap = radsum - r;
-      const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-      const dryconv::HertzContact h =
-          dryconv::hertz_contact(k.ystar, k.mindlin_gstar, k.beta, reff, meff, overlap);
-      const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
-      const double vn = dot3(vr, n);
-      const double vt[3] = {vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]};
-      const double cri = radius[i] - 0.5 * overlap, crj = radius[j] - 0.5 * overlap;
-      const double wr[3] = {(cri * omega[i][0] + crj * omega[j][0]) * rinv,
-                            (cri * omega[i][1] + crj * omega[j][1]) * rinv,
-                            (cri * omega[i][2] + crj * omega[j][2]) * rinv};
-      const double vtr[3] = {vt[0] - (del[2] * wr[1] - del[1] * wr[2]),
-                             vt[1] - (del[0] * wr[2] - del[2] * wr[0]),
-                             vt[2] - (del[1] * wr[0] - del[0] * wr[1])};
-      const double elastic = h.kn * overlap;
-      const double damp_n = -h.gamma_n * vn;
-      const double normal_force = damp_n + elastic;
-
-      bool sliding;
-      double spring_scale = 1.0;
-      if (advance) {
-        const dryconv::SpringStep s = dryconv::spring_step(slots, slots[3], vtr, n, dt, h.kt,
-                                                           k.mu, normal_force);
-        double diff[3] = {s.xi[0] - shear[0], s.xi[1] - shear[1], s.xi[2] - shear[2]};
-        const double scale_xi = k.mu * std::fabs(normal_force) / h.kt +
-                                std::sqrt(dot3(shear, shear)) + 1e-300;
-        spring_err = std::max(spring_err, std::sqrt(dot3(diff, diff)) / scale_xi);
-        sliding = s.sliding;
-        local_[L_SLIDE] += share * s.slide;
-        local_[L_PROJ] += share * s.projection;
-        local_[L_SOURCE] += share * s.source;
-        local_[L_SPRING_PAIR] += share * s.work;
-      } else {
-        // setup: the pair applies the Coulomb test to the stored spring without moving it
-        const double mag = std::sqrt(dot3(shear, shear));
-        const double cap = k.mu * std::fabs(normal_force);
-        sliding = h.kt * mag > cap;
-        if (sliding) spring_scale = mag != 0.0 ? cap / (h.kt * mag) : 0.0;
-      }
-
-      ContactRecord c;
-      c.i = i;
-      c.j = j;
-      c.share = share;
-      c.ri = cri;
-      c.rj = crj;
-      c.damp_n = damp_n;
-      c.elastic = elastic;
-      for (int d = 0; d < 3; d++) {
-        c.n[d] = n[d];
-        c.damp_t[d] = sliding ? 0.0 : -h.gamma_t * vtr[d];
-        c.spring[d] = h.kt * shear[d] * spring_scale;
-        c.force[d] = normal_force * n[d] - c.spring[d] + c.damp_t[d];
-      }
-      c.image_y = 0;
-      if (j >= nlocal)
-        c.image_y = static_cast<int>(std::floor((x[j][Y] - domain->boxlo[Y]) / height));
+      const ContactRecord c = replay_contact(i, j, del, rsq, share, k, reff, shear, slots,
+                                             advance, sums.spring_err);
       records_.push_back(c);
-
-      un += share * dryconv::hertz_elastic_energy(elastic, overlap);
-      ut += share * 0.5 * h.kt * dot3(shear, shear);
-      vxy += share * c.force[X] * del[Y];
-      vyy += share * c.force[Y] * del[Y];
+      sums.un += share * energy;
+      sums.ut += share * 0.5 * slots[3] * dot3(shear, shear);  // slots[3]: this step's k_t
+      sums.vxy += share * c.force[X] * del[Y];
+      sums.vyy += share * c.force[Y] * del[Y];
       for (int d = 0; d < 3; d++) f_rec[3 * i + d] += c.force[d];
       if (j < nlocal)
         for (int d = 0; d < 3; d++) f_rec[3 * j + d] -= c.force[d];
-      for (int d = 0; d < 3; d++) slots[d] = shear[d];
-      slots[3] = h.kt;
     }
   }
-  local_[L_UN] = un;
-  local_[L_UT] = ut;
-  virial_xy_ = vxy;
-  virial_yy_ = vyy;
+  return sums;
+}
+
+// Out of contact: the pair's spring (zero, or a stale value it keeps until the next neighbour
+// build) is what a new contact would start from. A contact that has just opened had k_t > 0 at
+// its last step: its spring energy went with k_t -> 0 (the source term, which books k_t's
+// changes at fixed xi).
+void FixEnergyBudget::release_spring(double *slots, const double *shear, double share,
+                                     bool advance)
+{
+  if (advance && slots[3] > 0.0) local_[L_SOURCE] -= share * 0.5 * slots[3] * dot3(slots, slots);
+  for (int d = 0; d < 3; d++) slots[d] = shear[d];
+  slots[3] = 0.0;
+}
+
+// One touching contact: its forces as the pair computed them (surface_model_default.h and
+// normal_model_hertz.h), the pair's spring step replayed from our slots (its energy terms
+// booked, its mismatch with the pair's spring into spring_err), and our slots set to the
+// pair's spring and this step's k_t.
+FixEnergyBudget::ContactRecord FixEnergyBudget::replay_contact(int i, int j, const double *del,
+                                                               double rsq, double share,
+                                                               const Constants &k, double reff,
+                                                               const double *shear,
+                                                               double *slots, bool advance,
+                                                               double &spring_err)
+{
+  double **v = atom->v, **omega = atom->omega;
+  const double *radius = atom->radius, *rmass = atom->rmass;
+  const double radsum = radius[i] + radius[j];
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
+  const double overlap = radsum - r;
+  const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+  const dryconv::HertzContact h =
+      dryconv::hertz_contact(k.ystar, k.mindlin_gstar, k.beta, reff, meff, overlap);
+  const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+  const double vn = dot3(vr, n);
+  const double vt[3] = {vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]};
+  const double cri = radius[i] - 0.5 * overlap, crj = radius[j] - 0.5 * overlap;
+  const double wr[3] = {(cri * omega[i][0] + crj * omega[j][0]) * rinv,
+                        (cri * omega[i][1] + crj * omega[j][1]) * rinv,
+                        (cri * omega[i][2] + crj * omega[j][2]) * rinv};
+  const double vtr[3] = {vt[0] - (del[2] * wr[1] - del[1] * wr[2]),
+                         vt[1] - (del[0] * wr[2] - del[2] * wr[0]),
+                         vt[2] - (del[1] * wr[0] - del[0] * wr[1])};
+  const double elastic = h.kn * overlap;
+  const double damp_n = -h.gamma_n * vn;
+  const double normal_force = damp_n + elastic;
+
+  bool sliding;
+  double spring_scale = 1.0;
+  if (advance) {
+    const dryconv::SpringStep s =
+        dryconv::spring_step(slots, slots[3], vtr, n, update->dt, h.kt, k.mu, normal_force);
+    const double diff[3] = {s.xi[0] - shear[0], s.xi[1] - shear[1], s.xi[2] - shear[2]};
+    const double scale_xi =
+        k.mu * std::fabs(normal_force) / h.kt + std::sqrt(dot3(shear, shear)) + 1e-300;
+    spring_err = std::max(spring_err, std::sqrt(dot3(diff, diff)) / scale_xi);
+    sliding = s.sliding;
+    local_[L_SLIDE] += share * s.slide;
+    local_[L_PROJ] += share * s.projection;
+    local_[L_SOURCE] += share * s.source;
+    local_[L_SPRING_PAIR] += share * s.work;
+  } else {
+    // setup: the pair applies the Coulomb test to the stored spring without moving it
+    const double mag = std::sqrt(dot3(shear, shear));
+    const double cap = k.mu * std::fabs(normal_force);
+    sliding = h.kt * mag > cap;
+    if (sliding) spring_scale = mag != 0.0 ? cap / (h.kt * mag) : 0.0;
+  }
+
+  ContactRecord c;
+  c.i = i;
+  c.j = j;
+  c.share = share;
+  c.ri = cri;
+  c.rj = crj;
+  c.damp_n = damp_n;
+  c.elastic = elastic;
+  for (int d = 0; d < 3; d++) {
+    c.n[d] = n[d];
+    c.damp_t[d] = sliding ? 0.0 : -h.gamma_t * vtr[d];
+    c.spring[d] = h.kt * shear[d] * spring_scale;
+    c.force[d] = normal_force * n[d] - c.spring[d] + c.damp_t[d];
+  }
+  c.image_y = 0;
+  if (j >= atom->nlocal) {
+    const double height = domain->boxhi[Y] - domain->boxlo[Y];
+    c.image_y = static_cast<int>(std::floor((atom->x[j][Y] - domain->boxlo[Y]) / height));
+  }
+  for (int d = 0; d < 3; d++) slots[d] = shear[d];
+  slots[3] = h.kt;
+  return c;
+}
+
+// The largest difference between the pair's force on a grain and the one recomputed here
+// (M_FORCE_ERR), against the largest force (M_FORCE).
+void FixEnergyBudget::check_forces(const std::vector<double> &f_rec)
+{
+  double **f = atom->f;
   double force_err = 0.0, force_max = 0.0;
-  for (int i = 0; i < nlocal; i++) {
+  for (int i = 0; i < atom->nlocal; i++) {
     double diff = 0.0, mag = 0.0;
     for (int d = 0; d < 3; d++) {
       diff += (f_rec[3 * i + d] - f[i][d]) * (f_rec[3 * i + d] - f[i][d]);
@@ -407,7 +453,6 @@ void FixEnergyBudget::contact_pass(bool advance)
   }
   max_[M_FORCE_ERR] = force_err;
   max_[M_FORCE] = force_max;
-  max_[M_SPRING_ERR] = advance ? spring_err : 0.0;
 }
 
 // Relative velocity of the contact points of record c: v_t,rel (tangential, with the grains'

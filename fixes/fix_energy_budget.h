@@ -122,7 +122,25 @@ class FixEnergyBudget : public Fix {
     int image_y;        // which y-image of the cell j is in (0 inside)
   };
 
+  // This rank's sums over the touching contacts of a contact pass.
+  struct ContactSums {
+    double un = 0.0, ut = 0.0;    // U_n, U_t
+    double vxy = 0.0, vyy = 0.0;  // sum_c F_x r_y, F_y r_y
+    double spring_err = 0.0;      // largest mismatch of the replayed spring
+  };
+  struct Constants;
+
   void contact_pass(bool advance);
+  double image_tilt_lag(bool advance);
+  void correct_image_shift_powers();
+  double half_step_kinetic_energy() const;
+  ContactSums contact_loop(bool advance, double scale, double tilt_extra,
+                           std::vector<double> &f_rec);
+  void release_spring(double *slots, const double *shear, double share, bool advance);
+  ContactRecord replay_contact(int i, int j, const double *del, double rsq, double share,
+                               const Constants &k, double reff, const double *shear,
+                               double *slots, bool advance, double &spring_err);
+  void check_forces(const std::vector<double> &f_rec);
   void full_step_pass(bool setup);
   void relative_velocity(const ContactRecord &c, const double *vi, const double *wi,
                          const double *vj, const double *wj, double *vt, double &vn) const;
@@ -136,7 +154,7 @@ class FixEnergyBudget : public Fix {
     double ystar = 0.0, mindlin_gstar = 0.0, beta = 0.0, mu = 0.0;
   };
   std::vector<Constants> constants_;
-  static double hertz_energy(const Constants &k, double reff, double overlap);
+  static double elastic_energy(const Constants &k, double reff, double radsum, double dist_sq);
   std::vector<ContactRecord> records_;
   std::vector<double> full_velocity_;  // v, omega at full step of owned and ghost grains
   double comm_h_rate_[6];              // image velocity rates used by the last forward comm
