@@ -26,7 +26,8 @@ add_library(dryconv_fixes
   fixes/compute_coordination.cpp
   fixes/fix_heat_contact_conduction.cpp
   fixes/compute_heat_fluxes.cpp
-  fixes/fix_energy_budget.cpp)
+  fixes/fix_energy_budget.cpp
+  fixes/output_layouts.cpp)
 target_include_directories(dryconv_fixes PUBLIC fixes)
 target_link_libraries(dryconv_fixes PUBLIC liggghts::liggghts MPI::MPI_CXX)
 # No errno from sqrt: lets the compiler inline it in the contact loops (we never read errno).
@@ -41,6 +42,11 @@ set_source_files_properties(fixes/fix_contact_torques.cpp PROPERTIES
 
 add_executable(dryconv fixes/main.cpp)
 target_link_libraries(dryconv PRIVATE dryconv_fixes)
+# The names of our styles' global vectors (output_layouts.h), for the Python side to read.
+add_custom_command(TARGET dryconv POST_BUILD
+  COMMAND $<TARGET_FILE:dryconv> -layouts > ${CMAKE_BINARY_DIR}/layouts.json
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/layouts.json
+  COMMENT "Writing layouts.json")
 
 include(CTest)
 if(BUILD_TESTING)

@@ -12,12 +12,13 @@
 #include "fix_heat_contact_conduction.h"
 #include "heat_conduction_law.h"
 #include "heat_flux_law.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
 
 namespace {
 const int Y = 1;
-const int PER_FIELD = 4;
+using namespace dryconv::layout::heat_fluxes;
 // Per-field sums, then the field-independent ones, reduced over ranks in one call.
 enum FieldSum { CONDUCTION, CONVECTION, M_THETA, M_THETA_VY, THETA, THETA_SQ, FIELD_SUMS };
 enum GrainSum { MASS, M_VY, VY, VY_SQ, COUNT, GRAIN_SUMS };
@@ -37,7 +38,7 @@ ComputeHeatFluxes::ComputeHeatFluxes(LAMMPS *lmp, int &iarg, int narg, char **ar
                        "' is not the ID of a fix heat/contact_conduction defined before it")
                           .c_str());
   vector_flag = 1;
-  size_vector = PER_FIELD * fix->field_count() + 1;
+  size_vector = PER_FIELD_COUNT * fix->field_count() + FIELDS_THEN_COUNT;
   extvector = 0;
   vector = new double[size_vector];
 }
@@ -110,12 +111,13 @@ void ComputeHeatFluxes::compute_vector()
   for (int k = 0; k < nfields; k++) {
     const double *f = &sums[FIELD_SUMS * k];
     const double covariance = f[M_THETA_VY] - f[M_THETA] * g[M_VY] / g[MASS];
-    double *out = &vector[PER_FIELD * k];
-    out[0] = dryconv::in_solid_units(f[CONDUCTION] / volume, k_s, gradient);
-    out[1] = dryconv::in_solid_units(f[CONVECTION] / volume, k_s, gradient);
-    out[2] = dryconv::in_solid_units(heat_->capacity(k) * covariance / volume, k_s, gradient);
-    out[3] = std::sqrt(std::fmax(f[THETA_SQ] / n - (f[THETA] / n) * (f[THETA] / n), 0.0));
+    double *out = &vector[PER_FIELD_COUNT * k];
+    out[Q_COND] = dryconv::in_solid_units(f[CONDUCTION] / volume, k_s, gradient);
+    out[Q_CONV] = dryconv::in_solid_units(f[CONVECTION] / volume, k_s, gradient);
+    out[Q_CONV_EQ3] =
+        dryconv::in_solid_units(heat_->capacity(k) * covariance / volume, k_s, gradient);
+    out[STD_THETA] = std::sqrt(std::fmax(f[THETA_SQ] / n - (f[THETA] / n) * (f[THETA] / n), 0.0));
   }
-  vector[PER_FIELD * nfields] =
+  vector[PER_FIELD_COUNT * nfields + STD_VY] =
       std::sqrt(std::fmax(g[VY_SQ] / n - (g[VY] / n) * (g[VY] / n), 0.0));
 }

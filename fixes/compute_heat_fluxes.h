@@ -8,9 +8,10 @@
 //                (mass-weighted means)                        Eq. (3)
 //   STD(T~)    = standard deviation of theta over the grains (temperature units)
 // with y_c the centre of the cell (the origin is immaterial while sum m v_y = 0, which
-// Lees-Edwards shear conserves). Global vector: 4 values per field k, [4k+1 .. 4k+4] =
-// q_cond, q_conv, q_conv_eq3, STD(T~); then [4n+1] = STD(v_y), the standard deviation of the
-// grains' y velocity. Computed only when asked for (thermo, fix print): free on other steps.
+// Lees-Edwards shear conserves). Global vector (its names in output_layouts.h): 4 values per
+// field k, [4k+1 .. 4k+4] = q_cond, q_conv, q_conv_eq3, STD(T~); then [4n+1] = STD(v_y), the
+// standard deviation of the grains' y velocity. Computed only when asked for (thermo, fix
+// print): free on other steps.
 #ifndef DRYCONV_COMPUTE_HEAT_FLUXES_H
 #define DRYCONV_COMPUTE_HEAT_FLUXES_H
 

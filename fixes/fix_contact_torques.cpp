@@ -19,8 +19,10 @@
 #include "contact_torque_law.h"
 #include "granular_pair_access.h"
 #include "input_parsing.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
+using namespace dryconv::layout::contact_torques;
 
 namespace {
 // Our slots in a contact's history: the rolling angle (3) then the twisting angle (1). Seen
@@ -34,10 +36,6 @@ const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 for a solid sphere
 enum { ROLL, TWIST };  // the two springs' columns in a ContactBlock
 using Block = FixContactTorques::ContactBlock;
 using Constants = FixContactTorques::ContactConstants;
-enum {
-  OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_STORED, OUT_DISSIPATED,
-  OUT_EXCHANGED, OUT_COUNT
-};
 
 // The kernel of a block: contact by contact, no branch and no aliasing, so that the compiler
 // runs it in SIMD lanes (with one grain type; with more, the constants are looked up per

@@ -15,7 +15,8 @@
 // kept per contact in the pair's contact history (extra slots), so LIGGGHTS carries them across
 // neighbour rebuilds, processor boundaries, periodic images and restarts.
 //
-// Global vector (thermo f_ID[k]; sums over the ranks, a contact with a ghost counted once):
+// Global vector (thermo f_ID[k]; sums over the ranks, a contact with a ghost counted once; its
+// names in output_layouts.h):
 //   [1] contacts with both grains overlapping
 //   [2], [3] fractions of them whose rolling, twisting spring is at its cap
 //   [4] energy stored in the springs of this step's contacts: sum over contacts and over the

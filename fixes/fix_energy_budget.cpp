@@ -18,8 +18,11 @@
 
 #include "granular_pair_access.h"
 #include "input_parsing.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
+using namespace dryconv::layout::energy_budget;
+namespace torques_layout = dryconv::layout::contact_torques;
 
 namespace {
 const int X = 0, Y = 1, Z = 2;
@@ -27,14 +30,11 @@ const int SLOTS = 4;            // our history slots: the spring xi of the last 
 const int PAIR_SHEAR = 0;       // the pair's own slots: shearx, sheary, shearz (hertz, history)
 const int PAIR_SLOTS = 3;
 const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 (fix nve/sphere)
-enum Out {
-  O_SHEAR, O_DIL, O_REMAP, O_IMAGE, O_K, O_UN, O_UT, O_UR, O_DN, O_DT, O_SLIDE, O_PROJ,
-  O_SOURCE, O_DR, O_RESIDUAL, O_WIN, O_STORED, O_DISSIPATED, O_FORCE_ERR, O_SPRING_ERR,
-  O_TORQUES, O_DIL_EXACT, O_SPRING_GRAINS, O_SPRING_PAIR, O_NORMAL_GRAINS, O_UN0, O_LAG, O_ATOM_POWER, O_COUNT
-};
-// fix contact/torques: f_torques[4] its springs' energy now, f_torques[5] what its dashpots and
-// caps dissipated (0-based 3 and 4 in compute_vector).
-const int TORQUE_ENERGY = 3, TORQUE_DISSIPATED = 4, TORQUE_SOURCE = 5;
+// fix contact/torques: its springs' energy now, what its dashpots and caps dissipated, what its
+// springs gained other than by the rotation (0-based indices of its compute_vector).
+const int TORQUE_ENERGY = torques_layout::OUT_STORED;
+const int TORQUE_DISSIPATED = torques_layout::OUT_DISSIPATED;
+const int TORQUE_SOURCE = torques_layout::OUT_EXCHANGED;
 
 inline double dot3(const double *a, const double *b)
 {
@@ -50,7 +50,6 @@ FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg) :
     started_(false), integrated_(false), correction_weight_(1.0), torques_(nullptr),
     torque_u0_(0.0), torque_d0_(0.0), torque_s0_(0.0), torque_state_(0), gathered_step_(-1), out_{0.0}
 {
-  static_assert(O_COUNT == 28, "the output list of the header");
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
   while (cur.more()) {

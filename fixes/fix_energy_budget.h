@@ -27,54 +27,8 @@
 // `set`, `displace_atoms`), forces of other fixes (gravity, walls), other contact models. Its
 // checks [19] and [20] stay at round-off only while the forces are those of the pair alone.
 //
-// Global vector (f_ID[1..]), totals over the cell (not normalized), cumulative terms since the
-// first setup of the fix:
-//   1 W_shear  int G V sigma_xy dt, V sigma_xy = -sum_c F_x r_y - sum_i m c_x c_y (the contact
-//              virial with the x-force and the y-branch, plus the kinetic part)
-//   2 W_dil,sigma  -sum sigma_yy dV over the servo's height changes, sigma_yy (contact virial
-//              + kinetic) the mean of the full steps before and after the move (a check of
-//              [22], not in W_in: measured 1-2 % from it)
-//   3 W_remap  kinetic energy of the fluctuations changed by the cell's remapping between two
-//              steps (servo rescale of y; a grain wrapping through y gets v_y += dH/dt): the
-//              kinetic energy at the half step, against its prediction from the full step
-//              (fix nve/sphere's half kick; without that fix, no kick)
-//   4 W_image  work of the contact forces across y on the part of the image velocity shift
-//              that the grains' motion does not have: dH/dt in y (the servo moves grains by
-//              rescaling y, not through v; the elastic normal force is left out, its part is in
-//              U_n), tilt rate - G H in x
-//   5 K        kinetic energy of the fluctuations, translational + rotational (now)
-//   6 U_n      Hertz elastic energy, sum 2/5 F_n delta (now)
-//   7 U_t      tangential springs, sum 1/2 k_t |xi|^2 (now)
-//   8 U_r      rolling + twisting springs of fix contact/torques, f_torques[4] (now; 0 without)
-//   9 D_n      normal viscous damping
-//  10 D_t      tangential viscous damping
-//  11 D_slide  Coulomb sliding
-//  12 D_proj   spring energy lost by projecting xi onto the new tangent plane
-//  13 S_kt     energy the tangential springs gain when k_t changes with the overlap at fixed xi
-//              (and lose when a contact opens: its spring goes with k_t -> 0), plus the same
-//              for the springs of fix contact/torques, f_torques[6] since setup (0 without)
-//  14 D_r      dashpots and caps of fix contact/torques, f_torques[5] since setup (0 without)
-//  15 residual [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
-//  16 W_in     [1]+[22]+[3]+[4]+[27]
-//  17 Delta E_stored  [5]+[6]+[7]+[8] - E_0
-//  18 D        [9]+[10]+[11]+[12]+[14]
-//  19 largest |F_pair - F_recomputed| / largest |F| of a grain, this step (the check that the
-//     fix books the pair's forces)
-//  20 largest mismatch of the replayed tangential spring, relative to mu |F_n| / k_t, this step
-//  21 1 when the torque terms 8 and 14 come from a fix contact/torques, 0 when there is none,
-//     -1 when there is one whose vector lacks them (then the budget misses its terms)
-//  22 W_dil,exact: the energy the servo's rescales put into the normal springs, per contact
-//     U_n(delta after) - U_n(delta before)
-//  23 work of the grains on the tangential springs, trapezoid of k_t xi . v_t (full steps)
-//  24 the same from the pair's spring steps, sum of (f_old + f)/2 . v_t dt (energy_budget_law.h)
-//  25 work of the grains on the elastic normal springs, trapezoid of -k_n delta v_n (full steps)
-//  26 U_n at the first setup (so that, at constant height, 25 compares with [6] - [26] - [27])
-//  27 W_lag    energy the Lees-Edwards images put into the normal springs by moving more (or
-//              less) than their image velocity says: fix deform tilts the box at the end of a
-//              step, so the first step of a run does not move the images (and a later run's
-//              setup moves them by one step at once)
-//  28 trapezoid of sum_i F_i . c_i + T_i . omega_i - G m c_x v_y (what velocity Verlet gives
-//     the fluctuations' kinetic energy, from the grains' total forces and torques)
+// Global vector (f_ID[1..]): the 28 terms, checks and sums named and described in
+// output_layouts.h (dryconv::layout::energy_budget), e.g. [1] W_shear, [15] residual, [16] W_in.
 #ifndef DRYCONV_FIX_ENERGY_BUDGET_H
 #define DRYCONV_FIX_ENERGY_BUDGET_H
 
@@ -83,6 +37,7 @@
 #include "fix.h"
 
 #include "energy_budget_law.h"
+#include "output_layouts.h"
 
 namespace LAMMPS_NS {
 
@@ -179,7 +134,7 @@ class FixEnergyBudget : public Fix {
   int torque_state_;
 
   bigint gathered_step_;
-  double out_[28];
+  double out_[dryconv::layout::energy_budget::O_COUNT];
 };
 
 }  // namespace LAMMPS_NS

@@ -20,8 +20,10 @@
 #include "heat_conduction_law.h"
 #include "hertz_contact.h"
 #include "input_parsing.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
+namespace heat_layout = dryconv::layout::heat_contact_conduction;
 
 namespace {
 const int Y = 1;
@@ -67,7 +69,8 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
 
   theta_id_ = std::string(id) + "_theta";
   vector_flag = 1;
-  size_vector = static_cast<int>(capacity_.size()) + 2;
+  size_vector = static_cast<int>(capacity_.size()) * heat_layout::PER_FIELD_COUNT +
+                heat_layout::FIELDS_THEN_COUNT;
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -384,8 +387,9 @@ void FixHeatContactConduction::conduct(int stages_max)
 double FixHeatContactConduction::compute_vector(int index)
 {
   const int nfields = static_cast<int>(capacity_.size());
-  if (index == nfields) return substeps_used_;
-  if (index == nfields + 1) {
+  const int after_fields = nfields * heat_layout::PER_FIELD_COUNT;
+  if (index == after_fields + heat_layout::SUBSTEPS) return substeps_used_;
+  if (index == after_fields + heat_layout::ADVECTED) {
     double total = 0.0;
     MPI_Allreduce(&advected_per_capacity_, &total, 1, MPI_DOUBLE, MPI_SUM, world);
     return total;

@@ -19,12 +19,12 @@
 // applied every N steps over the N dt since the last one, on the contacts of that step (the
 // advection still every step); the compute heat/fluxes collects fresh contacts when it needs them.
 //
-// Global vector: [k] for k = 1..n, the total heat sum_i m_i C_k theta_i of field k (it changes
-// by -G C_k P_y dt per step, so it is conserved when the total y-momentum P_y is zero);
-// [n+1] the largest number of sub-steps (stages) used this step; [n+2] the heat per unit
-// capacity that advection has added since the fix was created, sum over steps of
-// -G sum_i m_i v_y,i dt (so [k] - C_k [n+2] stays constant: conduction only moves heat
-// between grains).
+// Global vector (its names in output_layouts.h): [k] for k = 1..n, the total heat
+// sum_i m_i C_k theta_i of field k (it changes by -G C_k P_y dt per step, so it is conserved
+// when the total y-momentum P_y is zero); [n+1] the largest number of sub-steps (stages) used
+// this step; [n+2] the heat per unit capacity that advection has added since the fix was
+// created, sum over steps of -G sum_i m_i v_y,i dt (so [k] - C_k [n+2] stays constant:
+// conduction only moves heat between grains).
 #ifndef DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 #define DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 

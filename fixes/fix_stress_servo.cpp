@@ -16,8 +16,10 @@
 #include "update.h"
 
 #include "input_parsing.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
+using namespace dryconv::layout::stress_servo;
 using dryconv::parse_int;
 using dryconv::parse_real;
 

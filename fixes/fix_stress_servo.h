@@ -7,7 +7,7 @@
 // stress is measured (the virial requested) and H moved only every N steps; `damp R` adds
 // -M R Hdot to the law (used only to compress a dilute packing).
 //
-// Global vector (f_ID[1..]):
+// Global vector (f_ID[1..]; its names in output_layouts.h):
 //   1 H   2 dH/dt   3 sigma_yy (contact virial + fluctuating kinetic)
 //   4 kinetic part of sigma_yy   5 shear stress sigma_xy (positive when it resists the shear)
 //   6 kinetic energy of the velocity fluctuations   7 tilt increment since the start of the run
@@ -35,11 +35,6 @@ class FixStressServo : public Fix {
   void restart(char *buf) override;
 
  private:
-  enum OutputSlot {
-    OUT_HEIGHT, OUT_HEIGHT_RATE, OUT_SIGMA_YY, OUT_SIGMA_YY_KINETIC, OUT_SHEAR_STRESS,
-    OUT_KINETIC_ENERGY, OUT_TILT_INCREMENT, OUT_TILT_RATE, OUT_STRAIN, OUT_COUNT
-  };
-
   void measure_stress();
   void rescale_height(double new_height);
 

@@ -1,6 +1,8 @@
 // dryconv: LIGGGHTS 3.8 with our fixes registered and the triclinic box repaired.
 // Usage is that of the `liggghts` binary (-in, -var, -log, -partition, ...), plus
-//   --no-lamda-fix   run without the triclinic workaround (only to prove the bug still exists).
+//   --no-lamda-fix   run without the triclinic workaround (only to prove the bug still exists);
+//   -layouts         print the names of our styles' global vectors as JSON and exit
+//                    (output_layouts.h; no MPI, no LIGGGHTS instance).
 
 #include <mpi.h>
 
@@ -11,12 +13,18 @@
 #include "input.h"
 #include "lammps.h"
 
+#include "output_layouts.h"
 #include "register_styles.h"
 
 int main(int argc, char **argv)
 {
   // An aborting run must not lose its last messages when stdout is a pipe.
   setvbuf(stdout, nullptr, _IOLBF, 0);
+
+  if (argc == 2 && std::strcmp(argv[1], "-layouts") == 0) {
+    std::fputs(dryconv::layout::layouts_json().c_str(), stdout);
+    return 0;
+  }
 
   MPI_Init(&argc, &argv);
 
