@@ -4,7 +4,8 @@ include(GoogleTest)
 # C++ unit tests of the pure formulas behind our fixes (no simulation needed).
 add_executable(unit_tests cpp/test_servo_law.cpp cpp/test_input_parsing.cpp
   cpp/test_contact_torque_law.cpp cpp/test_heat_conduction_law.cpp cpp/test_heat_flux_law.cpp
-  cpp/test_energy_budget_law.cpp cpp/test_hertz_contact.cpp)
+  cpp/test_energy_budget_law.cpp cpp/test_hertz_contact.cpp
+  cpp/test_output_layouts.cpp)
 target_link_libraries(unit_tests PRIVATE dryconv_fixes GTest::gtest_main)
 gtest_discover_tests(unit_tests)
 
@@ -25,7 +26,8 @@ set(PYTHON_TESTS
   test_energy
   test_energy_budget
   test_vtk_views
-  test_figures)
+  test_figures
+  test_layouts)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
