@@ -28,6 +28,14 @@ namespace heat_layout = dryconv::layout::heat_contact_conduction;
 namespace {
 const int Y = 1;
 const double THETA_SPANS = 100.0;  // |theta| above this many G H stops the run
+
+// x rounded up to 3 significant digits, so that "%.3g" of it is not below x.
+double round_up(double x)
+{
+  if (!(x > 0.0) || !std::isfinite(x)) return x;
+  const double unit = std::pow(10.0, std::floor(std::log10(x)) - 2.0);
+  return std::ceil(x / unit) * unit;
+}
 }
 
 FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg) :
@@ -201,27 +209,72 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
   collect_contacts();
   prepare_work_columns();
 
-  // Each field's stages from the bound on its fastest mode (heat_conduction_law.h); one stage
-  // is explicit Euler in both methods.
-  const double rate = fastest_grain_rate();
+  const std::int64_t stages_max = schedule_fields(interval, fastest_grain_rate());
+  conduct(stages_max);
+  substeps_used_ = stages_max;
+}
+
+// The first update's stages, from the contacts of the setup: a field that would need more than
+// the cap stops the run here, before its first step, rather than at it.
+void FixHeatContactConduction::setup(int /*vflag*/)
+{
+  const bigint next = (update->ntimestep / every_ + 1) * every_;  // the first conduction step
+  if (next > update->laststep) return;  // none in this run (e.g. a `run 0`)
+  collect_contacts();
+  prepare_work_columns();
+  stage_counts((next - last_conduction_step_) * update->dt, fastest_grain_rate());
+  contacts_step_ = -1;  // leaves no trace: compute heat/fluxes collects its own, as before
+}
+
+// Each field's number of stages from the bound on its fastest mode (heat_conduction_law.h),
+// checked against the cap; one stage is explicit Euler in both methods.
+std::vector<std::int64_t> FixHeatContactConduction::stage_counts(double interval, double rate)
+{
+  std::vector<std::int64_t> counts(capacity_.size());
+  for (size_t k = 0; k < capacity_.size(); k++) {
+    const double stiffness = dryconv::conduction_stiffness(interval, rate / capacity_[k]);
+    counts[k] = chebyshev_ ? dryconv::chebyshev_stage_count(stiffness)
+                           : dryconv::conduction_substeps(interval, rate / capacity_[k]);
+    const std::int64_t cap =
+        chebyshev_ ? dryconv::MAX_CHEBYSHEV_STAGES : dryconv::MAX_EULER_SUBSTEPS;
+    if (counts[k] <= cap) continue;
+    // Every rank has the same rate (fastest_grain_rate reduces it): all stop together.
+    const double unit_stiffness = dryconv::conduction_stiffness(interval, rate);
+    const double smallest = chebyshev_ ? dryconv::smallest_chebyshev_capacity(unit_stiffness)
+                                       : dryconv::smallest_euler_capacity(unit_stiffness);
+    char msg[512];
+    std::snprintf(msg, sizeof(msg),
+                  "field %zu (capacity %g, which is tau with conductivity 1) needs %s%lld %s in "
+                  "the update at step %lld, above the cap of %lld; the smallest capacity that "
+                  "runs at this step and contact network is %.3g (the count grows as %s)",
+                  k + 1, capacity_[k], chebyshev_ ? "about " : "",
+                  static_cast<long long>(counts[k]),
+                  chebyshev_ ? "Chebyshev stages" : "Euler sub-steps",
+                  static_cast<long long>(update->ntimestep), static_cast<long long>(cap),
+                  round_up(smallest), chebyshev_ ? "1/sqrt(capacity)" : "1/capacity");
+    dryconv::fix_fail(error, this, msg);
+  }
+  return counts;
+}
+
+// The fields' schedules for an update over `interval`; returns the largest number of stages.
+std::int64_t FixHeatContactConduction::schedule_fields(double interval, double rate)
+{
+  const std::vector<std::int64_t> counts = stage_counts(interval, rate);
   schedule_.assign(capacity_.size(), FieldSchedule());
-  int stages_max = 1;
+  std::int64_t stages_max = 1;
   for (size_t k = 0; k < capacity_.size(); k++) {
     FieldSchedule &f = schedule_[k];
+    f.stages = counts[k];
     if (chebyshev_) {
-      const double stiffness = dryconv::conduction_stiffness(interval, rate / capacity_[k]);
-      f.cheb = dryconv::chebyshev_stages(stiffness);
-      f.stages = f.cheb.stages;
+      f.cheb = dryconv::chebyshev_stages_of(f.stages);
       f.chebyshev = f.stages > 1;
       f.chebyshev_scale = interval / capacity_[k];
-    } else {
-      f.stages = dryconv::conduction_substeps(interval, rate / capacity_[k]);
     }
     f.euler_step = interval / f.stages / capacity_[k];
     stages_max = std::max(stages_max, f.stages);
   }
-  conduct(stages_max);
-  substeps_used_ = stages_max;
+  return stages_max;
 }
 
 void FixHeatContactConduction::prepare_work_columns()
@@ -265,7 +318,7 @@ double FixHeatContactConduction::fastest_grain_rate()
 // single-field runs): the contact fluxes g (T_j - T_i), then the stage's update of theta_i with
 // sum_j flux / (c m_i).
 template <int N>
-void FixHeatContactConduction::conduction_substep(const int *fields, int stage)
+void FixHeatContactConduction::conduction_substep(const int *fields, std::int64_t stage)
 {
   const int nlocal = atom->nlocal;
   double *w[N], *f[N];  // flux_ is zero on entry and left zero
@@ -326,7 +379,7 @@ void FixHeatContactConduction::conduction_substep(const int *fields, int stage)
   }
 }
 
-void FixHeatContactConduction::conduct(int stages_max)
+void FixHeatContactConduction::conduct(std::int64_t stages_max)
 {
   const int nfields = static_cast<int>(capacity_.size());
   const int nlocal = atom->nlocal;
@@ -341,7 +394,7 @@ void FixHeatContactConduction::conduct(int stages_max)
   flux_.assign(static_cast<size_t>(std::min(nfields, 4)) * nlocal, 0.0);
   // Y_{j-2}; at stage 1 it is not read (previous = 0), only written
   previous_.resize(static_cast<size_t>(nfields) * nlocal);
-  for (int s = 0; s < stages_max; s++) {
+  for (std::int64_t s = 0; s < stages_max; s++) {
     int active = 0;
     while (active < nfields && schedule_[order[active]].stages > s) active++;
     comm_fields_.assign(order.begin(), order.begin() + active);

@@ -11,13 +11,15 @@
 // The grains start at theta = 0, i.e. T = G y, when the fix is created; moving by dy, a grain
 // keeps T, so its theta falls by G dy (advect()). The servo's affine rescaling of y (the cell
 // breathing by ~1e-3 H) is not a grain motion: theta is kept, T follows the rescaled profile.
-// Fields whose thermal
-// time is shorter than the step are updated in explicit stages on the contacts of the step, so
-// every tau is stable at the mechanical time step: damped Chebyshev stages (default; about
-// sqrt(1.5 dt 2 max r) of them) or Euler sub-steps (`method euler`; dt 2 max r of them), both
-// with every mode's factor in [0, 1] (heat_conduction_law.h). With `every N` the conduction is
-// applied every N steps over the N dt since the last one, on the contacts of that step (the
-// advection still every step); the compute heat/fluxes collects fresh contacts when it needs them.
+// Fields whose thermal time is shorter than the step are updated in explicit stages on the
+// contacts of the step, so every tau is stable at the mechanical time step: damped Chebyshev
+// stages (default; about sqrt(1.5 dt 2 max r) of them) or Euler sub-steps (`method euler`;
+// dt 2 max r of them), both with every mode's factor in [0, 1] (heat_conduction_law.h), at most
+// MAX_CHEBYSHEV_STAGES or MAX_EULER_SUBSTEPS of them: a field that needs more (a capacity too
+// small for the step) stops the run, in its setup when the first update already would, naming
+// the smallest capacity that runs. With `every N` the conduction is applied every N steps over
+// the N dt since the last one, on the contacts of that step (the advection still every step);
+// the compute heat/fluxes collects fresh contacts when it needs them.
 //
 // Global vector (its names in output_layouts.h): [k] for k = 1..n, the total heat
 // sum_i m_i C_k theta_i of field k (it changes by -G C_k P_y dt per step, so it is conserved
@@ -28,6 +30,7 @@
 #ifndef DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 #define DRYCONV_FIX_HEAT_CONTACT_CONDUCTION_H
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,6 +45,7 @@ class FixHeatContactConduction : public Fix {
   void post_create() override;
   int setmask() override;
   void init() override;
+  void setup(int vflag) override;
   void post_integrate() override;
   void post_force(int vflag) override;
   double compute_vector(int index) override;
@@ -73,15 +77,17 @@ class FixHeatContactConduction : public Fix {
   double fastest_grain_rate();
   // How one field is advanced over an update: its number of stages, and their coefficients.
   struct FieldSchedule {
-    int stages = 1;
+    std::int64_t stages = 1;
     bool chebyshev = false;  // false: `stages` Euler sub-steps
     dryconv::ChebyshevStages cheb;
     double euler_step = 0.0;  // interval / stages / capacity
     double chebyshev_scale = 0.0;  // interval / capacity
   };
-  void conduct(int stages_max);
+  std::vector<std::int64_t> stage_counts(double interval, double rate);
+  std::int64_t schedule_fields(double interval, double rate);
+  void conduct(std::int64_t stages_max);
   template <int N>
-  void conduction_substep(const int *fields, int stage);
+  void conduction_substep(const int *fields, std::int64_t stage);
 
   double gradient_;
   double conductivity_;
@@ -112,7 +118,7 @@ class FixHeatContactConduction : public Fix {
   std::vector<int> comm_fields_;         // the fields the next forward communication sends
   bigint contacts_step_;                 // the step whose contacts the list holds
   bigint last_conduction_step_;
-  int substeps_used_;
+  std::int64_t substeps_used_;
   double advected_per_capacity_;  // this rank's grains, cumulative
 };
 

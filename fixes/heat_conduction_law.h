@@ -4,6 +4,8 @@
 #define DRYCONV_HEAT_CONDUCTION_LAW_H
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace dryconv {
 
@@ -48,16 +50,34 @@ inline double conduction_stiffness(double dt, double max_rate)
   return 2.0 * dt * max_rate;
 }
 
+// Caps on the explicit stages of one update (one stage is a pass over the contacts and a
+// forward communication, about the cost of the pair's force loop). The cases' smallest tau,
+// 0.01, needs 35 Euler sub-steps or 8 Chebyshev stages; at the caps one step costs 10^3 - 10^4
+// times a step without heat, which is where a run stops being affordable (hours per 1000
+// steps of 5000 grains). Euler may go 10 times further because it is the check of the
+// Chebyshev stages on small tests; the Chebyshev cap reaches a stiffness of about 6.6e5
+// (tau ~ 5e-7 in a case), Euler's 1e4 (tau ~ 4e-5). Past a cap the fix stops the run.
+constexpr std::int64_t MAX_EULER_SUBSTEPS = 10000;
+constexpr std::int64_t MAX_CHEBYSHEV_STAGES = 1000;
+
+// ceil'ed count n >= 1 as an integer, saturated (a NaN too) at the largest int64: a count far
+// past the caps must not wrap to a small or negative one.
+inline std::int64_t saturated_count(double n)
+{
+  constexpr double LIMIT = 9.2e18;  // below 2^63
+  return n < LIMIT ? static_cast<std::int64_t>(n) : std::numeric_limits<std::int64_t>::max();
+}
+
 // Explicit Euler sub-steps for one update over dt (fix option `method euler`): the update
 // theta_i += dt_s sum_j g (T_j-T_i) / (c m_i) keeps every new temperature a convex combination
 // of old ones (no over-shoot: a discrete maximum principle) when dt_s max_i(r_i) <= 1. We take
 // half of that bound so that no mode oscillates either: lambda dt_s <= 1, so each mode's factor
 // 1 - dt_s lambda per sub-step stays in [0, 1] (at dt_s r = 1 two equal grains would swap
-// temperatures at every sub-step, forever). n = ceil(stiffness), at least 1.
-inline int conduction_substeps(double dt, double max_rate)
+// temperatures at every sub-step, forever). n = ceil(stiffness), at least 1, never wrapped.
+inline std::int64_t conduction_substeps(double dt, double max_rate)
 {
   const double n = std::ceil(conduction_stiffness(dt, max_rate));
-  return n < 1.0 ? 1 : static_cast<int>(n);
+  return n < 1.0 ? 1 : saturated_count(n);
 }
 
 // Damped Chebyshev stages (the default, fix option `method chebyshev`): s explicit stages whose
@@ -75,13 +95,13 @@ inline int conduction_substeps(double dt, double max_rate)
 // With s = 1 it is explicit Euler with factor 1 - z on [0, 1].
 struct ChebyshevStages {
   static constexpr double PEAK = 0.25;
-  int stages = 1;     // s
+  std::int64_t stages = 1;  // s
   double u = 0.0;     // w0 = cosh(u): T_j(w0) = cosh(j u)
   double w0 = 1.0, w1 = 1.0;
   double ts = 1.0;    // T_s(w0) = 2 / PEAK - 1
 };
 
-inline ChebyshevStages chebyshev_stages_of(int s)
+inline ChebyshevStages chebyshev_stages_of(std::int64_t s)
 {
   ChebyshevStages c;
   c.stages = s;
@@ -100,17 +120,42 @@ inline double chebyshev_interval(const ChebyshevStages &c)
   return (1.0 + c.w0) / c.w1;
 }
 
-// The fewest stages whose interval holds every mode: beta_s >= stiffness.
+// The fewest stages whose interval holds every mode, beta_s >= stiffness, searched up to
+// max_stages; past them (never a loop of more) the count is estimated from beta_s growing as
+// s^2: s = ceil(max_stages sqrt(stiffness / beta_max)) > max_stages, saturated.
+inline std::int64_t chebyshev_stage_count(double stiffness,
+                                          std::int64_t max_stages = MAX_CHEBYSHEV_STAGES)
+{
+  for (std::int64_t s = 1; s <= max_stages; s++)
+    if (chebyshev_interval(chebyshev_stages_of(s)) >= stiffness) return s;
+  const double beta_max = chebyshev_interval(chebyshev_stages_of(max_stages));
+  const std::int64_t s =
+      saturated_count(std::ceil(static_cast<double>(max_stages) * std::sqrt(stiffness / beta_max)));
+  return s > max_stages ? s : max_stages + 1;
+}
+
+// The stages of an update of `stiffness`, for counts within the cap (the fix checks first).
 inline ChebyshevStages chebyshev_stages(double stiffness)
 {
-  int s = 1;
-  ChebyshevStages c = chebyshev_stages_of(s);
-  while (chebyshev_interval(c) < stiffness) c = chebyshev_stages_of(++s);
-  return c;
+  return chebyshev_stages_of(chebyshev_stage_count(stiffness));
+}
+
+// The smallest capacity whose update fits within a cap: the stiffness of a field is
+// unit_stiffness / c (unit_stiffness: conduction_stiffness at c = 1), so Euler needs
+// c >= unit_stiffness / MAX_EULER_SUBSTEPS and Chebyshev c >= unit_stiffness / beta_MAX (the
+// counts grow as 1/c and 1/sqrt(c)).
+inline double smallest_euler_capacity(double unit_stiffness)
+{
+  return unit_stiffness / static_cast<double>(MAX_EULER_SUBSTEPS);
+}
+
+inline double smallest_chebyshev_capacity(double unit_stiffness)
+{
+  return unit_stiffness / chebyshev_interval(chebyshev_stages_of(MAX_CHEBYSHEV_STAGES));
 }
 
 // T_j(w0) for w0 = cosh(u) >= 1
-inline double chebyshev_at_w0(const ChebyshevStages &c, int j)
+inline double chebyshev_at_w0(const ChebyshevStages &c, std::int64_t j)
 {
   return std::cosh(j * c.u);
 }
@@ -128,7 +173,7 @@ struct ChebyshevStage {
   double keep, previous, flux;  // Y_j = keep Y_{j-1} + previous Y_{j-2} + flux dt F(Y_{j-1})
 };
 
-inline ChebyshevStage chebyshev_stage(const ChebyshevStages &c, int j)
+inline ChebyshevStage chebyshev_stage(const ChebyshevStages &c, std::int64_t j)
 {
   if (j == 1) return {1.0, 0.0, c.w1 / c.w0};
   const double tj = chebyshev_at_w0(c, j);

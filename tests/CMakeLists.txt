@@ -27,7 +27,8 @@ set(PYTHON_TESTS
   test_energy_budget
   test_vtk_views
   test_figures
-  test_layouts)
+  test_layouts
+  test_heat_guards)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

@@ -1,6 +1,8 @@
 // Contact conduction formulas against closed forms.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -98,4 +100,55 @@ TEST(HeatConductionLaw, ChebyshevDampsTheFastModes)
 TEST(HeatConductionLaw, TwoGrainRateIsTheSumOfBothCapacities)
 {
   EXPECT_DOUBLE_EQ(dryconv::two_grain_relaxation_rate(0.2, 2.0, 1.0, 0.5), 0.2 * (0.5 + 1.0));
+}
+
+// Issue 13, defect 5: counts past INT_MAX wrapped (an Euler update then took one wrong step)
+// and the Chebyshev search looped for ever. Counts are 64-bit, saturated, and never searched
+// past the cap.
+TEST(HeatConductionLaw, SubstepCountsDoNotWrapAtExtremeStiffness)
+{
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, 2e9), 4000000000LL);  // above INT_MAX, exact
+  const std::int64_t most = std::numeric_limits<std::int64_t>::max();
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, 1e30), most);
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, HUGE_VAL), most);
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, std::nan("")), most);  // past any cap
+  EXPECT_GT(dryconv::conduction_substeps(1.0, 1e30), dryconv::MAX_EULER_SUBSTEPS);
+}
+
+TEST(HeatConductionLaw, ChebyshevStageCountsEndAtExtremeStiffness)
+{
+  const std::int64_t cap = dryconv::MAX_CHEBYSHEV_STAGES;
+  for (double stiffness : {1e30, 1e300, HUGE_VAL}) {
+    const std::int64_t s = dryconv::chebyshev_stage_count(stiffness);
+    EXPECT_GT(s, cap);
+    EXPECT_GT(s, 0);
+  }
+  // just past the cap's interval: one more than the cap at least
+  const double beta_cap = dryconv::chebyshev_interval(dryconv::chebyshev_stages_of(cap));
+  EXPECT_EQ(dryconv::chebyshev_stage_count(beta_cap), cap);
+  EXPECT_GT(dryconv::chebyshev_stage_count(beta_cap * (1.0 + 1e-9)), cap);
+  // the estimate past the cap (beta_s ~ s^2) is within 1 % of the count a longer search finds
+  const double stiffness = 16.0 * beta_cap;
+  const std::int64_t searched = dryconv::chebyshev_stage_count(stiffness, 10 * cap);
+  const std::int64_t estimated = dryconv::chebyshev_stage_count(stiffness);
+  EXPECT_LE(searched, 10 * cap);
+  EXPECT_NEAR(static_cast<double>(estimated), static_cast<double>(searched), 0.01 * searched);
+  // within the cap, the count is that of the stages
+  EXPECT_EQ(dryconv::chebyshev_stage_count(35.0), dryconv::chebyshev_stages(35.0).stages);
+}
+
+TEST(HeatConductionLaw, SmallestCapacityRunsWithinTheCap)
+{
+  // a field's stiffness is unit_stiffness / c: at the smallest capacity the count is the cap
+  const double dt = 0.5, unit_rate = 3.3e-3, unit_stiffness = 2.0 * dt * unit_rate;
+  const double euler = dryconv::smallest_euler_capacity(unit_stiffness);
+  EXPECT_LE(dryconv::conduction_substeps(dt, unit_rate / (euler * (1.0 + 1e-12))),
+            dryconv::MAX_EULER_SUBSTEPS);
+  EXPECT_GT(dryconv::conduction_substeps(dt, unit_rate / (0.99 * euler)),
+            dryconv::MAX_EULER_SUBSTEPS);
+  const double cheb = dryconv::smallest_chebyshev_capacity(unit_stiffness);
+  EXPECT_LE(dryconv::chebyshev_stage_count(unit_stiffness / (cheb * (1.0 + 1e-12))),
+            dryconv::MAX_CHEBYSHEV_STAGES);
+  EXPECT_GT(dryconv::chebyshev_stage_count(unit_stiffness / (0.99 * cheb)),
+            dryconv::MAX_CHEBYSHEV_STAGES);
 }
