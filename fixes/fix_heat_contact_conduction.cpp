@@ -220,10 +220,26 @@ void FixHeatContactConduction::setup(int /*vflag*/)
 {
   const bigint next = (update->ntimestep / every_ + 1) * every_;  // the first conduction step
   if (next > update->laststep) return;  // none in this run (e.g. a `run 0`)
+  // The check needs this network's contacts, but the fix's list stays as it was: compute
+  // heat/fluxes may read it at this step (a continued run: the last step's list, in the order of
+  // the neighbour list before this setup rebuilt it).
+  std::vector<int> kept_i, kept_j;
+  std::vector<double> kept_g, kept_dy;
+  kept_i.swap(contact_i_);
+  kept_j.swap(contact_j_);
+  kept_g.swap(contact_g_);
+  kept_dy.swap(contact_dy_);
+  const size_t kept_owned_pairs = owned_pairs_;
+  const bigint kept_step = contacts_step_;
   collect_contacts();
   prepare_work_columns();
   stage_counts((next - last_conduction_step_) * update->dt, fastest_grain_rate());
-  contacts_step_ = -1;  // leaves no trace: compute heat/fluxes collects its own, as before
+  contact_i_.swap(kept_i);
+  contact_j_.swap(kept_j);
+  contact_g_.swap(kept_g);
+  contact_dy_.swap(kept_dy);
+  owned_pairs_ = kept_owned_pairs;
+  contacts_step_ = kept_step;
 }
 
 // Each field's number of stages from the bound on its fastest mode (heat_conduction_law.h),
