@@ -7,7 +7,8 @@ add_executable(unit_tests cpp/test_servo_law.cpp cpp/test_input_parsing.cpp
   cpp/test_energy_budget_law.cpp cpp/test_hertz_contact.cpp
   cpp/test_output_layouts.cpp)
 target_link_libraries(unit_tests PRIVATE dryconv_fixes GTest::gtest_main)
-gtest_discover_tests(unit_tests)
+# "unit." prefix: `ctest -R unit` runs them all, apart from the python.* tests.
+gtest_discover_tests(unit_tests TEST_PREFIX "unit.")
 
 # Tests that run the driver on small inputs, one CTest test per pytest file so that CTest can
 # run them in parallel. They find the driver through DRYCONV_DRIVER.
