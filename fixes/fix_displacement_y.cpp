@@ -8,8 +8,10 @@
 
 #include "displacement_law.h"
 #include "input_parsing.h"
+#include "output_layouts.h"
 
 using namespace LAMMPS_NS;
+using namespace dryconv::layout::displacement_y;
 
 namespace {
 const int Y = 1;

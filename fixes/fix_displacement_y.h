@@ -13,7 +13,8 @@
 // with a fix of the same ID and style defined after read_restart, continues from them (from a
 // restart without this fix's data, and for grains created later, dy starts at 0).
 //
-// Global vector (f_ID[1..], mass-weighted over the group unless said):
+// Global vector (f_ID[1..], names in output_layouts.h; mass-weighted over the group unless
+// said):
 //   1 dy_mean           <dy>
 //   2 dy2_mean          <dy^2>
 //   3 dy_variance       <dy^2> - <dy>^2
@@ -34,21 +35,6 @@ namespace LAMMPS_NS {
 
 class FixDisplacementY : public Fix {
  public:
-  // The global vector, in order; names[] are its entries' names.
-  enum Output {
-    OUT_MEAN,
-    OUT_MEAN_SQUARE,
-    OUT_VARIANCE,
-    OUT_MEAN_SQUARE_NUMBER,
-    OUT_COVARIANCE_VY,
-    OUT_EQ3_PER_TAU,
-    OUT_COUNT
-  };
-  static constexpr const char *names[] = {"dy_mean",          "dy2_mean",
-                                          "dy_variance",      "dy2_mean_number",
-                                          "dy_vy_covariance", "q_eq3_per_tau"};
-  static_assert(sizeof(names) / sizeof(names[0]) == OUT_COUNT, "one name per output");
-
   FixDisplacementY(class LAMMPS *lmp, int narg, char **arg);
   ~FixDisplacementY() override;
   int setmask() override;

@@ -4,9 +4,11 @@ include(GoogleTest)
 # C++ unit tests of the pure formulas behind our fixes (no simulation needed).
 add_executable(unit_tests cpp/test_servo_law.cpp cpp/test_input_parsing.cpp
   cpp/test_contact_torque_law.cpp cpp/test_heat_conduction_law.cpp cpp/test_heat_flux_law.cpp
-  cpp/test_energy_budget_law.cpp cpp/test_displacement_law.cpp)
+  cpp/test_energy_budget_law.cpp cpp/test_displacement_law.cpp cpp/test_hertz_contact.cpp
+  cpp/test_output_layouts.cpp)
 target_link_libraries(unit_tests PRIVATE dryconv_fixes GTest::gtest_main)
-gtest_discover_tests(unit_tests)
+# "unit." prefix: `ctest -R unit` runs them all, apart from the python.* tests.
+gtest_discover_tests(unit_tests TEST_PREFIX "unit.")
 
 # Tests that run the driver on small inputs, one CTest test per pytest file so that CTest can
 # run them in parallel. They find the driver through DRYCONV_DRIVER and the package dryconv
@@ -33,7 +35,9 @@ set(PYTHON_TESTS
   test_package
   test_regression
   test_accuracy_report
-  test_naming)
+  test_naming
+  test_layouts
+  test_heat_guards)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
