@@ -121,15 +121,6 @@ class TrapezoidIntegral {
   double banked_ = 0.0, sum_ = 0.0, first_half_ = 0.0, last_half_ = 0.0;
 };
 
-// Relative closure of a budget: (W_in - Delta E_stored - D) / |W_in| (0 when W_in = 0 and the
-// rest vanishes too).
-inline double relative_closure(double work_in, double stored_change, double dissipated)
-{
-  const double residual = work_in - stored_change - dissipated;
-  if (work_in == 0.0) return residual == 0.0 ? 0.0 : HUGE_VAL;
-  return residual / std::fabs(work_in);
-}
-
 }  // namespace dryconv
 
 #endif

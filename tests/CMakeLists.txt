@@ -37,7 +37,8 @@ set(PYTHON_TESTS
   test_accuracy_report
   test_naming
   test_layouts
-  test_heat_guards)
+  test_heat_guards
+  test_energy_closure)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

@@ -36,9 +36,11 @@ def part_closure(budget):
     """The largest |residual| over the part, relative to the work W_in done over the whole part
     (early rows, with little work done, would otherwise weigh the part's start: a restarted
     part's first steps leave ~1e-3 of residual, 1e-5 of a part's work), and the last row's
-    terms."""
+    terms. Without work, any residual is infinitely off."""
     w_in = abs(float(budget["W_in"][-1]))
-    worst = float(np.max(np.abs(budget["residual"]))) / w_in if w_in > 0.0 else 0.0
+    residual = float(np.max(np.abs(budget["residual"])))
+    # no work at all: the budget closes only if nothing was booked either
+    worst = residual / w_in if w_in > 0.0 else (0.0 if residual == 0.0 else float("inf"))
     last = {name: float(budget[name][-1]) for name in COLUMNS}
     return {"closure": worst, "force_err": float(np.max(budget["force_err"])),
             "spring_err": float(np.max(budget["spring_err"])), "last": last,

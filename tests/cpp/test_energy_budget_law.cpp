@@ -163,11 +163,3 @@ TEST(EnergyBudgetLaw, TrapezoidIsExactForLinearPowerAndChainsRuns)
   for (int k = 101; k <= 200; k++) w.add(a + b * k * dt, dt);
   EXPECT_NEAR(w.value(), a * 2 * t + 0.5 * b * 4 * t * t, 1e-12);
 }
-
-TEST(EnergyBudgetLaw, RelativeClosure)
-{
-  EXPECT_DOUBLE_EQ(dryconv::relative_closure(10.0, 3.0, 6.0), 0.1);
-  EXPECT_DOUBLE_EQ(dryconv::relative_closure(-10.0, -3.0, -6.0), -0.1);
-  EXPECT_EQ(dryconv::relative_closure(0.0, 0.0, 0.0), 0.0);
-  EXPECT_TRUE(std::isinf(dryconv::relative_closure(0.0, 1.0, 0.0)));
-}
