@@ -431,8 +431,8 @@ void FixHeatContactConduction::conduct(std::int64_t stages_max)
   }
 
   // A grain that barely conducts keeps theta = -G (its displacement along y, unwrapped),
-  // which self-diffusion takes beyond G H in a long run (docs/physics.md); only a blown-up run
-  // gets to THETA_SPANS cell heights.
+  // which self-diffusion takes beyond G H in a long run (docs/reliability.md); only a blown-up
+  // run gets to THETA_SPANS cell heights.
   const double bound =
       gradient_ != 0.0 ? THETA_SPANS * std::fabs(gradient_) * domain->yprd : HUGE_VAL;
   for (int k = 0; k < nfields; k++) {
