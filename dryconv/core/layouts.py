@@ -13,6 +13,41 @@ HEAT_FLUXES_AFTER = ("std_vy",)
 # (fixes/fix_heat_contact_conduction.h).
 HEAT_PER_FIELD = ("heat",)
 HEAT_AFTER = ("max_stages", "advected_per_capacity")
+# f_ID[1..6] of fix displacement/y, in order (fixes/fix_displacement_y.h, names[]).
+DISPLACEMENT_Y = ("dy_mean", "dy2_mean", "dy_variance", "dy2_mean_number", "dy_vy_covariance",
+                  "q_eq3_per_tau")
+
+
+def tau_tag(tau):
+    """A thermal number as a part of a column name that numpy.genfromtxt(names=True) keeps
+    as it is (letters, digits, '_'): 0.01 -> 0p01, 1e+05 -> 1e05, 1e-05 -> 1em05."""
+    return f"{tau:g}".replace(".", "p").replace("e+", "e").replace("-", "m")
+
+
+def per_tau_name(name, tau):
+    """The column of output `name` of the field of thermal number tau: q_conv_tau100."""
+    return f"{name}_tau{tau_tag(tau)}"
+
+
+def flux_table_names(taus):
+    """fluxes.dat (and the first columns of transients.dat): step, strain, then for each tau
+    the heat/fluxes outputs of that field, then the rest."""
+    names = ["step", "strain"]
+    for tau in taus:
+        names += [per_tau_name(name, tau) for name in HEAT_FLUXES_PER_FIELD]
+    return names + list(HEAT_FLUXES_AFTER)
+
+
+def transient_table_names(taus):
+    """transients.dat: the flux table's columns, then fix displacement/y's outputs."""
+    return flux_table_names(taus) + list(DISPLACEMENT_Y)
+
+
+def budget_table_names(taus):
+    """budget.dat: part, step, the total heat of each field, the heat per unit capacity that
+    advection added in this part."""
+    return (["part", "step"] + [per_tau_name("heat", tau) for tau in taus]
+            + ["advected_per_capacity"])
 
 
 def per_field_index(per_field, after, fields, name, field=None):
@@ -29,6 +64,10 @@ def heat_fluxes_index(fields, name, field=None):
 
 def heat_index(fields, name, field=None):
     return per_field_index(HEAT_PER_FIELD, HEAT_AFTER, fields, name, field)
+
+
+def displacement_index(name):
+    return DISPLACEMENT_Y.index(name) + 1
 
 
 def energy_budget_index(name):

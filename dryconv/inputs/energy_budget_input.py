@@ -6,11 +6,12 @@ from dryconv.core.layouts import ENERGY_BUDGET
 def template_lines(fix_id, every, part, shear_rate_variable="${shear_rate}"):
     """The fix (it must come before the first run of the process chain, since it adds slots to
     the contact history) and its print, a row of every output per `every` steps into
-    energy_budget.<part>.dat."""
+    energy_budget.<part>.dat, whose first line names the columns (step, then ENERGY_BUDGET)."""
     values = " ".join(f"${{eb_{k + 1}}}" for k in range(len(ENERGY_BUDGET)))
     variables = "".join(f"variable        eb_{k + 1} equal f_{fix_id}[{k + 1}]\n"
                         for k in range(len(ENERGY_BUDGET)))
     fix = f"fix             {fix_id} all energy/budget shear_rate {shear_rate_variable}\n"
     printer = (variables + f"fix             {fix_id}_print all print {every} "
-               f"\"${{step}} {values}\" file energy_budget.{part}.dat screen no\n")
+               f"\"${{step}} {values}\" file energy_budget.{part}.dat screen no "
+               f"title \"# step {' '.join(ENERGY_BUDGET)}\"\n")
     return fix, printer

@@ -73,20 +73,31 @@ def theta_columns(case):
 
 
 def heat_block(case):
-    """heat.in with its rows filled in: they depend on the number of thermal numbers."""
+    """heat.in with its rows and titles filled in: they depend on the number of thermal numbers.
+    A title is the table's column names after a '#' (dryconv/core/layouts.py), the first line of
+    its file: numpy.genfromtxt(names=True) reads it, and the runner's join keeps it once."""
     n = len(case.tau)
     count = len(layouts.HEAT_FLUXES_PER_FIELD) * n + len(layouts.HEAT_FLUXES_AFTER)
     flux_vars = "".join(f"variable        flux_{k} equal c_fluxes[{k}]\n"
                         for k in range(1, count + 1))
     row = "${step} ${strain} " + " ".join(f"${{flux_{k}}}" for k in range(1, count + 1))
+    disp_vars = "".join(f"variable        {name} equal "
+                        f"f_displacement[{layouts.displacement_index(name)}]\n"
+                        for name in layouts.DISPLACEMENT_Y)
+    transient_row = row + " " + " ".join(f"${{{name}}}" for name in layouts.DISPLACEMENT_Y)
     budget_vars = "".join(f"variable        heat_{k + 1} equal "
                           f"f_heat[{layouts.heat_index(n, 'heat', k)}]\n" for k in range(n))
     budget_vars += ("variable        advected equal "
                     f"f_heat[{layouts.heat_index(n, 'advected_per_capacity')}]\n")
     budget_row = " ".join(f"${{heat_{k}}}" for k in range(1, n + 1)) + " ${advected}"
+    title = lambda names: "# " + " ".join(names)  # noqa: E731
     return (template("heat.in").replace("@FLUX_VARIABLES@\n", flux_vars)
-            .replace("@FLUX_ROW@", row).replace("@BUDGET_VARIABLES@\n", budget_vars)
-            .replace("@BUDGET_ROW@", budget_row))
+            .replace("@DISPLACEMENT_VARIABLES@\n", disp_vars)
+            .replace("@FLUX_ROW@", row).replace("@TRANSIENT_ROW@", transient_row)
+            .replace("@BUDGET_VARIABLES@\n", budget_vars).replace("@BUDGET_ROW@", budget_row)
+            .replace("@FLUX_TITLE@", title(layouts.flux_table_names(case.tau)))
+            .replace("@TRANSIENT_TITLE@", title(layouts.transient_table_names(case.tau)))
+            .replace("@BUDGET_TITLE@", title(layouts.budget_table_names(case.tau))))
 
 
 def prepare_input(case, opts, sched, warmup, grain_volume):

@@ -17,18 +17,19 @@ import re
 import numpy as np
 
 from dryconv.core.layouts import ENERGY_BUDGET as COLUMNS
+from dryconv.read.tables import columns
 
 TOLERANCE = 1e-3
 FORCE_TOL = 1e-10
 
 
 def read_budget(path):
-    """One file of `fix print` rows: dict column -> array, with 'step'."""
-    rows = np.loadtxt(path, comments="#", ndmin=2)
-    if rows.shape[1] != len(COLUMNS) + 1:
-        raise ValueError(f"{path}: {rows.shape[1]} columns, expected {len(COLUMNS) + 1}")
-    out = {"step": rows[:, 0]}
-    out.update({name: rows[:, k + 1] for k, name in enumerate(COLUMNS)})
+    """One file of `fix print` rows: dict column -> array, with 'step' (by the names on its
+    first line; by position for files written before schema 3)."""
+    out = columns(path, ("step",) + COLUMNS)
+    missing = [name for name in ("step",) + COLUMNS if name not in out]
+    if missing:
+        raise ValueError(f"{path}: no column(s) {', '.join(missing)}")
     return out
 
 

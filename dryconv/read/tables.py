@@ -1,6 +1,11 @@
 """Readers of the tables a case writes, as named columns: timeseries.dat (fix print of the
 shear template), profile.dat (fix ave/spatial), fluxes.dat and transients.dat (fix print of
-compute heat/fluxes)."""
+compute heat/fluxes and fix displacement/y), budget.dat, and the TSV copies.
+
+Since schema 3 (dryconv/core/schema.py) a table's first line is '# ' and its column names,
+and the readers look columns up by those names. Tables written before have LIGGGHTS's default
+first line ('# Fix print output for fix ...') and are read by position with the LEGACY layouts
+below; nothing else is accepted, so a table whose columns do not match its names is an error."""
 
 import os
 
@@ -8,20 +13,51 @@ import numpy as np
 
 from dryconv.core import layouts
 
-SERIES_COLUMNS = ("step", "strain", "height", "nu", "sigma_yy", "sigma_xy", "mu", "z",
-                  "ke_fluct")
+# The positional layouts of tables written before schema 3 (no names line).
+LEGACY_SERIES = ("step", "strain", "height", "nu", "sigma_yy", "sigma_xy", "mu", "z",
+                 "ke_fluct")
+SERIES_COLUMNS = LEGACY_SERIES   # the columns every timeseries.dat holds, in this order
+LEGACY_TITLE = "# Fix print output for fix"
+
+
+def header_names(path):
+    """The column names of a table from its first line ('# name name ...'), or None for a table
+    written before schema 3 (LIGGGHTS's default title, or no '#' line)."""
+    with open(path) as f:
+        first = f.readline()
+    if not first.startswith("#") or first.startswith(LEGACY_TITLE):
+        return None
+    return first[1:].split()
+
+
+def read_table(path, legacy=None):
+    """(names, rows as a 2-D array) of a table; `legacy`: the names of a table written before
+    schema 3, when the file has no names line."""
+    names = header_names(path)
+    if names is None:
+        if legacy is None:
+            raise ValueError(f"{path}: no column names on its first line")
+        names = list(legacy)
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    if data.size and data.shape[1] != len(names):
+        raise ValueError(f"{path}: {len(names)} column names, {data.shape[1]} columns")
+    return names, data.reshape(-1, len(names))
+
+
+def columns(path, legacy=None):
+    """A table as a dict of columns by name."""
+    names, data = read_table(path, legacy)
+    return {name: data[:, k] for k, name in enumerate(names)}
 
 
 def read_timeseries(path):
     """timeseries.dat written by fix print, as a dict of columns."""
-    data = np.loadtxt(path, comments="#", ndmin=2)
-    if data.shape[1] != len(SERIES_COLUMNS):
-        raise ValueError(f"{path}: expected {len(SERIES_COLUMNS)} columns, got {data.shape[1]}")
-    return {name: data[:, k] for k, name in enumerate(SERIES_COLUMNS)}
+    return columns(path, LEGACY_SERIES)
 
 
 def read_profiles(path):
-    """profile.dat written by fix ave/spatial: list of (step, bin centres, vx)."""
+    """profile.dat written by fix ave/spatial (its own block format: a 'step bins' line, then
+    'bin y count vx' lines): list of (step, bin centres, vx)."""
     profiles = []
     with open(path) as f:
         lines = [line for line in f if not line.startswith("#")]
@@ -35,30 +71,31 @@ def read_profiles(path):
 
 
 PER_FIELD = layouts.HEAT_FLUXES_PER_FIELD
-
-
-def flux_column_names(taus):
-    """step, strain, then for each tau the heat/fluxes outputs of that field, then the rest."""
-    names = ["step", "strain"]
-    for tau in taus:
-        names += [f"{name}[tau={tau:g}]" for name in PER_FIELD]
-    return names + list(layouts.HEAT_FLUXES_AFTER)
+flux_column_names = layouts.flux_table_names
 
 
 def read_flux_table(case_dir, taus, filename):
-    """A fix print output of the flux compute (fluxes.dat, transients.dat): names and rows."""
-    data = np.loadtxt(os.path.join(case_dir, filename), comments="#", ndmin=2)
-    names = flux_column_names(taus)
-    if data.shape[1] != len(names):
-        raise ValueError(f"{filename}: expected {len(names)} columns, got {data.shape[1]}")
+    """A fix print output of the flux compute (fluxes.dat, transients.dat): names and rows,
+    the first columns those of flux_column_names(taus) in that order (the readers of the
+    studies index them so); transients.dat of schema 3 has fix displacement/y's after them."""
+    names, data = read_table(os.path.join(case_dir, filename), flux_column_names(taus))
+    expected = flux_column_names(taus)
+    if names[:len(expected)] != expected:
+        raise ValueError(f"{filename}: columns {names[:len(expected)]}, expected {expected}")
     return names, data
 
 
 def read_fluxes(case_dir, taus):
-    """fluxes.dat: a row every 0.1 strain, the snapshots that are averaged."""
+    """fluxes.dat: a row every flux interval (0.1 strain), the snapshots that are averaged."""
     return read_flux_table(case_dir, taus, "fluxes.dat")
 
 
 def read_transients(case_dir, taus):
-    """transients.dat: a row every transient interval, for Fig. 3."""
+    """transients.dat: a row every transient interval (0.01 strain), for Fig. 3, the best
+    averages and the self-diffusion."""
     return read_flux_table(case_dir, taus, "transients.dat")
+
+
+def read_budget(case_dir, taus):
+    """budget.dat: part, step, the heat of each field, the heat advected per unit capacity."""
+    return columns(os.path.join(case_dir, "budget.dat"), layouts.budget_table_names(taus))

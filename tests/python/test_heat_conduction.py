@@ -271,14 +271,15 @@ def test_a_case_with_thermal_numbers_writes_fluxes_and_their_averages(tmp_path):
     assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 100", "--torques=none",
                           "--cases-dir", str(tmp_path), "--name", "heat"]) == 0
     case = tmp_path / "heat"
-    header = (case / "fluxes.tsv").read_text().splitlines()[0].split("\t")
-    assert header[:3] == ["step", "strain", "q_cond[tau=1]"] and header[-1] == "std_vy"
-    table = np.loadtxt(case / "fluxes.tsv", skiprows=2, ndmin=2)
+    header = (case / "fluxes.tsv").read_text().splitlines()[0][2:].split("\t")
+    assert header[:3] == ["step", "strain", "q_cond_tau1"] and header[-1] == "std_vy"
+    table = np.loadtxt(case / "fluxes.tsv", ndmin=2)          # '#' lines: names and units
     assert table.shape[1] == len(header) and len(table) >= 9   # a row every 0.1 strain
     heat = json.loads((case / "summary.json").read_text())["heat"]
     assert [h["tau"] for h in heat] == taus
     for h in heat:
-        for key in ("q_cond", "q_conv", "q_conv_eq3", "Nu", "std_theta"):
+        for key in ("q_cond", "q_conv", "q_conv_eq3", "Nu", "std_theta", "q_cond_transients",
+                    "q_conv_eq3_transients", "Nu_transients"):
             assert math.isfinite(h[key]) and math.isfinite(h[key + "_err"])
         assert 0.0 < h["q_cond"] < 1.0            # bounded by the continuous solid's q_s
     # the VTK grains carry the fields
