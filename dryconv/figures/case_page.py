@@ -11,8 +11,9 @@ for every finished case under --cases-dir (default cases/). The page holds:
   heat (a case with thermal numbers): the transients (transients.dat every 0.01 strain, or
       fluxes.dat every 0.1 strain in older cases) of q_conv (Eq. 1, log scale: dotted where
       negative) and of q_cond against the strain, one colour per tau; and the averages against
-      tau as in Fig. 2: q_cond open, q_conv (Eq. 1) filled, q_conv of Eq. (3) a line, with
-      error bars, and q_conv / (q_conv + q_cond).
+      tau as in Fig. 2: the best estimates (q_cond open, q_conv of Eq. (3) filled, both
+      averaged over the transients), q_conv of Eq. (1) on the snapshots as crosses on a
+      dashed line, with error bars, and q_conv / (q_conv + q_cond) of the best estimates.
 A page newer than its case's files and these scripts is skipped; --force redraws it. The case
 runner calls draw_case_page(case_dir) at the end of a run.
 """
@@ -30,6 +31,7 @@ import numpy as np  # noqa: E402
 from dryconv.core.paths import CASES  # noqa: E402
 from dryconv.core.schema import heat_start_strain  # noqa: E402
 from dryconv.figures import fig3_transients as f3  # noqa: E402
+from dryconv.figures.fig2_fluxes import best_of  # noqa: E402
 from dryconv.read import tables  # noqa: E402
 from dryconv.read.cases import case_folders  # noqa: E402
 
@@ -110,19 +112,23 @@ def transients_panels(ax_conv, ax_cond, case):
 def averages_panels(ax_flux, ax_ratio, heat):
     heat = sorted(heat, key=lambda h: h["tau"])
     tau = np.array([h["tau"] for h in heat])
+    cond, cond_err, conv, conv_err, transients = best_of(heat)
+    source = "transients" if transients else "snapshots"
 
     def get(key):
         return np.array([h[key] for h in heat])
 
-    ax_flux.errorbar(tau, get("q_cond"), yerr=get("q_cond_err"), ls="none", marker="o",
-                     mfc="white", color="C0", capsize=2, label="q_cond")
-    ax_flux.errorbar(tau, get("q_conv"), yerr=get("q_conv_err"), ls="none", marker="o",
-                     color="C3", capsize=2, label="q_conv (Eq. 1)")
-    eq3 = get("q_conv_eq3")
-    ax_flux.plot(tau[eq3 > 0], eq3[eq3 > 0], "-", color="C3", lw=1, label="q_conv (Eq. 3)")
-    negative = get("q_conv") <= 0
+    ax_flux.errorbar(tau, cond, yerr=cond_err, ls="none", marker="o", mfc="white", color="C0",
+                     capsize=2, label=f"q_cond ({source})")
+    ax_flux.errorbar(tau, conv, yerr=conv_err, ls="none", marker="o", color="C3", capsize=2,
+                     label=f"q_conv, Eq. (3) ({source}): best")
+    eq1 = get("q_conv")
+    ax_flux.errorbar(tau[eq1 > 0], eq1[eq1 > 0], yerr=get("q_conv_err")[eq1 > 0], ls="--",
+                     lw=0.7, marker="x", color="C3", alpha=0.6, capsize=1.5,
+                     label="q_conv, Eq. (1) (snapshots, paper's protocol)")
+    negative = conv <= 0
     if negative.any():   # a log axis drops them: say so
-        ax_flux.plot(tau[negative], np.abs(get("q_conv"))[negative], "x", color="C3",
+        ax_flux.plot(tau[negative], np.abs(conv)[negative], "+", color="C3",
                      label="|q_conv| where q_conv <= 0")
     ax_flux.plot(tau, 0.1 * np.ones_like(tau), "k--", lw=0.7, label="paper: 0.1 q_s")
     ax_flux.plot(tau, 1e-2 * tau, "k:", lw=0.7, label="paper: 1e-2 q_s tau")
@@ -133,20 +139,20 @@ def averages_panels(ax_flux, ax_ratio, heat):
     ax_flux.legend(fontsize=7, framealpha=0.85)
     ax_flux.grid(alpha=0.25)
 
-    q_conv, q_cond = get("q_conv"), get("q_cond")
-    total = q_conv + q_cond
-    ratio_err = np.hypot(get("q_conv_err") * q_cond, get("q_cond_err") * q_conv) / total**2
-    ax_ratio.errorbar(tau, q_conv / total, yerr=ratio_err, marker="o", color="C3", capsize=2)
+    total = conv + cond
+    ratio_err = np.hypot(conv_err * cond, cond_err * conv) / total**2
+    ax_ratio.errorbar(tau, conv / total, yerr=ratio_err, marker="o", color="C3", capsize=2)
     ax_ratio.set_xscale("log")
     ax_ratio.set_ylim(-0.05, 1.12)
     ax_ratio.set_xlabel("thermal number tau")
     ax_ratio.set_ylabel("q_conv / q_tot")
     ax_ratio.grid(alpha=0.25)
-    for h in heat:   # how many snapshots each average holds, along the top
-        ax_ratio.text(h["tau"], 0.98, f"{h['snapshots']}", ha="center", va="top",
+    count = "rows_transients" if transients else "snapshots"
+    for h in heat:   # how many rows each average holds, along the top
+        ax_ratio.text(h["tau"], 0.98, f"{h[count]}", ha="center", va="top",
                       transform=ax_ratio.get_xaxis_transform(), fontsize=7, color="0.4")
-    ax_ratio.set_title("q_conv / (q_conv + q_cond); grey numbers: snapshots averaged",
-                       fontsize=9)
+    ax_ratio.set_title(f"q_conv / (q_conv + q_cond), Eq. (3) on the {source}; grey numbers: "
+                       f"{source.replace('transients', 'rows')} averaged", fontsize=9)
 
 
 def strain_text(p):

@@ -7,7 +7,8 @@ started (params.json "start_strain"):
   left axis (log):     q_conv (Eq. 1; Eq. 3 as the thin light line) and q_cond in units of
                        q_s = k_s gradT, STD(T~) in gradT d; q_conv < 0 is drawn as -q_conv,
                        dotted; the dashed line is the average q_conv of summary.json over its
-                       window;
+                       window (the best estimate, Eq. (3) on the transients; Eq. (1) on the
+                       snapshots for cases without);
   right axis (linear): STD(v~_y) in d/t_i, the filled grey curve.
 The rows come from transients.dat (every 0.01 strain). Cases run before it existed have only
 fluxes.dat/fluxes.tsv (every 0.1 strain): they are drawn from those, and the title says so.
@@ -34,6 +35,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from PIL import Image  # noqa: E402  (matplotlib's own PNG dependency)
 
+from dryconv.core.layouts import per_tau_name  # noqa: E402
 from dryconv.core.paths import CASES, FIGURES  # noqa: E402
 from dryconv.core.schema import heat_start_strain  # noqa: E402
 from dryconv.figures.staleness import newer_than  # noqa: E402
@@ -82,7 +84,13 @@ def load(case_dir):
 
 
 def field(case, name, tau):
-    return case["col"][f"{name}[tau={tau:g}]"]
+    return case["col"][per_tau_name(name, tau)]
+
+
+def short_name(summary, taus):
+    """A case in a few words for a title: I, N, seed and its tau (first-last x count)."""
+    tau = (f"{taus[0]:g}" if len(taus) == 1 else f"{min(taus):g}-{max(taus):g} x{len(taus)}")
+    return (f"I{summary['I']:g} N{summary['N']} seed{summary.get('seed', 1)} tau {tau}")
 
 
 def heat_entry(case, tau):
@@ -201,10 +209,13 @@ def draw_panel(ax, case, tau, letter):
     ax.plot(x, std_theta, "-", color=COLORS["std_theta"], lw=1.2,
             label=r"STD($\tilde T$)  [$\nabla T_0$ d]")
     h = heat_entry(case, tau)
-    if h is not None and h["q_conv"] > 0:
-        lo, hi = (s - case["start"] for s in h["strain_avg"])
-        ax.hlines(h["q_conv"], lo, hi, colors=COLORS["q_conv"], linestyles="--", lw=0.9,
-                  label=r"$\langle q_{conv}\rangle$ = " + f"{h['q_conv']:.3g}")
+    # the average of summary.json: the best estimate (Eq. 3 on the transients) where it has it
+    key, window = (("q_conv_eq3_transients", "strain_avg_transients")
+                   if h is not None and "q_conv_eq3_transients" in h else ("q_conv", "strain_avg"))
+    if h is not None and h[key] > 0:
+        lo, hi = (s - case["start"] for s in h[window])
+        ax.hlines(h[key], lo, hi, colors=COLORS["q_conv"], linestyles="--", lw=0.9,
+                  label=r"$\langle q_{conv}\rangle$ = " + f"{h[key]:.3g}")
     ax.set_yscale("log")
     ax.set_ylim(*log_limits(q_conv, q_cond, std_theta))
     ax.set_ylabel(r"flux / $q_s$,  STD($\tilde T$)")
@@ -237,12 +248,12 @@ def plot(case, taus, png, key):
     s = case["summary"]
     every = np.median(np.diff(case["x"])) if len(case["x"]) > 1 else float("nan")
     title = (f"Fig. 3: transients at I = {s['I']:g}  (N = {s['N']}, kappa = {s['kappa']:g}, "
-             f"torques {s.get('torques', 'none')})\n{case['name']}")
+             f"torques {s.get('torques', 'none')})\n{short_name(s, case['taus'])}")
     if case["source"] != "transients.dat":
         title += (f"\nno transients.dat in this case: snapshots every {every:.2g} strain "
                   "from fluxes.dat (= fluxes.tsv), spikes under-resolved")
     else:
-        title += f"\nfrom transients.dat, a row every {every:.2g} strain"
+        title += f"\nfrom transients.dat, a row every {every:.2g} strain; dashed: the average of Eq. (3)"
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     save(fig, png, key)

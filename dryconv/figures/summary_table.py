@@ -7,8 +7,11 @@ still in .partial folders and the shared warm-ups of cases/prepared/ are not cas
                                      per row; full-precision numbers, nan where a value does not
                                      apply (the heat columns of a mechanics-only case).
 Units are in the CSV names, as a last _<unit>: _qs fluxes in q_s = k_s gradT (positive from hot
-to cold), _gradTd STD(T~) in gradT d, _s seconds of wall time; the other numbers are
-dimensionless (I, kappa, tau, mu, nu, z, Nu, strains, fraction q_conv / q_tot). Strains count
+to cold), _gradTd STD(T~) in gradT d, _s seconds of wall time; D_yy is in d^2 gammadot; the
+other numbers are dimensionless (I, kappa, tau, mu, nu, z, Nu, strains, fraction
+q_conv / q_tot, identity). The *_transients columns are the best estimates (Eq. (3) and q_cond
+averaged over the transients, every 0.01 strain); the others the snapshots (every 0.1 strain,
+q_conv of Eq. (1): the paper's protocol); conv_fraction is of the best estimates. Strains count
 from the start of shear; the heat window is the one its averages were taken over, which starts
 after the heat did (params.json "start_strain"). wall_s is the case's LIGGGHTS time (shared by
 its tau rows), total_wall_s that with the warm-up and post-processing (newer cases only).
@@ -30,6 +33,7 @@ import sys
 
 from dryconv.core.paths import CASES, FIGURES, ROOT
 from dryconv.core.schema import heat_start_strain
+from dryconv.figures.fig2_fluxes import best_keys
 from dryconv.figures.staleness import newer_than
 from dryconv.read.cases import case_folders
 
@@ -41,6 +45,11 @@ COLUMNS = [
     ("mu", "mu"), ("mu_err", "mu_err"), ("nu", "nu"), ("nu_err", "nu_err"),
     ("z", "z"), ("z_err", "z_err"), ("steady", "steady"),
     ("mech_strain_from", None), ("mech_strain_to", None),
+    ("q_cond_transients_qs", "q_cond_transients"),
+    ("q_cond_transients_err_qs", "q_cond_transients_err"),
+    ("q_conv_eq3_transients_qs", "q_conv_eq3_transients"),
+    ("q_conv_eq3_transients_err_qs", "q_conv_eq3_transients_err"),
+    ("Nu_transients", "Nu_transients"), ("Nu_transients_err", "Nu_transients_err"),
     ("q_cond_qs", "q_cond"), ("q_cond_err_qs", "q_cond_err"),
     ("q_conv_qs", "q_conv"), ("q_conv_err_qs", "q_conv_err"),
     ("q_conv_eq3_qs", "q_conv_eq3"), ("q_conv_eq3_err_qs", "q_conv_eq3_err"),
@@ -48,10 +57,14 @@ COLUMNS = [
     ("conv_fraction", None), ("conv_fraction_err", None),
     ("std_theta_gradTd", "std_theta"),
     ("heat_start_strain", None), ("heat_strain_from", None), ("heat_strain_to", None),
-    ("snapshots", "snapshots"), ("wall_s", "wall_s"), ("total_wall_s", "total_wall_s"),
+    ("snapshots", "snapshots"), ("rows_transients", "rows_transients"),
+    ("D_yy", None), ("D_yy_err", None), ("identity", None), ("identity_err", None),
+    ("wall_s", "wall_s"), ("total_wall_s", "total_wall_s"),
 ]
 HEAT_KEYS = {"tau", "q_cond", "q_cond_err", "q_conv", "q_conv_err", "q_conv_eq3",
-             "q_conv_eq3_err", "Nu", "Nu_err", "std_theta", "snapshots"}
+             "q_conv_eq3_err", "Nu", "Nu_err", "std_theta", "snapshots", "q_cond_transients",
+             "q_cond_transients_err", "q_conv_eq3_transients", "q_conv_eq3_transients_err",
+             "Nu_transients", "Nu_transients_err", "rows_transients"}
 
 
 def label(folder):
@@ -73,18 +86,22 @@ def rows_of(folder):
         if key and key not in HEAT_KEYS:
             base.setdefault(name, s.get(key, NAN))
     base["torques"] = s.get("torques", "none")   # summaries written before torques existed
+    diffusion = s.get("diffusion", {})            # schema >= 3, heat cases
+    for key in ("D_yy", "D_yy_err", "identity", "identity_err"):
+        base[key] = diffusion.get(key, NAN)
     heats = s.get("heat") or [None]
     rows = []
     for h in heats:
         row = dict(base)
         for name, key in COLUMNS:
             if key in HEAT_KEYS:
-                row[name] = h[key] if h is not None else NAN
+                row[name] = h.get(key, NAN) if h is not None else NAN
         if h is not None:
-            total = h["q_conv"] + h["q_cond"]
-            row["conv_fraction"] = h["q_conv"] / total if total else NAN
-            row["conv_fraction_err"] = (math.hypot(h["q_conv_err"] * h["q_cond"],
-                                                   h["q_cond_err"] * h["q_conv"]) / total**2
+            cond, conv = best_keys(h)   # the best estimate: Eq. (3) on the transients
+            total = h[conv] + h[cond]
+            row["conv_fraction"] = h[conv] / total if total else NAN
+            row["conv_fraction_err"] = (math.hypot(h[conv + "_err"] * h[cond],
+                                                   h[cond + "_err"] * h[conv]) / total**2
                                         if total else NAN)
             row["heat_start_strain"] = heat_start_strain(p)
             row["heat_strain_from"], row["heat_strain_to"] = h["strain_avg"]
@@ -134,9 +151,10 @@ def num(v, fmt="{:.4g}"):
 
 
 def markdown(rows, key):
-    head = ["case", "I", "kappa", "N", "torques", "tau", "mu", "nu", "z", "q_cond / q_s",
-            "q_conv / q_s (Eq. 1)", "q_conv / q_s (Eq. 3)", "Nu", "q_conv / q_tot",
-            "strain window: mech.; heat", "snapshots", "wall s"]
+    head = ["case", "I", "kappa", "N", "torques", "tau", "mu", "nu", "z",
+            "q_cond / q_s (transients)", "q_conv / q_s (Eq. 3, transients)", "Nu (transients)",
+            "q_conv / q_s (Eq. 1, snapshots)", "q_conv / q_tot", "D_yy / (d^2 gammadot)",
+            "strain window: mech.; heat (snapshots)", "snapshots", "wall s"]
     lines = [f"<!-- {key} -->",
              "Every finished case point (postprocess/summary_table.py); +/- standard errors "
              "(block averages); fluxes in q_s = k_s gradT; strains from the start of shear.",
@@ -150,10 +168,11 @@ def markdown(rows, key):
         lines.append("| " + " | ".join([
             r["case"], f"{r['I']:g}", f"{r['kappa']:g}", str(r["N"]), str(r["torques"]),
             num(r["tau"], "{:g}"), pm(r, "mu", "mu_err") + flag, pm(r, "nu", "nu_err"),
-            pm(r, "z", "z_err"), pm(r, "q_cond_qs", "q_cond_err_qs"),
-            pm(r, "q_conv_qs", "q_conv_err_qs"), pm(r, "q_conv_eq3_qs", "q_conv_eq3_err_qs"),
-            pm(r, "Nu", "Nu_err"), pm(r, "conv_fraction", "conv_fraction_err", "{:.3g}"),
-            window, num(r["snapshots"], "{:d}") if heat else "-",
+            pm(r, "z", "z_err"), pm(r, "q_cond_transients_qs", "q_cond_transients_err_qs"),
+            pm(r, "q_conv_eq3_transients_qs", "q_conv_eq3_transients_err_qs"),
+            pm(r, "Nu_transients", "Nu_transients_err"), pm(r, "q_conv_qs", "q_conv_err_qs"),
+            pm(r, "conv_fraction", "conv_fraction_err", "{:.3g}"),
+            pm(r, "D_yy", "D_yy_err", "{:.3g}") if heat else "-", window, num(r["snapshots"], "{:d}") if heat else "-",
             num(r["wall_s"], "{:.0f}")]) + " |")
     return "\n".join(lines) + "\n"
 

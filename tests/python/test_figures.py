@@ -47,14 +47,15 @@ def check_stale_logic(path, run):
 
 def test_transients_are_read_with_their_names(case):
     names, data = tables.read_transients(str(case), TAUS)
-    assert names == tables.flux_column_names(TAUS)
     # a row every series interval over the measured strain, i.e. 10x the flux snapshots
     _, fluxes = tables.read_fluxes(str(case), TAUS)
     assert len(data) >= 9 * len(fluxes)
     assert np.all(np.diff(data[:, 1]) > 0)
+    assert names[:len(tables.flux_column_names(TAUS))] == tables.flux_column_names(TAUS)
+    assert names[-2:] == ["dy_vy_covariance", "q_eq3_per_tau"]   # fix displacement/y's
     # transients.tsv: the same table, named like fluxes.tsv
-    tsv = np.loadtxt(case / "transients.tsv", skiprows=2)
-    assert (case / "transients.tsv").read_text().split("\n", 1)[0].split("\t") == names
+    tsv = np.loadtxt(case / "transients.tsv")
+    assert (case / "transients.tsv").read_text().split("\n", 1)[0][2:].split("\t") == names
     assert np.allclose(tsv, data, rtol=1e-9)
     params = json.loads((case / "params.json").read_text())
     assert data[0, 1] > params["start_strain"]
@@ -136,8 +137,12 @@ def test_summary_table(case, tmp_path):
         assert [float(row["heat_strain_from"]), float(row["heat_strain_to"])] == \
             heat["strain_avg"]
         assert int(row["snapshots"]) == heat["snapshots"]
+        for name in ("q_cond_transients", "q_conv_eq3_transients", "Nu_transients"):
+            assert float(row[name + ("" if name.startswith("Nu") else "_qs")]) == heat[name]
+        assert float(row["D_yy"]) == summary["diffusion"]["D_yy"]
+        best = heat["q_conv_eq3_transients"]   # the fraction is of the best estimates
         assert float(row["conv_fraction"]) == pytest.approx(
-            heat["q_conv"] / (heat["q_conv"] + heat["q_cond"]), rel=1e-12)
+            best / (best + heat["q_cond_transients"]), rel=1e-12)
         for key in ("I", "kappa", "mu", "mu_err", "nu", "nu_err", "z", "wall_s"):
             assert float(row[key]) == summary[key], key
         assert int(row["N"]) == summary["N"] and row["torques"] == "none"
@@ -159,7 +164,8 @@ def test_fig2_merges_the_seeds_of_one_point():
          "q_conv_eq3": 0.049, "q_conv_eq3_err": 0.003}
     merged = fig2_fluxes.merge_replicas([a, b])
     assert merged["tau"] == 10.0 and merged["replicas"] == 2
-    for key in fig2_fluxes.FLUXES:
+    assert "q_conv_eq3_transients" not in merged   # only what every replica holds
+    for key in fig2_fluxes.SNAPSHOTS:
         mean, err, _ = replica_mean([a[key], b[key]], [a[key + "_err"], b[key + "_err"]])
         assert merged[key] == mean and merged[key + "_err"] == err
     assert merged["q_cond"] == pytest.approx(0.165)
@@ -173,11 +179,13 @@ def test_fig2_trends_find_the_crossings_of_a_power_law():
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 1.0) == pytest.approx(100.0)
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 0.3) == pytest.approx(30.0)
     assert fig2_fluxes.crossing(tau, 1e-5 * tau, 1.0) is None
-    # one point per tau: q_conv = 5e-3 tau, q_cond = 0.17, Eq. (3) off by 3 errors at one tau
-    entries = [{"tau": t, "replicas": 1, "q_cond": 0.17, "q_cond_err": 1e-3,
-                "q_conv": 5e-3 * t, "q_conv_err": 5e-4 * t,
-                "q_conv_eq3": 5e-3 * t * (1.3 if t == 10.0 else 1.0),
-                "q_conv_eq3_err": 1e-6 * t} for t in tau]
+    # one point per tau: the best estimate (Eq. 3 on the transients) q_conv = 5e-3 tau,
+    # q_cond = 0.17; Eq. (1) on the snapshots off by 3 errors at one tau
+    entries = [{"tau": t, "replicas": 1, "q_cond_transients": 0.17,
+                "q_cond_transients_err": 1e-3, "q_conv_eq3_transients": 5e-3 * t,
+                "q_conv_eq3_transients_err": 5e-4 * t,
+                "q_conv": 5e-3 * t * (1.3 if t == 10.0 else 1.0),
+                "q_conv_err": 1e-6 * t} for t in tau]
     row = fig2_fluxes.trends({(0.01, 5000): entries}).splitlines()[-1]
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[3].startswith("5.00e-03") and cells[4] == f"{5e-3 / 0.17:.3f}"
