@@ -33,6 +33,7 @@ set(PYTHON_TESTS
   test_vtk_views
   test_figures
   test_package
+  test_outputs
   test_regression
   test_accuracy_report
   test_naming
