@@ -41,17 +41,27 @@ class Case:
         with open(os.path.join(self.path, "params.json")) as f:
             self.params = json.load(f)
         taus = [float(t) for t in self.params.get("tau", [])]
-        legacy = {"timeseries": tables.LEGACY_SERIES, "fluxes": tables.flux_column_names(taus),
-                  "transients": tables.flux_column_names(taus)}
         self.units = dict(UNITS)
         for attr, filename in TABLES.items():
             file = os.path.join(self.path, filename)
             table = None
             if os.path.exists(file):
-                names, data = tables.read_table(file, legacy.get(attr))
+                names, data = tables.read_table(file, self.legacy_names(attr, file, taus))
                 table = structured(names, data)
                 self.units.update({name: column_unit(name) for name in names})
             setattr(self, attr, table)
+
+    @staticmethod
+    def legacy_names(attr, file, taus):
+        """The positional names of a table written before schema 3 (none since: the tables
+        name their columns, and a case can be read without the driver)."""
+        from dryconv.core import layouts
+        from dryconv.read import tables
+        if tables.header_names(file) is not None:
+            return None
+        if attr == "timeseries":
+            return tables.LEGACY_SERIES
+        return layouts.flux_table_names(taus) if attr in ("fluxes", "transients") else None
 
     def __repr__(self):
         return f"dryconv.Case({self.path!r})"

@@ -1,21 +1,55 @@
-"""The column layouts of our fixes' global vectors, by name: readers and input writers look
-outputs up here, never by position."""
+"""The layouts of our fixes' global vectors, from their one source: the driver's own tables
+(fixes/output_layouts.h), printed by `dryconv -layouts`. Input writers look an output's index
+up here by name; the tables a case writes carry their column names (built here from the same
+names), so readers never need positions."""
 
-# f_ID[1..28] of fix energy/budget, in order (fixes/fix_energy_budget.h).
-ENERGY_BUDGET = ("W_shear", "W_dil_sigma", "W_remap", "W_image", "K", "U_n", "U_t", "U_r",
-                 "D_n", "D_t", "D_slide", "D_proj", "S_kt", "D_r", "residual", "W_in", "dE",
-                 "D", "force_err", "spring_err", "torques", "W_dil", "spring_grains",
-                 "spring_pair", "normal_grains", "U_n0", "W_lag", "atom_power")
-# compute heat/fluxes: these per field, then std_vy (fixes/compute_heat_fluxes.h).
-HEAT_FLUXES_PER_FIELD = ("q_cond", "q_conv", "q_conv_eq3", "std_theta")
-HEAT_FLUXES_AFTER = ("std_vy",)
-# fix heat/contact_conduction: the total heat of each field, then these
-# (fixes/fix_heat_contact_conduction.h).
-HEAT_PER_FIELD = ("heat",)
-HEAT_AFTER = ("max_stages", "advected_per_capacity")
-# f_ID[1..6] of fix displacement/y, in order (fixes/fix_displacement_y.h, names[]).
-DISPLACEMENT_Y = ("dy_mean", "dy2_mean", "dy_variance", "dy2_mean_number", "dy_vy_covariance",
-                  "q_eq3_per_tau")
+import json
+import subprocess
+
+from dryconv.core.errors import CaseError
+from dryconv.core.paths import driver
+
+_STYLES = {}
+
+
+def styles():
+    """{style: layout} of the driver that runs the cases (its -layouts JSON, read once)."""
+    binary = driver()
+    if binary not in _STYLES:
+        try:
+            out = subprocess.run([binary, "-layouts"], capture_output=True, text=True,
+                                 timeout=60)
+        except OSError:
+            raise CaseError(f"the driver {binary} is not built: run `make build` (or `make "
+                            "case`, which builds it)") from None
+        if out.returncode != 0:
+            raise CaseError(f"{binary} -layouts failed: {out.stderr.strip()[:200]}")
+        _STYLES[binary] = json.loads(out.stdout)["styles"]
+    return _STYLES[binary]
+
+
+def vector_names(style, fields=0):
+    """The names of a style's global vector in order (f_ID[k] is entry k - 1); a per-field
+    style with `fields` fields repeats its per-field names for each (then its other names)."""
+    layout = styles()[style]
+    if "columns" in layout:
+        return list(layout["columns"])
+    return layout["per_field"] * fields + layout["fields_then"]
+
+
+def per_field(style):
+    return list(styles()[style]["per_field"])
+
+
+def index(style, name, field=None, fields=0):
+    """The 1-based index of output `name` in a style's vector; of field `field` (0-based) for a
+    per-field output, with `fields` fields in all."""
+    layout = styles()[style]
+    if "columns" in layout:
+        return layout["columns"].index(name) + 1
+    if field is not None:
+        return field * len(layout["per_field"]) + layout["per_field"].index(name) + 1
+    return fields * len(layout["per_field"]) + layout["fields_then"].index(name) + 1
 
 
 def tau_tag(tau):
@@ -34,13 +68,13 @@ def flux_table_names(taus):
     the heat/fluxes outputs of that field, then the rest."""
     names = ["step", "strain"]
     for tau in taus:
-        names += [per_tau_name(name, tau) for name in HEAT_FLUXES_PER_FIELD]
-    return names + list(HEAT_FLUXES_AFTER)
+        names += [per_tau_name(name, tau) for name in per_field("heat/fluxes")]
+    return names + styles()["heat/fluxes"]["fields_then"]
 
 
 def transient_table_names(taus):
     """transients.dat: the flux table's columns, then fix displacement/y's outputs."""
-    return flux_table_names(taus) + list(DISPLACEMENT_Y)
+    return flux_table_names(taus) + vector_names("displacement/y")
 
 
 def budget_table_names(taus):
@@ -48,27 +82,3 @@ def budget_table_names(taus):
     advection added in this part."""
     return (["part", "step"] + [per_tau_name("heat", tau) for tau in taus]
             + ["advected_per_capacity"])
-
-
-def per_field_index(per_field, after, fields, name, field=None):
-    """The 1-based index of output `name` (of field `field`, 0-based, for per-field outputs)
-    in a vector laid out as `per_field` repeated for each of `fields` fields, then `after`."""
-    if field is not None:
-        return field * len(per_field) + per_field.index(name) + 1
-    return fields * len(per_field) + after.index(name) + 1
-
-
-def heat_fluxes_index(fields, name, field=None):
-    return per_field_index(HEAT_FLUXES_PER_FIELD, HEAT_FLUXES_AFTER, fields, name, field)
-
-
-def heat_index(fields, name, field=None):
-    return per_field_index(HEAT_PER_FIELD, HEAT_AFTER, fields, name, field)
-
-
-def displacement_index(name):
-    return DISPLACEMENT_Y.index(name) + 1
-
-
-def energy_budget_index(name):
-    return ENERGY_BUDGET.index(name) + 1

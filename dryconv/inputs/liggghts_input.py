@@ -73,23 +73,27 @@ def theta_columns(case):
     return " ".join(f"f_heat_theta[{k + 1}]" for k in range(len(case.tau)))
 
 
+HEAT = "heat/contact_conduction"
+
+
 def heat_block(case):
     """heat.in with its rows and titles filled in: they depend on the number of thermal numbers.
     A title is the table's column names after a '#' (dryconv/core/layouts.py), the first line of
     its file: numpy.genfromtxt(names=True) reads it, and the runner's join keeps it once."""
     n = len(case.tau)
-    count = len(layouts.HEAT_FLUXES_PER_FIELD) * n + len(layouts.HEAT_FLUXES_AFTER)
+    count = len(layouts.vector_names("heat/fluxes", n))
     flux_vars = "".join(f"variable        flux_{k} equal c_fluxes[{k}]\n"
                         for k in range(1, count + 1))
     row = "${step} ${strain} " + " ".join(f"${{flux_{k}}}" for k in range(1, count + 1))
     disp_vars = "".join(f"variable        {name} equal "
-                        f"f_displacement[{layouts.displacement_index(name)}]\n"
-                        for name in layouts.DISPLACEMENT_Y)
-    transient_row = row + " " + " ".join(f"${{{name}}}" for name in layouts.DISPLACEMENT_Y)
+                        f"f_displacement[{layouts.index('displacement/y', name)}]\n"
+                        for name in layouts.vector_names("displacement/y"))
+    transient_row = row + " " + " ".join(f"${{{name}}}"
+                                         for name in layouts.vector_names("displacement/y"))
     budget_vars = "".join(f"variable        heat_{k + 1} equal "
-                          f"f_heat[{layouts.heat_index(n, 'heat', k)}]\n" for k in range(n))
+                          f"f_heat[{layouts.index(HEAT, 'heat', k, n)}]\n" for k in range(n))
     budget_vars += ("variable        advected equal "
-                    f"f_heat[{layouts.heat_index(n, 'advected_per_capacity')}]\n")
+                    f"f_heat[{layouts.index(HEAT, 'advected', fields=n)}]\n")
     budget_row = " ".join(f"${{heat_{k}}}" for k in range(1, n + 1)) + " ${advected}"
     title = lambda names: "# " + " ".join(names)  # noqa: E731
     return (template("heat.in").replace("@FLUX_VARIABLES@\n", flux_vars)

@@ -16,18 +16,21 @@ import re
 
 import numpy as np
 
-from dryconv.core.layouts import ENERGY_BUDGET as COLUMNS
 from dryconv.read.tables import columns
 
 TOLERANCE = 1e-3
 FORCE_TOL = 1e-10
 
 
+# The outputs the closure and the table read (fix energy/budget names them, output_layouts.h).
+NEEDED = ("step", "residual", "W_in", "dE", "D", "force_err", "spring_err", "torques", "D_n",
+          "D_t", "D_slide", "S_kt", "W_dil", "W_dil_exact")
+
+
 def read_budget(path):
-    """One file of `fix print` rows: dict column -> array, with 'step' (by the names on its
-    first line; by position for files written before schema 3)."""
-    out = columns(path, ("step",) + COLUMNS)
-    missing = [name for name in ("step",) + COLUMNS if name not in out]
+    """One file of `fix print` rows: dict column -> array, by the names on its first line."""
+    out = columns(path)
+    missing = [name for name in NEEDED if name not in out]
     if missing:
         raise ValueError(f"{path}: no column(s) {', '.join(missing)}")
     return out
@@ -42,7 +45,7 @@ def part_closure(budget):
     residual = float(np.max(np.abs(budget["residual"])))
     # no work at all: the budget closes only if nothing was booked either
     worst = residual / w_in if w_in > 0.0 else (0.0 if residual == 0.0 else float("inf"))
-    last = {name: float(budget[name][-1]) for name in COLUMNS}
+    last = {name: float(values[-1]) for name, values in budget.items() if name != "step"}
     return {"closure": worst, "force_err": float(np.max(budget["force_err"])),
             "spring_err": float(np.max(budget["spring_err"])), "last": last,
             "healthy": worst < TOLERANCE and float(np.max(budget["force_err"])) < FORCE_TOL
@@ -61,12 +64,12 @@ def closure(case_dir):
 
 def table(parts):
     lines = ["| part | closure | W_in | dE | D_n | D_t | D_slide | S_kt | W_dil (sigma dV) | "
-             "W_dil | health |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "W_dil_exact | health |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for part, c in parts.items():
         t = c["last"]
         lines.append(f"| {part} | {c['closure']:.2e} | {t['W_in']:.5g} | {t['dE']:.4g} | "
                      f"{t['D_n']:.4g} | {t['D_t']:.4g} | {t['D_slide']:.5g} | {t['S_kt']:.3g} | "
-                     f"{t['W_dil_sigma']:.4g} | {t['W_dil']:.4g} | "
+                     f"{t['W_dil']:.4g} | {t['W_dil_exact']:.4g} | "
                      f"{'healthy' if c['healthy'] else 'OFF'} |")
     return "\n".join(lines)
 

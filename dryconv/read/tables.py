@@ -70,18 +70,17 @@ def read_profiles(path):
     return profiles
 
 
-PER_FIELD = layouts.HEAT_FLUXES_PER_FIELD
-flux_column_names = layouts.flux_table_names
-
-
 def read_flux_table(case_dir, taus, filename):
-    """A fix print output of the flux compute (fluxes.dat, transients.dat): names and rows,
-    the first columns those of flux_column_names(taus) in that order (the readers of the
-    studies index them so); transients.dat of schema 3 has fix displacement/y's after them."""
-    names, data = read_table(os.path.join(case_dir, filename), flux_column_names(taus))
-    expected = flux_column_names(taus)
-    if names[:len(expected)] != expected:
-        raise ValueError(f"{filename}: columns {names[:len(expected)]}, expected {expected}")
+    """A fix print output of the flux compute (fluxes.dat, transients.dat): names and rows, with
+    the columns of every tau present (q_cond_tauT ...); transients.dat of schema 3 has fix
+    displacement/y's after them. A table without names is read by the driver's layout."""
+    path = os.path.join(case_dir, filename)
+    legacy = layouts.flux_table_names(taus) if header_names(path) is None else None
+    names, data = read_table(path, legacy)
+    missing = [layouts.per_tau_name(q, tau) for tau in taus for q in ("q_cond", "q_conv_eq3")
+               if layouts.per_tau_name(q, tau) not in names]
+    if missing:
+        raise ValueError(f"{filename}: no column(s) {', '.join(missing)}")
     return names, data
 
 
@@ -98,4 +97,5 @@ def read_transients(case_dir, taus):
 
 def read_budget(case_dir, taus):
     """budget.dat: part, step, the heat of each field, the heat advected per unit capacity."""
-    return columns(os.path.join(case_dir, "budget.dat"), layouts.budget_table_names(taus))
+    path = os.path.join(case_dir, "budget.dat")
+    return columns(path, layouts.budget_table_names(taus) if header_names(path) is None else None)

@@ -24,7 +24,10 @@ import numpy as np
 from dryconv.core.layouts import per_tau_name
 from dryconv.core.schema import table_units_lines
 from dryconv.read.stats import block_standard_error, mser_truncation
-from dryconv.read.tables import PER_FIELD, read_fluxes, read_transients
+from dryconv.read.tables import read_fluxes, read_transients
+
+# The per-field outputs of compute heat/fluxes (fixes/output_layouts.h) that are averaged.
+AVERAGED = ("q_cond", "q_conv", "q_conv_eq3", "std_theta")
 
 WHAT = {"fluxes.tsv": "fluxes.tsv: the rows of fluxes.dat (a snapshot every flux interval)",
         "transients.tsv": "transients.tsv: the rows of transients.dat (every transient "
@@ -48,11 +51,11 @@ def ratio_with_error(q_conv, q_conv_err, q_cond, q_cond_err):
 
 
 def window_averages(strain, block, window_column, suffix=""):
-    """Means and block errors of the columns of `block` (named PER_FIELD) from the MSER-5 start
+    """Means and block errors of the columns of `block` (named AVERAGED) from the MSER-5 start
     of column `window_column` on; keys NAME + suffix, NAME_err + suffix."""
-    start = mser_truncation(block[:, PER_FIELD.index(window_column)])
+    start = mser_truncation(block[:, AVERAGED.index(window_column)])
     out = {f"strain_avg{suffix}": [float(strain[start]), float(strain[-1])]}
-    for n, name in enumerate(PER_FIELD):
+    for n, name in enumerate(AVERAGED):
         values = block[start:, n]
         out[name + suffix] = float(values.mean())
         out[f"{name}_err{suffix}"] = block_standard_error(values)[0]
@@ -60,7 +63,7 @@ def window_averages(strain, block, window_column, suffix=""):
 
 
 def field_block(names, data, tau):
-    return data[:, [names.index(per_tau_name(name, tau)) for name in PER_FIELD]]
+    return data[:, [names.index(per_tau_name(name, tau)) for name in AVERAGED]]
 
 
 def transient_entry(names, data, tau):

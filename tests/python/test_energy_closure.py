@@ -5,13 +5,12 @@ over the part's whole work, and each condition of health on its own."""
 import numpy as np
 import pytest
 
-from dryconv.core.layouts import ENERGY_BUDGET as COLUMNS
-from dryconv.read.energy_budget import FORCE_TOL, TOLERANCE, part_closure
+from dryconv.read.energy_budget import FORCE_TOL, NEEDED, TOLERANCE, part_closure
 
 
 def budget(residual, w_in, **overrides):
     rows = len(w_in)
-    out = {name: np.zeros(rows) for name in COLUMNS}
+    out = {name: np.zeros(rows) for name in NEEDED}
     out.update(step=np.arange(rows), residual=np.asarray(residual, float),
                W_in=np.asarray(w_in, float), torques=np.ones(rows))
     out.update({k: np.asarray(v, float) for k, v in overrides.items()})

@@ -11,6 +11,7 @@ import pytest
 
 from dryconv.figures import case_page
 from dryconv.figures import fig3_transients
+from dryconv.core import layouts
 from dryconv.read import tables
 from dryconv.figures import summary_table
 from helpers import DRIVER
@@ -51,7 +52,7 @@ def test_transients_are_read_with_their_names(case):
     _, fluxes = tables.read_fluxes(str(case), TAUS)
     assert len(data) >= 9 * len(fluxes)
     assert np.all(np.diff(data[:, 1]) > 0)
-    assert names[:len(tables.flux_column_names(TAUS))] == tables.flux_column_names(TAUS)
+    assert names[:len(layouts.flux_table_names(TAUS))] == layouts.flux_table_names(TAUS)
     assert names[-2:] == ["dy_vy_covariance", "q_eq3_per_tau"]   # fix displacement/y's
     # transients.tsv: the same table, named like fluxes.tsv
     tsv = np.loadtxt(case / "transients.tsv")

@@ -6,7 +6,6 @@ import json
 import os
 import subprocess
 
-import pytest
 
 from dryconv.inputs import packing
 from dryconv.core import params as P

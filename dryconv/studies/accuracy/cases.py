@@ -6,7 +6,8 @@ import os
 import numpy as np
 
 from dryconv.read.stats import block_standard_error, mser_truncation
-from dryconv.read.tables import PER_FIELD, read_fluxes, read_timeseries
+from dryconv.core.layouts import per_tau_name
+from dryconv.read.tables import read_fluxes, read_timeseries
 from dryconv.run.liggghts import loop_times
 from dryconv.studies.accuracy.design import CASES_DIR, TAUS, case_dir
 from dryconv.summary.mechanics import steady_window
@@ -26,7 +27,8 @@ class Case:
             self.prepared_wall = json.load(f)["wall_s"]
         self.wall = self.summary["wall_s"]
         self.series = read_timeseries(os.path.join(self.dir, "timeseries.dat"))
-        self.fluxes = read_fluxes(self.dir, TAUS)[1]
+        names, data = read_fluxes(self.dir, TAUS)
+        self.fluxes = {name: data[:, k] for k, name in enumerate(names)}
         self.start_strain = self.params["start_strain"]
         self.strain = self.params["production_steps"] * self.params["timestep"] * \
             self.params["shear_rate"]
@@ -56,11 +58,8 @@ class Case:
 
     def heat_starts(self):
         """Per tau, the strain where the runner's MSER-5 window on q_conv starts."""
-        out = []
-        for k in range(len(TAUS)):
-            q_conv = self.fluxes[:, 2 + len(PER_FIELD) * k + 1]
-            out.append(self.fluxes[mser_truncation(q_conv), 1])
-        return out
+        return [self.fluxes["strain"][mser_truncation(self.fluxes[per_tau_name("q_conv", tau)])]
+                for tau in TAUS]
 
     def averages(self, strain_max=None, heat_starts=None):
         """{(output, tau): (value, error)} as the runner averages them (MSER-5 window, block
@@ -76,15 +75,15 @@ class Case:
             out[(key, None)] = (float(values.mean()), block_standard_error(values)[0])
         data = self.fluxes
         if strain_max is not None:
-            data = data[data[:, 1] - self.start_strain <= strain_max + 1e-9]
+            keep = data["strain"] - self.start_strain <= strain_max + 1e-9
+            data = {k: v[keep] for k, v in data.items()}
         for k, tau in enumerate(TAUS):
-            block = data[:, 2 + len(PER_FIELD) * k: 2 + len(PER_FIELD) * (k + 1)]
             if heat_starts is None:
-                first = mser_truncation(block[:, 1])
+                first = mser_truncation(data[per_tau_name("q_conv", tau)])
             else:
-                first = int(np.searchsorted(data[:, 1], heat_starts[k] - 1e-9))
-            for n, name in enumerate(("q_cond", "q_conv")):
-                values = block[first:, n]
+                first = int(np.searchsorted(data["strain"], heat_starts[k] - 1e-9))
+            for name in ("q_cond", "q_conv"):
+                values = data[per_tau_name(name, tau)][first:]
                 out[(name, tau)] = (float(values.mean()), block_standard_error(values)[0])
             (qc, ec), (qv, ev) = out[("q_cond", tau)], out[("q_conv", tau)]
             nu = qv / qc
