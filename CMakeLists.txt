@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.16)
-project(dryconv LANGUAGES CXX)
+# The project's version is the one line of VERSION (also read by dryconv/core/provenance.py).
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/VERSION" DRYCONV_VERSION LIMIT_COUNT 1)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS VERSION)
+project(dryconv VERSION ${DRYCONV_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -9,9 +12,57 @@ endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 
-# Debian's LIGGGHTS 3.8 (libliggghts-dev): headers in /usr/include/liggghts, library libliggghts.
-find_path(LIGGGHTS_INCLUDE_DIR lammps.h PATH_SUFFIXES liggghts REQUIRED)
-find_library(LIGGGHTS_LIBRARY liggghts REQUIRED)
+# LIGGGHTS 3.8: Debian's (libliggghts-dev: /usr/include/liggghts, libliggghts) by default, or
+# one built from source, -DLIGGGHTS_ROOT=<prefix or source tree> (or $LIGGGHTS_ROOT /
+# $LIGGGHTS_DIR), searched first for lammps.h (include/liggghts, include, src) and libliggghts
+# or libliggghts_mpi (lib, lib64, lib/<multiarch>, src, build).
+# Whichever it is, the driver repairs a bug of LIGGGHTS 3.8.0 (fixes/register_styles.cpp,
+# fix_triclinic_lamda_box): Domain::Domain() sets prd_lamda to 0 instead of 1 (and
+# prd_half_lamda to 0 instead of 0.5), so that with any triclinic box (our sheared cell) Comm
+# makes no ghost atoms and contacts across the periodic boundaries are missing. A LIGGGHTS whose
+# constructor is corrected is unaffected by the repair.
+set(LIGGGHTS_ROOT "$ENV{LIGGGHTS_ROOT}" CACHE PATH
+    "a LIGGGHTS 3.8 built from source (prefix or source tree); empty: the system's")
+if(NOT LIGGGHTS_ROOT AND DEFINED ENV{LIGGGHTS_DIR})
+  set(LIGGGHTS_ROOT "$ENV{LIGGGHTS_DIR}" CACHE PATH "" FORCE)
+endif()
+if(NOT "${LIGGGHTS_ROOT}" STREQUAL "${DRYCONV_LIGGGHTS_ROOT_FOUND}")
+  unset(LIGGGHTS_INCLUDE_DIR CACHE)   # another LIGGGHTS: search again
+  unset(LIGGGHTS_LIBRARY CACHE)
+endif()
+if(LIGGGHTS_ROOT)
+  find_path(LIGGGHTS_INCLUDE_DIR lammps.h PATHS "${LIGGGHTS_ROOT}"
+            PATH_SUFFIXES include/liggghts include src NO_DEFAULT_PATH)
+  find_library(LIGGGHTS_LIBRARY NAMES liggghts liggghts_mpi PATHS "${LIGGGHTS_ROOT}"
+               PATH_SUFFIXES lib lib64 "lib/${CMAKE_LIBRARY_ARCHITECTURE}" src build
+               NO_DEFAULT_PATH)
+  if(NOT LIGGGHTS_INCLUDE_DIR OR NOT LIGGGHTS_LIBRARY)
+    message(FATAL_ERROR "LIGGGHTS_ROOT=${LIGGGHTS_ROOT}: no lammps.h (looked in include/liggghts, "
+            "include, src) or no libliggghts / libliggghts_mpi (lib, lib64, lib/<multiarch>, src, "
+            "build) there")
+  endif()
+else()
+  find_path(LIGGGHTS_INCLUDE_DIR lammps.h PATH_SUFFIXES liggghts REQUIRED)
+  find_library(LIGGGHTS_LIBRARY liggghts REQUIRED)
+endif()
+set(DRYCONV_LIGGGHTS_ROOT_FOUND "${LIGGGHTS_ROOT}" CACHE INTERNAL "")
+# Its version, for `dryconv -version`: from version_liggghts.h in a source tree, else from the
+# library's file name (Debian's libliggghts.so.3.8.0).
+set(LIGGGHTS_VERSION "unknown")
+if(EXISTS "${LIGGGHTS_INCLUDE_DIR}/version_liggghts.h")
+  file(STRINGS "${LIGGGHTS_INCLUDE_DIR}/version_liggghts.h" _line REGEX "LIGGGHTS_VERSION")
+  string(REGEX MATCH "[0-9]+\\.[0-9]+(\\.[0-9]+)?" LIGGGHTS_VERSION "${_line}")
+else()
+  get_filename_component(_library "${LIGGGHTS_LIBRARY}" REALPATH)
+  if(_library MATCHES "\\.so\\.([0-9]+\\.[0-9]+(\\.[0-9]+)?)$")
+    set(LIGGGHTS_VERSION "${CMAKE_MATCH_1}")
+  endif()
+endif()
+if(NOT LIGGGHTS_VERSION MATCHES "^3\\.8")
+  message(WARNING "LIGGGHTS ${LIGGGHTS_VERSION} at ${LIGGGHTS_LIBRARY}: dryconv is built and "
+          "tested against 3.8.0 (its class layouts and the prd_lamda repair)")
+endif()
+message(STATUS "LIGGGHTS ${LIGGGHTS_VERSION}: ${LIGGGHTS_INCLUDE_DIR}, ${LIGGGHTS_LIBRARY}")
 add_library(liggghts::liggghts UNKNOWN IMPORTED)
 set_target_properties(liggghts::liggghts PROPERTIES
   IMPORTED_LOCATION "${LIGGGHTS_LIBRARY}"
@@ -42,6 +93,9 @@ set_source_files_properties(fixes/fix_contact_torques.cpp PROPERTIES
 
 add_executable(dryconv fixes/main.cpp)
 target_link_libraries(dryconv PRIVATE dryconv_fixes)
+# `dryconv -version` prints them.
+target_compile_definitions(dryconv PRIVATE DRYCONV_VERSION="${PROJECT_VERSION}"
+                           DRYCONV_LIGGGHTS_VERSION="${LIGGGHTS_VERSION}")
 
 include(CTest)
 if(BUILD_TESTING)

@@ -10,6 +10,9 @@ JOBS   := $(shell nproc 2>/dev/null || echo 2)
 # DEPS=no skips the Debian package step (LIGGGHTS built from source, another distribution,
 # no root); by default it runs only when a tool the build needs is missing.
 DEPS   ?= auto
+# LIGGGHTS_ROOT=/path: a LIGGGHTS 3.8 built from source (its prefix or source tree) instead of
+# Debian's (docs/clusters-notes.md).
+LIGGGHTS_ROOT ?=
 
 # Case parameters (README.md, docs/cases.md): inertial number, thermal number(s), preset
 # (quick: N=2000, STRAIN=5; paper: N=5000, STRAIN=10), grains and measured shear strain
@@ -37,7 +40,7 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD CASES_DIR PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
+    HEAT_METHOD CASES_DIR PYTHON DEPS LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
     CAMPAIGN_PRESET HOURS SLURM_PARTITION
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
@@ -55,12 +58,22 @@ help:
 
 ## deps: install the missing Debian packages (needs root; silent when all are there)
 deps:
-	@DEPS=$(call quote,$(DEPS)) bash tools/install_deps.sh
+	@DEPS=$(call quote,$(DEPS)) LIGGGHTS_ROOT=$(call quote,$(LIGGGHTS_ROOT)) \
+	  PYTHON=$(call quote,$(PYTHON)) bash tools/install_deps.sh
 
-$(BUILD)/CMakeCache.txt: CMakeLists.txt tests/CMakeLists.txt | deps
+# The LIGGGHTS_ROOT that the build was configured with, rewritten only when it changes: another
+# one configures again.
+$(BUILD)/liggghts-root.txt: FORCE
+	@mkdir -p $(BUILD); root=$(call quote,$(LIGGGHTS_ROOT)); \
+	  [ -f $@ ] && [ "$$(cat $@)" = "$$root" ] || printf '%s\n' "$$root" > $@
+
+$(BUILD)/CMakeCache.txt: CMakeLists.txt tests/CMakeLists.txt VERSION $(BUILD)/liggghts-root.txt | deps
 	@mkdir -p $(BUILD)
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON > $(BUILD)/configure.log 2>&1 \
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON \
+	  -DLIGGGHTS_ROOT=$(call quote,$(LIGGGHTS_ROOT)) > $(BUILD)/configure.log 2>&1 \
 	  || { cat $(BUILD)/configure.log; exit 1; }
+
+FORCE:
 
 configure: deps $(BUILD)/CMakeCache.txt
 

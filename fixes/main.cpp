@@ -1,6 +1,7 @@
 // dryconv: LIGGGHTS 3.8 with our fixes registered and the triclinic box repaired.
 // Usage is that of the `liggghts` binary (-in, -var, -log, -partition, ...), plus
 //   --no-lamda-fix   run without the triclinic workaround (only to prove the bug still exists).
+//   -version         print the version of dryconv and of LIGGGHTS (from CMake) and exit.
 
 #include <mpi.h>
 
@@ -17,6 +18,11 @@ int main(int argc, char **argv)
 {
   // An aborting run must not lose its last messages when stdout is a pipe.
   setvbuf(stdout, nullptr, _IOLBF, 0);
+
+  if (argc == 2 && std::strcmp(argv[1], "-version") == 0) {
+    std::printf("dryconv %s (LIGGGHTS %s)\n", DRYCONV_VERSION, DRYCONV_LIGGGHTS_VERSION);
+    return 0;
+  }
 
   MPI_Init(&argc, &argv);
 

@@ -31,6 +31,7 @@ set(PYTHON_TESTS
   test_vtk_views
   test_figures
   test_package
+  test_build_options
   test_regression)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}

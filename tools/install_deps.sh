@@ -1,21 +1,61 @@
 #!/usr/bin/env bash
-# Installs the Debian packages dryconv needs, without recommends (liggghts would otherwise pull
-# in ParaView). Silent and quick when everything is already there. DEPS=no skips it (LIGGGHTS
-# built from source, another distribution, no root: CMake then finds or misses the tools).
+# The Debian packages dryconv needs, installed without recommends (liggghts would otherwise pull
+# in ParaView).
+#   tools/install_deps.sh              what the build, the cases and the tests need: nothing is
+#                                      done when the tools are found (LIGGGHTS in $LIGGGHTS_ROOT
+#                                      or the system, cmake, make, a C++ compiler, MPI, GoogleTest,
+#                                      $PYTHON with numpy, matplotlib and pytest); else the
+#                                      missing Debian packages are installed
+#   tools/install_deps.sh PACKAGE...   optional packages that a test or target needs on demand
+#                                      (e.g. slurm-wlm munge), installed when missing
+# DEPS=no skips both (another distribution, no root: CMake then finds or misses the tools).
 set -euo pipefail
 
 if [ "${DEPS:-auto}" = "no" ]; then
   exit 0
 fi
+
+# Whether every tool the build needs is already there, wherever it came from.
+tools_found() {
+  local tool found
+  for tool in cmake make mpicxx; do
+    command -v "$tool" >/dev/null 2>&1 || return 1
+  done
+  command -v c++ >/dev/null 2>&1 || command -v g++ >/dev/null 2>&1 || return 1
+  found=no
+  for dir in ${LIGGGHTS_ROOT:+"$LIGGGHTS_ROOT/include/liggghts" "$LIGGGHTS_ROOT/include" \
+             "$LIGGGHTS_ROOT/src" "$LIGGGHTS_ROOT"} /usr/include/liggghts \
+             /usr/local/include/liggghts; do
+    [ -f "$dir/lammps.h" ] && found=yes && break
+  done
+  [ "$found" = yes ] || return 1
+  found=no
+  for lib in ${LIGGGHTS_ROOT:+"$LIGGGHTS_ROOT"/{lib,lib64,src,build}/libliggghts*.so*} \
+             /usr/lib/*/libliggghts.so /usr/lib/libliggghts.so /usr/local/lib/libliggghts.so; do
+    [ -e "$lib" ] && found=yes && break
+  done
+  [ "$found" = yes ] || return 1
+  [ -f /usr/include/gtest/gtest.h ] || [ -f /usr/local/include/gtest/gtest.h ] || return 1
+  "${PYTHON:-/usr/bin/python3}" -c "import importlib.util as u, sys
+sys.exit(any(u.find_spec(m) is None for m in ('numpy', 'matplotlib', 'pytest')))" \
+    >/dev/null 2>&1 || return 1
+}
+
+if [ $# -gt 0 ]; then
+  PACKAGES=("$@")
+else
+  tools_found && exit 0
+  PACKAGES=(liggghts libliggghts-dev openmpi-bin libopenmpi-dev cmake g++ make libgtest-dev
+            python3-numpy python3-matplotlib python3-pytest)
+fi
+
 if ! command -v dpkg-query >/dev/null 2>&1; then
-  echo "dryconv: not a Debian system: skipping the package step (install LIGGGHTS 3.8, MPI," \
-       "CMake, GoogleTest and Python's numpy, matplotlib and pytest yourself; DEPS=no" \
+  echo "dryconv: not a Debian system and some tools are missing: install ${PACKAGES[*]} or" \
+       "their equivalents yourself (LIGGGHTS 3.8, MPI, CMake, GoogleTest, Python's numpy," \
+       "matplotlib and pytest; LIGGGHTS_ROOT=... for one built from source; DEPS=no" \
        "silences this)" >&2
   exit 0
 fi
-
-PACKAGES=(liggghts libliggghts-dev openmpi-bin libopenmpi-dev cmake g++ make libgtest-dev
-          python3-numpy python3-matplotlib python3-pytest)
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
