@@ -18,7 +18,8 @@ LIGGGHTS_ROOT ?=
 # (quick: N=2000, STRAIN=5; paper: N=5000, STRAIN=10), grains and measured shear strain
 # (empty: the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing,
 # servo mass per area in m/d^2, contact torques, strain between VTK dumps, energy budget,
-# heat method, cases folder.
+# heat method, cases folder, and how several ranks start (mpirun, "srun --mpi=pmix", or a
+# command with {np}; empty: $DRYCONV_LAUNCHER, else mpirun; not a case parameter).
 I          ?= 1e-2
 tau        ?=
 PRESET     ?= quick
@@ -33,6 +34,7 @@ VTK_STRAIN ?= 1
 ENERGY_BUDGET ?= no
 HEAT_METHOD ?= chebyshev
 CASES_DIR  ?= cases
+LAUNCHER   ?=
 
 # A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
 quote = '$(subst ','\'',$(1))'
@@ -40,8 +42,8 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD CASES_DIR PYTHON DEPS LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
-    CAMPAIGN_PRESET HOURS SLURM_PARTITION
+    HEAT_METHOD CASES_DIR LAUNCHER PYTHON DEPS LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS \
+    CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -81,14 +83,15 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR= LAUNCHER=]
 case: build
 	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
 	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
 	  --np=$(call quote,$(NP)) --kappa=$(call quote,$(KAPPA)) --seed=$(call quote,$(SEED)) \
 	  --servo-mass=$(call quote,$(M)) --torques=$(call quote,$(TORQUES)) \
 	  --vtk-strain=$(call quote,$(VTK_STRAIN)) --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
-	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR))
+	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR)) \
+	  --launcher=$(call quote,$(LAUNCHER))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build
@@ -129,7 +132,8 @@ $(RHEOLOGY_RUNS): rheology/%:
 # parallel by make's own job server; finished cases are kept and interrupted ones resume, so
 # running it again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and
 # the ranks; CAMPAIGN_SEEDS="1 2 3" runs every I once per packing seed (honest error bars in
-# Fig. 2). HEAT_METHOD=euler runs the stiff heat fields with Euler sub-steps.
+# Fig. 2). The case variables (N, STRAIN, KAPPA, M, TORQUES, VTK_STRAIN, ENERGY_BUDGET,
+# HEAT_METHOD, LAUNCHER) reach every case, on this machine and in the Slurm array alike.
 CAMPAIGN_I     ?= 3e-3 1e-2 3e-2 1e-1
 CAMPAIGN_SEEDS ?= 1
 CAMPAIGN_TAU   ?= 1e-2 3e-2 1e-1 3e-1 1e0 3e0 1e1 3e1 1e2 3e2 1e3 3e3 1e4 3e4 1e5
@@ -139,7 +143,10 @@ CAMPAIGN_ARGS   = --I=$(call quote,$(CAMPAIGN_I)) --tau=$(call quote,$(CAMPAIGN_
                   --seeds=$(call quote,$(CAMPAIGN_SEEDS)) --preset=$(call quote,$(CAMPAIGN_PRESET)) \
                   --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) --np=$(call quote,$(CAMPAIGN_NP)) \
                   --cases-dir=$(call quote,$(abspath $(CASES_DIR))) \
-                  --heat-method=$(call quote,$(HEAT_METHOD))
+                  --kappa=$(call quote,$(KAPPA)) --servo-mass=$(call quote,$(M)) \
+                  --torques=$(call quote,$(TORQUES)) --vtk-strain=$(call quote,$(VTK_STRAIN)) \
+                  --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
+                  --heat-method=$(call quote,$(HEAT_METHOD)) --launcher=$(call quote,$(LAUNCHER))
 CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) * $(words $(CAMPAIGN_SEEDS)) - 1 ))))
 .PHONY: $(CAMPAIGN_RUNS)
 
@@ -157,10 +164,12 @@ campaign-runs: $(CAMPAIGN_RUNS)
 $(CAMPAIGN_RUNS): campaign/%:
 	@$(DRYCONV) campaign run $* $(CAMPAIGN_ARGS)
 
-## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it)
+## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it) [HOURS= SLURM_PARTITION= SLURM_SETUP="module load ..." SLURM_SCRIPT= PYTHON=]
 campaign-slurm:
 	@$(DRYCONV) campaign slurm $(CAMPAIGN_ARGS) --hours=$(call quote,$(or $(HOURS),24)) \
-	  --partition=$(call quote,$(SLURM_PARTITION))
+	  --partition=$(call quote,$(SLURM_PARTITION)) --setup=$(call quote,$(SLURM_SETUP)) \
+	  --python=$(call quote,$(PYTHON)) \
+	  --script=$(call quote,$(abspath $(or $(SLURM_SCRIPT),campaign.sbatch)))
 
 ## accuracy: what accuracy costs in time (table and plot in postprocess/figures)
 accuracy: build

@@ -32,6 +32,7 @@ set(PYTHON_TESTS
   test_figures
   test_package
   test_build_options
+  test_launcher
   test_regression)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}

@@ -2,6 +2,7 @@
 as text and is checked here, naming the parameter. Needs no numpy, so --help works anywhere."""
 
 import argparse
+import collections
 import math
 
 from dryconv.core import params as P
@@ -9,6 +10,7 @@ from dryconv.core.errors import CaseError
 from dryconv.core.options import (CHECKPOINT_STRAIN, FLUX_STRAIN, HEAT_METHOD, HEAT_METHODS,
                                   TRANSIENT_STRAIN, Options)
 from dryconv.core.paths import CASES
+from dryconv.run import launcher as L
 
 DESCRIPTION = """Run one case: derive its parameters, write its inputs, run LIGGGHTS through
 our driver, and summarise it. A case runs as a chain of LIGGGHTS processes: the shared warm-up
@@ -58,6 +60,9 @@ def parser():
     ap.add_argument("--strain", default="", help="measured shear strain, after the warm-up "
                     "(empty: the preset's)")
     ap.add_argument("--np", default="1", help="MPI ranks")
+    ap.add_argument("--launcher", default="", help="how several ranks start: mpirun, "
+                    "'srun --mpi=pmix' or a command with {np} (empty: $DRYCONV_LAUNCHER, else "
+                    "mpirun); not a case parameter")
     ap.add_argument("--kappa", default="1e-3", help="sigma_yy / E, (0, 0.1)")
     ap.add_argument("--seed", default="1", help="seed of the initial packing")
     ap.add_argument("--servo-mass", default=str(P.SERVO_MASS),
@@ -89,8 +94,17 @@ def parser():
     return ap
 
 
+# A case's command line, checked: what it computes (case, opts), where, and how ranks start.
+CaseLine = collections.namedtuple("CaseLine", "case opts cases_dir name launcher")
+
+
 def parse(argv):
     """(CaseParameters, Options, cases folder, name) of a case's command line."""
+    return parse_line(argv)[:4]
+
+
+def parse_line(argv):
+    """The CaseLine of a case's command line."""
     a = parser().parse_args(argv)
     if a.preset not in P.PRESETS:
         raise CaseError(f"PRESET={a.preset!r} is not known: use one of {', '.join(P.PRESETS)}")
@@ -121,4 +135,6 @@ def parse(argv):
                         + " or ".join(HEAT_METHODS))
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
-    return case, opts, a.cases_dir, a.name
+    launcher = a.launcher or L.current()
+    L.launcher_words(launcher, 2)   # refused here, before any work, when it is not known
+    return CaseLine(case, opts, a.cases_dir, a.name, launcher)

@@ -1,4 +1,4 @@
-"""Running LIGGGHTS through our driver: the command line (mpirun for several ranks), the MPI
+"""Running LIGGGHTS through our driver: the command line (a launcher for several ranks), the MPI
 environment, a run whose output is saved and followed, and what its output says (loop times,
 thermo rows, lost grains)."""
 
@@ -9,19 +9,22 @@ import time
 
 from dryconv.core.errors import CaseError
 from dryconv.core.paths import driver
+from dryconv.run.launcher import current as current_launcher, launcher_words
 
 LOOP_TIME = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
 THERMO_ROW = re.compile(r"^\s*(\d+)\s+(\d+)\s+([-+0-9.eE]+)")
 
 
-def command(ranks, input_file, log="log.liggghts"):
+def command(ranks, input_file, log="log.liggghts", launcher=None):
+    """The driver's command line; several ranks start under `launcher` (dryconv/run/launcher.py;
+    None: the one in effect, $DRYCONV_LAUNCHER or mpirun)."""
     binary = driver()
     if not os.access(binary, os.X_OK):
         raise CaseError(f"the driver {binary} is not built: run `make build` (or `make case`, "
                         "which builds it)")
     cmd = [binary, "-in", input_file, "-log", log]
     if ranks > 1:
-        cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"] + cmd
+        cmd = launcher_words(launcher or current_launcher(), ranks) + cmd
     return cmd
 
 

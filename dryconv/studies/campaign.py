@@ -2,7 +2,8 @@
 
     python3 -m dryconv campaign list                 the cases, one command line each
     python3 -m dryconv campaign run INDEX [--np N]   run case INDEX (0 = the longest)
-    python3 -m dryconv campaign slurm [--np N] [--hours H] [--partition P]
+    python3 -m dryconv campaign slurm [--np N] [--hours H] [--partition P] [--setup LINE]
+                                      [--python P] [--script PATH]
                                                      write campaign.sbatch, a job array
     python3 -m dryconv campaign times                the cost of the finished cases, as
                                                      Markdown (make bench adds it)
@@ -13,7 +14,9 @@ case already finished is kept and an interrupted one resumes from its last check
 (dryconv/case/runner.py), so rerunning the campaign redoes nothing that is done.
 Grid (Rognon & Einav, PRL 105, 218301 (2010), Fig. 2): I in {3e-3, 1e-2, 3e-2, 1e-1}, tau from
 1e-2 to 1e5 with two points per decade; the grid and preset can be changed with options (the
-Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, CAMPAIGN_SEEDS, PRESET, N, STRAIN). With several
+Makefile passes CAMPAIGN_I, CAMPAIGN_TAU, CAMPAIGN_SEEDS, CAMPAIGN_PRESET, CAMPAIGN_NP), and the
+case options of CASE_OPTIONS reach every case (the Makefile's N, STRAIN, KAPPA, M, TORQUES,
+VTK_STRAIN, ENERGY_BUDGET, HEAT_METHOD, LAUNCHER). With several
 seeds (--seeds "1 2 3") every I runs once per seed, independent packings whose scatter gives
 Fig. 2 honest error bars (dryconv/read/stats.replica_mean).
 """
@@ -32,7 +35,26 @@ INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
 THERMAL_NUMBERS = " ".join(f"{m}e{e}" for e in range(-2, 5) for m in (1, 3)) + " 1e5"
 
 
-def options(argv):
+# Case options that a campaign passes on to every case unchanged (empty: the case's default),
+# as (option, help). The campaign's own options name the grid (--I, --tau, --seeds, --preset,
+# --np, --cases-dir).
+CASE_OPTIONS = (
+    ("--N", "grains (default: the preset's)"),
+    ("--strain", "measured strain (default: the preset's)"),
+    ("--kappa", "stiffness number sigma_yy/E"),
+    ("--servo-mass", "servo mass per area, in m/d^2"),
+    ("--torques", "contact torques"),
+    ("--vtk-strain", "strain between VTK dumps"),
+    ("--energy-budget", "yes: book the energy budget"),
+    ("--heat-method", "stages of the stiff heat fields"),
+    ("--launcher", "how several ranks start: mpirun, 'srun --mpi=pmix', a command with {np} "
+                   "(not a case parameter)"),
+)
+# Options of the Slurm script itself: everything else reaches each array task's `campaign run`.
+SLURM_OPTIONS = ("hours", "partition", "setup", "python", "script")
+
+
+def parser():
     ap = argparse.ArgumentParser(prog="python3 -m dryconv campaign", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("action", choices=("list", "run", "slurm", "times"),
@@ -42,17 +64,31 @@ def options(argv):
     ap.add_argument("--I", default=INERTIAL_NUMBERS, help="inertial numbers, space separated")
     ap.add_argument("--tau", default=THERMAL_NUMBERS, help="thermal numbers, space separated")
     ap.add_argument("--preset", default="paper", help="quick or paper (dryconv/core/params.py)")
-    ap.add_argument("--N", default="", help="grains (default: the preset's)")
-    ap.add_argument("--strain", default="", help="measured strain (default: the preset's)")
     ap.add_argument("--seeds", default="1", help="packing seeds, space separated: one case "
                     "per I and seed")
     ap.add_argument("--np", default="1", help="MPI ranks per case")
-    ap.add_argument("--heat-method", default="", help="stages of the stiff heat fields "
-                    "(the case's --heat-method; default: the runner's)")
     ap.add_argument("--cases-dir", default=CASES)
-    ap.add_argument("--hours", default="24", help="Slurm time limit per case")
-    ap.add_argument("--partition", default="", help="Slurm partition")
-    return ap.parse_args(argv)
+    for option, what in CASE_OPTIONS:
+        ap.add_argument(option, default="", help=f"every case's {option}: {what} "
+                        "(empty: the case's default)")
+    slurm = ap.add_argument_group("slurm", "the job array's script (not passed to the cases)")
+    slurm.add_argument("--hours", default="24", help="time limit per array task")
+    slurm.add_argument("--partition", default="", help="partition (empty: the default one)")
+    slurm.add_argument("--setup", default="", help="a shell line run before each task, e.g. "
+                       "'module load openmpi'")
+    slurm.add_argument("--python", default=sys.executable, help="the interpreter of each task "
+                       "(default: this one)")
+    slurm.add_argument("--script", default=os.path.join(ROOT, "campaign.sbatch"),
+                       help="where the script is written")
+    return ap
+
+
+def options(argv):
+    return parser().parse_args(argv)
+
+
+def dest(option):
+    return option.lstrip("-").replace("-", "_")
 
 
 def case_arguments(opts):
@@ -67,43 +103,66 @@ def case_arguments(opts):
     seeds = opts.seeds.split()
     if not seeds or not all(s.isdigit() and int(s) >= 1 for s in seeds):
         raise CaseError(f"CAMPAIGN_SEEDS: {opts.seeds!r} must be positive integers")
+    passed = [f"{option}={getattr(opts, dest(option))}" for option, _ in CASE_OPTIONS
+              if getattr(opts, dest(option))]
     cases = []
     for _, text in sorted(values):
         for seed in seeds:
-            args = [f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
-                    f"--np={opts.np}", f"--seed={seed}", f"--cases-dir={opts.cases_dir}"]
-            if opts.N:
-                args.append(f"--N={opts.N}")
-            if opts.strain:
-                args.append(f"--strain={opts.strain}")
-            if opts.heat_method:
-                args.append(f"--heat-method={opts.heat_method}")
-            cases.append(args)
+            cases.append([f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
+                          f"--np={opts.np}", f"--seed={seed}", f"--cases-dir={opts.cases_dir}",
+                          *passed])
     return cases
 
 
+def run_arguments(opts):
+    """The options of this campaign as `campaign run` takes them: every one but the script's
+    own, so that each array task runs exactly the case that `make campaign` runs (an option left
+    empty, its default, is left out)."""
+    defaults = parser()
+    return [f"--{name.replace('_', '-')}={value}" for name, value in vars(opts).items()
+            if name not in ("action", "index") + SLURM_OPTIONS
+            and not (value == "" and defaults.get_default(name) == "")]
+
+
 def slurm_script(opts, cases):
+    """The campaign as a job array: one task per case, its ranks on one node, its log in the
+    cases folder (absolute, so that sbatch may run from anywhere), appended across requeues."""
+    log = os.path.join(opts.cases_dir, "campaign-%A_%a.out")
     lines = ["#!/bin/bash",
              "# Written by `python3 -m dryconv campaign slurm`: the campaign as a Slurm job "
-             "array, one task per I.",
+             "array, one task per case.",
              "#SBATCH --job-name=dryconv-campaign",
              f"#SBATCH --array=0-{len(cases) - 1}",
+             "#SBATCH --nodes=1",
              f"#SBATCH --ntasks={opts.np}",
              f"#SBATCH --time={int(float(opts.hours))}:00:00",
-             "#SBATCH --output=cases/campaign-%a.out"]
+             f"#SBATCH --output={log}",
+             "#SBATCH --open-mode=append"]
     if opts.partition:
         lines.append(f"#SBATCH --partition={opts.partition}")
-    lines += ["set -euo pipefail",
+    lines += ["set -eo pipefail"]
+    if opts.setup:
+        lines += ["# the site's set-up (SLURM_SETUP)", opts.setup]
+    run = " ".join(shlex.quote(a) for a in [opts.python, "-m", "dryconv", "campaign", "run"])
+    lines += ["set -u",
               f"cd {shlex.quote(ROOT)}",
-              "# a finished case is kept, an interrupted one resumes: resubmitting is safe",
-              f"exec /usr/bin/python3 -m dryconv campaign run \"$SLURM_ARRAY_TASK_ID\" "
-              f"--np \"$SLURM_NTASKS\" --I {shlex.quote(opts.I)} --tau {shlex.quote(opts.tau)} "
-              f"--seeds {shlex.quote(opts.seeds)} "
-              f"--preset {shlex.quote(opts.preset)}"
-              + (f" --N {shlex.quote(opts.N)}" if opts.N else "")
-              + (f" --strain {shlex.quote(opts.strain)}" if opts.strain else "")
-              + f" --cases-dir {shlex.quote(opts.cases_dir)}", ""]
+              'echo "== task $SLURM_ARRAY_TASK_ID of job $SLURM_ARRAY_JOB_ID, start '
+              '$((${SLURM_RESTART_COUNT:-0} + 1)), $(date -u +%FT%TZ) on $(hostname -s)"',
+              "# a finished case is kept, an interrupted one resumes: resubmitting and "
+              "requeueing are safe",
+              f'exec {run} "$SLURM_ARRAY_TASK_ID" '
+              + " ".join(shlex.quote(a) for a in run_arguments(opts)), ""]
     return "\n".join(lines)
+
+
+def write_slurm_script(opts, cases):
+    """Write the script and create the cases folder that its logs go to (a job whose output
+    folder is missing fails with JobLaunchFailure and writes nothing)."""
+    opts.cases_dir = os.path.abspath(opts.cases_dir)
+    os.makedirs(opts.cases_dir, exist_ok=True)
+    with open(opts.script, "w") as f:
+        f.write(slurm_script(opts, cases))
+    return opts.script
 
 
 def times(opts, cases):
@@ -165,11 +224,10 @@ def main(argv):
         print(times(opts, cases))
         return 0
     if opts.action == "slurm":
-        path = os.path.join(ROOT, "campaign.sbatch")
-        with open(path, "w") as f:
-            f.write(slurm_script(opts, cases))
-        print(f"wrote {path}: submit it with `sbatch campaign.sbatch` "
-              f"({len(cases)} array tasks of {opts.np} rank(s) each)")
+        path = write_slurm_script(opts, cases)
+        print(f"wrote {path}: submit it with `sbatch {path}` from anywhere "
+              f"({len(cases)} array tasks of {opts.np} rank(s) each, logs in "
+              f"{opts.cases_dir}/campaign-JOB_TASK.out)")
         return 0
     if opts.index is None or not 0 <= opts.index < len(cases):
         print(f"error: campaign case index must be 0 ... {len(cases) - 1}", file=sys.stderr)

@@ -3,6 +3,7 @@ resumes without redoing finished work and ends with the same results as a run ne
 the Slurm job array it writes runs the same cases."""
 
 import os
+import shlex
 import signal
 import subprocess
 import time
@@ -60,22 +61,59 @@ def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
     assert table.stdout.count("| 200 | 2 |") == 2
 
 
-def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
-    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *GRID,
-                          f"CASES_DIR={tmp_path}"], capture_output=True, text=True, timeout=60)
+def slurm_script(tmp_path, *variables):
+    """campaign.sbatch as `make campaign-slurm` writes it (into tmp_path)."""
+    path = tmp_path / "campaign.sbatch"
+    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *variables,
+                          f"SLURM_SCRIPT={path}"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
-    script = (open(os.path.join(ROOT, "campaign.sbatch")).read())
-    os.remove(os.path.join(ROOT, "campaign.sbatch"))
-    assert "#SBATCH --array=0-1" in script
+    script = path.read_text()
     assert subprocess.run(["bash", "-n"], input=script, text=True).returncode == 0
-    # the array task command, as Slurm would run it for task 1 (the larger I comes second)
-    line = [l for l in script.splitlines() if l.startswith("exec ")][0]
-    listing = subprocess.run([*CAMPAIGN_COMMAND, "list",
-                              "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
-                              "--N", "200", "--strain", "2", "--cases-dir", str(tmp_path)],
-                             capture_output=True, text=True, env=project_env()).stdout.splitlines()
-    assert "--I=0.05" in listing[0] and "--I=0.1" in listing[1]
-    assert "--I '0.1 0.05'" in line and "--N 200" in line and f"--cases-dir {tmp_path}" in line
+    return script
+
+
+def listing(args):
+    out = subprocess.run([*CAMPAIGN_COMMAND, "list", *args], capture_output=True, text=True,
+                         env=project_env())
+    assert out.returncode == 0, out.stderr
+    return out.stdout.splitlines()
+
+
+def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
+    """Every case option reaches the array task's `campaign run` (it gets the argument list of
+    `make campaign`), the logs go to the cases folder by absolute paths and are appended
+    across requeues, and a case's ranks stay on one node."""
+    cases = tmp_path / "elsewhere" / "cases"   # not there yet: written with the script
+    python = tmp_path / "site" / "python3"     # another interpreter (make runs it too)
+    python.parent.mkdir()
+    python.symlink_to("/usr/bin/python3")
+    variables = [*GRID, f"CASES_DIR={cases}", "HEAT_METHOD=euler", "KAPPA=1e-4", "M=0.2",
+                 "TORQUES=none", "VTK_STRAIN=0.5", "ENERGY_BUDGET=yes", "CAMPAIGN_NP=2",
+                 "LAUNCHER=srun --mpi=pmix", "SLURM_SETUP=module load openmpi/4.1",
+                 f"PYTHON={python}", "HOURS=2", "SLURM_PARTITION=short"]
+    script = slurm_script(tmp_path, *variables)
+    lines = script.splitlines()
+    for directive in ("--array=0-1", "--nodes=1", "--ntasks=2", "--time=2:00:00",
+                      f"--output={cases}/campaign-%A_%a.out", "--open-mode=append",
+                      "--partition=short"):
+        assert f"#SBATCH {directive}" in lines, directive
+    assert cases.is_dir()
+    setup, run = lines.index("module load openmpi/4.1"), [l for l in lines if "exec " in l][0]
+    assert setup < lines.index(run)
+    words = shlex.split(run)
+    assert words[:7] == ["exec", str(python), "-m", "dryconv", "campaign", "run",
+                         "$SLURM_ARRAY_TASK_ID"]
+    # the cases of the array task's arguments are those of make campaign, option for option
+    dry = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", *variables],
+                         capture_output=True, text=True, timeout=60).stdout.splitlines()
+    made = shlex.split([l for l in dry if "campaign run 0" in l][0])
+    from_make = listing(made[made.index("run") + 2:])
+    assert listing(words[7:]) == from_make and len(from_make) == 2
+    assert "--I=0.05" in from_make[0] and "--I=0.1" in from_make[1]
+    for option in ("--heat-method=euler", "--kappa=1e-4", "--servo-mass=0.2", "--torques=none",
+                   "--vtk-strain=0.5", "--energy-budget=yes", "--np=2", "--N=200",
+                   "--strain=2", "'--launcher=srun --mpi=pmix'", f"--cases-dir={cases}"):
+        assert option in from_make[0], option
 
 
 def test_seeds_give_one_case_per_inertial_number_and_seed(tmp_path):
@@ -90,12 +128,8 @@ def test_seeds_give_one_case_per_inertial_number_and_seed(tmp_path):
                           "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}"],
                          capture_output=True, text=True, timeout=60)
     assert dry.stdout.count("dryconv campaign run") == 4
-    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *GRID, "CAMPAIGN_SEEDS=1 2",
-                          f"CASES_DIR={tmp_path}"], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0, out.stderr
-    script = open(os.path.join(ROOT, "campaign.sbatch")).read()
-    os.remove(os.path.join(ROOT, "campaign.sbatch"))
-    assert "#SBATCH --array=0-3" in script and "--seeds '1 2'" in script
+    script = slurm_script(tmp_path, *GRID, "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}")
+    assert "#SBATCH --array=0-3" in script and "'--seeds=1 2'" in script
     bad = subprocess.run([*CAMPAIGN_COMMAND, "list", *grid[:-4],
                           "--seeds", "one"], capture_output=True, text=True, env=project_env())
     assert bad.returncode == 2 and "CAMPAIGN_SEEDS" in bad.stderr
