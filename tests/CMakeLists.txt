@@ -33,6 +33,7 @@ set(PYTHON_TESTS
   test_package
   test_build_options
   test_launcher
+  test_slurm_cluster
   test_regression)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
