@@ -2,7 +2,8 @@
 (Debian's slurm-wlm and munge, installed on demand by tools/install_deps.sh): submitted with
 `sbatch -W` from another folder, it gives the cases of `make campaign-runs` (make's job server)
 byte for byte, a non-default option (HEAT_METHOD=euler) reaches them, and a task requeued in the
-middle of its case resumes it, its log kept. The daemons (munged, slurmctld, slurmd) run from a
+middle of its case resumes it, its log kept; and LAUNCHER="srun --mpi=pmix" starts one 2-rank
+run with the bits of mpirun. The daemons (munged, slurmctld, slurmd) run from a
 temporary folder with their own config (SLURM_CONF), socket and ports, and are stopped by PID
 whatever happens. Needs root: skipped, saying so, where it is not."""
 
@@ -195,14 +196,21 @@ def case_files(case_dir):
     return files
 
 
-def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm, tmp_path):
-    started = time.time()
-    reference = tmp_path / "make"
-    made = make("-j2", "campaign-runs", *GRID, f"CASES_DIR={reference}")
+@pytest.fixture(scope="module")
+def reference(slurm, tmp_path_factory):
+    """The grid's cases as `make campaign-runs` (the job server of `make campaign`) runs them."""
+    cases = tmp_path_factory.mktemp("make")
+    made = make("-j2", "campaign-runs", *GRID, f"CASES_DIR={cases}")
     assert made.returncode == 0, made.stdout + made.stderr
-    made_s = time.time() - started
-    names = sorted(p.name for p in reference.iterdir() if (p / "summary.json").exists())
+    names = sorted(p.name for p in cases.iterdir() if (p / "summary.json").exists())
     assert len(names) == 2 and all("_euler_" in n for n in names), names
+    return cases, names
+
+
+def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm, reference,
+                                                                          tmp_path):
+    started = time.time()
+    reference, names = reference
 
     # the array: written and submitted from a folder that is neither the checkout nor the
     # cases folder (the logs' absolute paths are what lets it start)
@@ -245,5 +253,44 @@ def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm
         assert sorted(ours) == sorted(theirs)
         differ = [rel for rel in ours if ours[rel] != theirs[rel]]
         assert not differ, (name, differ)
-    print(f"make campaign-runs {made_s:.0f} s, the array with its requeue "
-          f"{time.time() - started - made_s:.0f} s")
+    print(f"the array with its requeue: {time.time() - started:.0f} s")
+
+
+def test_srun_with_pmix_starts_one_run_of_two_ranks_with_the_bits_of_mpirun(slurm, reference,
+                                                                             tmp_path):
+    """A measured part of the I = 0.1 case on 2 ranks, started by command() under mpirun here
+    and under LAUNCHER="srun --mpi=pmix" in a job: one 2-rank run each, the same outputs."""
+    started = time.time()
+    cases, names = reference
+    case = cases / names[1]
+    prepared = next((cases / "prepared").glob("I0.1_*"))
+    run = ("import subprocess, sys\n"
+           "from dryconv.run.liggghts import command, mpi_environment\n"
+           "with open('stdout.txt', 'w') as out:\n"
+           "    sys.exit(subprocess.call(command(2, 'in.part1', 'log.part1'), stdout=out,\n"
+           "                             stderr=subprocess.STDOUT, env=mpi_environment()))\n")
+    outputs = {}
+    for how in ("mpirun", "srun --mpi=pmix"):
+        work = tmp_path / how.split()[0]
+        (work / "post").mkdir(parents=True)
+        shutil.copy(case / "in.part1", work)
+        shutil.copy(prepared / "prepared.restart", work / "part0.restart")
+        (work / "run.py").write_text(run)
+        env = dict(slurm.env, DRYCONV_LAUNCHER=how, PYTHONPATH=ROOT)
+        python = ["/usr/bin/python3", str(work / "run.py")]
+        if how == "mpirun":
+            done = subprocess.run(python, cwd=work, env=env, capture_output=True, text=True,
+                                  timeout=300)
+        else:
+            done = subprocess.run(["sbatch", "-W", "--nodes=1", "--ntasks=2",
+                                   f"--output={work}/job.out", f"--chdir={work}",
+                                   "--wrap", " ".join(python)], cwd=work, env=env,
+                                  capture_output=True, text=True, timeout=300)
+        stdout = (work / "stdout.txt").read_text() if (work / "stdout.txt").exists() else ""
+        assert done.returncode == 0, f"{how}: {done.stdout}{done.stderr}{stdout[-2000:]}"
+        assert "on 2 procs" in stdout and "on 1 procs" not in stdout, (how, stdout[-2000:])
+        outputs[how] = {rel: data for rel, data in case_files(work).items()
+                        if rel.endswith((".dat", ".data", ".vtk"))}
+    assert len(outputs["mpirun"]) >= 5
+    assert outputs["mpirun"] == outputs["srun --mpi=pmix"]
+    print(f"mpirun and srun, 2 ranks: {time.time() - started:.0f} s")
