@@ -10,12 +10,16 @@ JOBS   := $(shell nproc 2>/dev/null || echo 2)
 # DEPS=no skips the Debian package step (LIGGGHTS built from source, another distribution,
 # no root); by default it runs only when a tool the build needs is missing.
 DEPS   ?= auto
+# LIGGGHTS_ROOT=/path: a LIGGGHTS 3.8 built from source (its prefix or source tree) instead of
+# Debian's (docs/clusters-notes.md).
+LIGGGHTS_ROOT ?=
 
 # Case parameters (README.md, docs/running.md): inertial number, thermal number(s), preset
 # (quick: N=2000, STRAIN=5; paper: N=5000, STRAIN=10), grains and measured shear strain
 # (empty: the preset's), MPI ranks, stiffness number sigma_yy/E, seed of the initial packing,
 # servo mass per area in m/d^2, contact torques, strain between VTK dumps, energy budget,
-# heat method, cases folder.
+# heat method, cases folder, and how several ranks start (mpirun, "srun --mpi=pmix", or a
+# command with {np}; empty: $DRYCONV_LAUNCHER, else mpirun; not a case parameter).
 I          ?= 1e-2
 tau        ?=
 PRESET     ?= quick
@@ -33,6 +37,7 @@ ASPECT     ?= 1
 RESTITUTION ?= 0.8
 ROLLING_FRICTION ?= 0.4
 CASES_DIR  ?= cases
+LAUNCHER   ?=
 
 # A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
 quote = '$(subst ','\'',$(1))'
@@ -40,9 +45,9 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR PYTHON DEPS CAMPAIGN_I \
-    CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS SLURM_PARTITION STUDY \
-    STUDY_STRAIN
+    HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR LAUNCHER PYTHON DEPS \
+    LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
+    SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -59,12 +64,22 @@ help:
 
 ## deps: install the missing Debian packages (needs root; silent when all are there)
 deps:
-	@DEPS=$(call quote,$(DEPS)) bash tools/install_deps.sh
+	@DEPS=$(call quote,$(DEPS)) LIGGGHTS_ROOT=$(call quote,$(LIGGGHTS_ROOT)) \
+	  PYTHON=$(call quote,$(PYTHON)) bash tools/install_deps.sh
 
-$(BUILD)/CMakeCache.txt: CMakeLists.txt tests/CMakeLists.txt | deps
+# The LIGGGHTS_ROOT that the build was configured with, rewritten only when it changes: another
+# one configures again.
+$(BUILD)/liggghts-root.txt: FORCE
+	@mkdir -p $(BUILD); root=$(call quote,$(LIGGGHTS_ROOT)); \
+	  [ -f $@ ] && [ "$$(cat $@)" = "$$root" ] || printf '%s\n' "$$root" > $@
+
+$(BUILD)/CMakeCache.txt: CMakeLists.txt tests/CMakeLists.txt VERSION $(BUILD)/liggghts-root.txt | deps
 	@mkdir -p $(BUILD)
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON > $(BUILD)/configure.log 2>&1 \
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON \
+	  -DLIGGGHTS_ROOT=$(call quote,$(LIGGGHTS_ROOT)) > $(BUILD)/configure.log 2>&1 \
 	  || { cat $(BUILD)/configure.log; exit 1; }
+
+FORCE:
 
 configure: deps $(BUILD)/CMakeCache.txt
 
@@ -72,7 +87,7 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= ASPECT= RESTITUTION= ROLLING_FRICTION= CASES_DIR=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= ASPECT= RESTITUTION= ROLLING_FRICTION= CASES_DIR= LAUNCHER=]
 case: build
 	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
 	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
@@ -81,7 +96,8 @@ case: build
 	  --vtk-strain=$(call quote,$(VTK_STRAIN)) --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
 	  --heat-method=$(call quote,$(HEAT_METHOD)) --aspect=$(call quote,$(ASPECT)) \
 	  --restitution=$(call quote,$(RESTITUTION)) \
-	  --rolling-friction=$(call quote,$(ROLLING_FRICTION)) --cases-dir=$(call quote,$(CASES_DIR))
+	  --rolling-friction=$(call quote,$(ROLLING_FRICTION)) --cases-dir=$(call quote,$(CASES_DIR)) \
+	  --launcher=$(call quote,$(LAUNCHER))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build
@@ -122,7 +138,8 @@ $(RHEOLOGY_RUNS): rheology/%:
 # parallel by make's own job server; finished cases are kept and interrupted ones resume, so
 # running it again redoes nothing. CAMPAIGN_I / CAMPAIGN_TAU / CAMPAIGN_NP change the grid and
 # the ranks; CAMPAIGN_SEEDS="1 2 3" runs every I once per packing seed (honest error bars in
-# Fig. 2). HEAT_METHOD=euler runs the stiff heat fields with Euler sub-steps.
+# Fig. 2). The case variables (N, STRAIN, KAPPA, M, TORQUES, VTK_STRAIN, ENERGY_BUDGET,
+# HEAT_METHOD, LAUNCHER) reach every case, on this machine and in the Slurm array alike.
 CAMPAIGN_I     ?= 3e-3 1e-2 3e-2 1e-1
 CAMPAIGN_SEEDS ?= 1
 CAMPAIGN_TAU   ?= 1e-2 3e-2 1e-1 3e-1 1e0 3e0 1e1 3e1 1e2 3e2 1e3 3e3 1e4 3e4 1e5
@@ -132,7 +149,10 @@ CAMPAIGN_ARGS   = --I=$(call quote,$(CAMPAIGN_I)) --tau=$(call quote,$(CAMPAIGN_
                   --seeds=$(call quote,$(CAMPAIGN_SEEDS)) --preset=$(call quote,$(CAMPAIGN_PRESET)) \
                   --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) --np=$(call quote,$(CAMPAIGN_NP)) \
                   --cases-dir=$(call quote,$(abspath $(CASES_DIR))) \
-                  --heat-method=$(call quote,$(HEAT_METHOD))
+                  --kappa=$(call quote,$(KAPPA)) --servo-mass=$(call quote,$(M)) \
+                  --torques=$(call quote,$(TORQUES)) --vtk-strain=$(call quote,$(VTK_STRAIN)) \
+                  --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
+                  --heat-method=$(call quote,$(HEAT_METHOD)) --launcher=$(call quote,$(LAUNCHER))
 CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) * $(words $(CAMPAIGN_SEEDS)) - 1 ))))
 .PHONY: $(CAMPAIGN_RUNS)
 
@@ -150,10 +170,12 @@ campaign-runs: $(CAMPAIGN_RUNS)
 $(CAMPAIGN_RUNS): campaign/%:
 	@$(DRYCONV) campaign run $* $(CAMPAIGN_ARGS)
 
-## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it)
+## campaign-slurm: write campaign.sbatch, the same campaign as a Slurm job array (sbatch it) [HOURS= SLURM_PARTITION= SLURM_SETUP="module load ..." SLURM_SCRIPT= PYTHON=]
 campaign-slurm:
 	@$(DRYCONV) campaign slurm $(CAMPAIGN_ARGS) --hours=$(call quote,$(or $(HOURS),24)) \
-	  --partition=$(call quote,$(SLURM_PARTITION))
+	  --partition=$(call quote,$(SLURM_PARTITION)) --setup=$(call quote,$(SLURM_SETUP)) \
+	  --python=$(call quote,$(PYTHON)) \
+	  --script=$(call quote,$(abspath $(or $(SLURM_SCRIPT),campaign.sbatch)))
 
 # Issue 15's studies (dryconv/studies/grids.py), run like the campaign: one case per job of
 # make's job server, finished cases kept, interrupted ones resumed; their cases and estimated

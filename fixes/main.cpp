@@ -2,7 +2,8 @@
 // Usage is that of the `liggghts` binary (-in, -var, -log, -partition, ...), plus
 //   --no-lamda-fix   run without the triclinic workaround (only to prove the bug still exists);
 //   -layouts         print the names of our styles' global vectors as JSON and exit
-//                    (output_layouts.h; no MPI, no LIGGGHTS instance).
+//                    (output_layouts.h; no MPI, no LIGGGHTS instance);
+//   -version         print the version of dryconv and of LIGGGHTS (from CMake) and exit.
 
 #include <mpi.h>
 
@@ -23,6 +24,10 @@ int main(int argc, char **argv)
 
   if (argc == 2 && std::strcmp(argv[1], "-layouts") == 0) {
     std::fputs(dryconv::layout::layouts_json().c_str(), stdout);
+    return 0;
+  }
+  if (argc == 2 && std::strcmp(argv[1], "-version") == 0) {
+    std::printf("dryconv %s (LIGGGHTS %s)\n", DRYCONV_VERSION, DRYCONV_LIGGGHTS_VERSION);
     return 0;
   }
 

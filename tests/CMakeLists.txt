@@ -39,7 +39,10 @@ set(PYTHON_TESTS
   test_naming
   test_layouts
   test_heat_guards
-  test_energy_closure)
+  test_energy_closure
+  test_build_options
+  test_launcher
+  test_slurm_cluster)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
