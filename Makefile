@@ -181,7 +181,7 @@ campaign-slurm:
 # make's job server, finished cases kept, interrupted ones resumed; their cases and estimated
 # cost: `python3 -m dryconv study NAME list`. STUDY_STRAIN changes the measured strain.
 STUDY_STRAIN ?= 5
-.PHONY: sizes stiffness sensitivity study-runs
+.PHONY: sizes stiffness sensitivity study-runs sizes-slurm stiffness-slurm sensitivity-slurm
 ifneq ($(STUDY),)
 STUDY_RUNS := $(addprefix study/,$(shell seq 0 $$(( $$($(DRYCONV) study $(STUDY) count) - 1 ))))
 .PHONY: $(STUDY_RUNS)
@@ -194,6 +194,13 @@ sizes stiffness sensitivity: build
 	@$(MAKE) --no-print-directory -j $(JOBS) study-runs STUDY=$@
 
 study-runs: $(STUDY_RUNS)
+
+## sizes-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array
+sizes-slurm stiffness-slurm sensitivity-slurm:
+	@$(DRYCONV) study $(@:-slurm=) slurm --strain=$(call quote,$(STUDY_STRAIN)) \
+	  --cases-dir=$(call quote,$(abspath $(CASES_DIR))/$(@:-slurm=)) \
+	  --hours=$(call quote,$(or $(HOURS),24)) --partition=$(call quote,$(SLURM_PARTITION)) \
+	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON))
 
 $(STUDY_RUNS): study/%:
 	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \

@@ -42,7 +42,8 @@ set(PYTHON_TESTS
   test_energy_closure
   test_build_options
   test_launcher
-  test_slurm_cluster)
+  test_slurm_cluster
+  test_studies)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

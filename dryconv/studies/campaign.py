@@ -30,6 +30,7 @@ from dryconv.case import command
 from dryconv.core.errors import CaseError
 from dryconv.core.paths import CASES, ROOT
 from dryconv.run.liggghts import loop_times
+from dryconv.studies import slurm
 
 INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
 THERMAL_NUMBERS = " ".join(f"{m}e{e}" for e in range(-2, 5) for m in (1, 3)) + " 1e5"
@@ -50,8 +51,6 @@ CASE_OPTIONS = (
     ("--launcher", "how several ranks start: mpirun, 'srun --mpi=pmix', a command with {np} "
                    "(not a case parameter)"),
 )
-# Options of the Slurm script itself: everything else reaches each array task's `campaign run`.
-SLURM_OPTIONS = ("hours", "partition", "setup", "python", "script")
 
 
 def parser():
@@ -71,15 +70,7 @@ def parser():
     for option, what in CASE_OPTIONS:
         ap.add_argument(option, default="", help=f"every case's {option}: {what} "
                         "(empty: the case's default)")
-    slurm = ap.add_argument_group("slurm", "the job array's script (not passed to the cases)")
-    slurm.add_argument("--hours", default="24", help="time limit per array task")
-    slurm.add_argument("--partition", default="", help="partition (empty: the default one)")
-    slurm.add_argument("--setup", default="", help="a shell line run before each task, e.g. "
-                       "'module load openmpi'")
-    slurm.add_argument("--python", default=sys.executable, help="the interpreter of each task "
-                       "(default: this one)")
-    slurm.add_argument("--script", default=os.path.join(ROOT, "campaign.sbatch"),
-                       help="where the script is written")
+    slurm.add_options(ap, os.path.join(ROOT, "campaign.sbatch"))
     return ap
 
 
@@ -120,49 +111,20 @@ def run_arguments(opts):
     empty, its default, is left out)."""
     defaults = parser()
     return [f"--{name.replace('_', '-')}={value}" for name, value in vars(opts).items()
-            if name not in ("action", "index") + SLURM_OPTIONS
+            if name not in ("action", "index") + slurm.SLURM_OPTIONS
             and not (value == "" and defaults.get_default(name) == "")]
 
 
 def slurm_script(opts, cases):
-    """The campaign as a job array: one task per case, its ranks on one node, its log in the
-    cases folder (absolute, so that sbatch may run from anywhere), appended across requeues."""
-    log = os.path.join(opts.cases_dir, "campaign-%A_%a.out")
-    lines = ["#!/bin/bash",
-             "# Written by `python3 -m dryconv campaign slurm`: the campaign as a Slurm job "
-             "array, one task per case.",
-             "#SBATCH --job-name=dryconv-campaign",
-             f"#SBATCH --array=0-{len(cases) - 1}",
-             "#SBATCH --nodes=1",
-             f"#SBATCH --ntasks={opts.np}",
-             f"#SBATCH --time={int(float(opts.hours))}:00:00",
-             f"#SBATCH --output={log}",
-             "#SBATCH --open-mode=append"]
-    if opts.partition:
-        lines.append(f"#SBATCH --partition={opts.partition}")
-    lines += ["set -eo pipefail"]
-    if opts.setup:
-        lines += ["# the site's set-up (SLURM_SETUP)", opts.setup]
-    run = " ".join(shlex.quote(a) for a in [opts.python, "-m", "dryconv", "campaign", "run"])
-    lines += ["set -u",
-              f"cd {shlex.quote(ROOT)}",
-              'echo "== task $SLURM_ARRAY_TASK_ID of job $SLURM_ARRAY_JOB_ID, start '
-              '$((${SLURM_RESTART_COUNT:-0} + 1)), $(date -u +%FT%TZ) on $(hostname -s)"',
-              "# a finished case is kept, an interrupted one resumes: resubmitting and "
-              "requeueing are safe",
-              f'exec {run} "$SLURM_ARRAY_TASK_ID" '
-              + " ".join(shlex.quote(a) for a in run_arguments(opts)), ""]
-    return "\n".join(lines)
+    """The campaign as a job array (dryconv/studies/slurm.py): each task runs `campaign run`
+    with this campaign's own options."""
+    return slurm.array_script(opts, "campaign", len(cases), opts.np, (["campaign", "run"],
+                              run_arguments(opts)), opts.cases_dir, ROOT)
 
 
 def write_slurm_script(opts, cases):
-    """Write the script and create the cases folder that its logs go to (a job whose output
-    folder is missing fails with JobLaunchFailure and writes nothing)."""
     opts.cases_dir = os.path.abspath(opts.cases_dir)
-    os.makedirs(opts.cases_dir, exist_ok=True)
-    with open(opts.script, "w") as f:
-        f.write(slurm_script(opts, cases))
-    return opts.script
+    return slurm.write_array_script(opts, slurm_script(opts, cases), opts.cases_dir)
 
 
 def times(opts, cases):

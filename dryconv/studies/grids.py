@@ -5,6 +5,7 @@ interrupted one resumes), or one Slurm array task per case.
     python3 -m dryconv study NAME list        the cases, one command line each, with their cost
     python3 -m dryconv study NAME count       how many (the Makefile's job list)
     python3 -m dryconv study NAME run INDEX   run case INDEX (0 = the costliest)
+    python3 -m dryconv study NAME slurm       write NAME.sbatch, one array task per case
 
   sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
                2000 ... 20000 at I = 3e-3 and 0.1; at N = 2000, 5000, 10000 also cells twice as
@@ -22,10 +23,12 @@ torques and servo on one core run about 1.75e6 particle-steps per second).
 """
 
 import argparse
+import os
 import sys
 
 from dryconv.core import params as P
-from dryconv.core.paths import CASES
+from dryconv.core.paths import CASES, ROOT
+from dryconv.studies import slurm
 
 TAUS = "1 10 100 1e4 1e5"
 PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6   # BENCHMARKS.md, the paper campaign's cases
@@ -94,12 +97,13 @@ def options(argv):
     ap = argparse.ArgumentParser(prog="python3 -m dryconv study", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("name", choices=list(STUDIES))
-    ap.add_argument("action", choices=("list", "count", "run"))
+    ap.add_argument("action", choices=("list", "count", "run", "slurm"))
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
     ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
     ap.add_argument("--with-largest", action="store_true",
                     help="sizes: also 80000 grains on 2 ranks")
+    slurm.add_options(ap, "")
     return ap.parse_args(argv)
 
 
@@ -109,6 +113,18 @@ def main(argv):
     cases = study(a.name, a.with_largest)
     if a.action == "count":
         print(len(cases))
+        return 0
+    if a.action == "slurm":
+        cases_dir = os.path.abspath(cases_dir)
+        a.script = a.script or os.path.join(ROOT, f"{a.name}.sbatch")
+        ranks = max(spec.get("np", 1) for spec in cases)
+        tail = [f"--cases-dir={cases_dir}", f"--strain={a.strain:g}"] + \
+            (["--with-largest"] if a.with_largest else [])
+        text = slurm.array_script(a, f"study-{a.name}", len(cases), ranks,
+                                  (["study", a.name, "run"], tail), cases_dir, ROOT)
+        path = slurm.write_array_script(a, text, cases_dir)
+        print(f"wrote {path}: submit it with `sbatch {path}` ({len(cases)} array tasks of "
+              f"{ranks} rank(s), logs in {cases_dir})")
         return 0
     if a.action == "list":
         total = 0.0

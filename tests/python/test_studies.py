@@ -1,0 +1,53 @@
+"""The studies of issue 15 as grids (dryconv/studies/grids.py): every case a valid case of its
+own name, the costliest first, and the same grid as a Slurm array that bash accepts."""
+
+import subprocess
+
+import pytest
+
+from dryconv.case.args import parse
+from dryconv.core.naming import case_name
+from dryconv.studies import grids
+from helpers import ROOT, project_env
+
+
+@pytest.mark.parametrize("name", list(grids.STUDIES))
+def test_every_case_of_a_study_is_a_valid_case_of_its_own(name, tmp_path):
+    cases = grids.study(name, with_largest=True)
+    names = set()
+    for spec in cases:
+        case, opts, cases_dir, _ = parse(grids.arguments(spec, str(tmp_path)))
+        assert cases_dir == str(tmp_path) and case.tau == [1.0, 10.0, 100.0, 1e4, 1e5]
+        names.add(case_name(case, opts))
+    assert len(names) == len(cases)
+    costs = [grids.cost(spec) for spec in cases]
+    assert costs == sorted(costs, reverse=True)
+
+
+def test_the_study_knobs_reach_the_cases(tmp_path):
+    sizes = grids.study("sizes")
+    assert {s.get("aspect") for s in sizes} == {None, 2.0, 0.5}
+    assert max(s["N"] for s in sizes) == 40000
+    assert max(s["N"] for s in grids.study("sizes", with_largest=True)) == 80000
+    kappas = {parse(grids.arguments(s, str(tmp_path)))[0].kappa for s in grids.study("stiffness")}
+    assert kappas == {1e-6, 1e-5, 1e-4, 1e-3, 1e-2}
+    models = {(c.torques, c.rolling_friction, c.restitution) for c in
+              (parse(grids.arguments(s, str(tmp_path)))[0] for s in grids.study("sensitivity"))}
+    assert models == {("none", 0.4, 0.8), ("rolling", 0.4, 0.8), ("rolling_twisting", 0.4, 0.8),
+                      ("rolling_twisting", 0.1, 0.8), ("rolling_twisting", 0.4, 0.5)}
+
+
+def test_a_study_as_a_slurm_array(tmp_path):
+    script = tmp_path / "s.sbatch"
+    out = subprocess.run(["make", "-s", "-C", ROOT, "stiffness-slurm", f"CASES_DIR={tmp_path}",
+                          "SLURM_SETUP=module load openmpi"], capture_output=True, text=True,
+                         env=project_env(), timeout=60)
+    assert out.returncode == 0, out.stderr
+    path = out.stdout.split("wrote ")[1].split(":")[0]
+    text = open(path).read()
+    subprocess.run(["rm", "-f", path])
+    script.write_text(text)
+    assert "#SBATCH --array=0-9" in text and "module load openmpi" in text
+    assert f"--output={tmp_path}/stiffness/study-stiffness-%A_%a.out" in text
+    assert "study stiffness run \"$SLURM_ARRAY_TASK_ID\"" in text
+    assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
