@@ -6,6 +6,8 @@ interrupted one resumes), or one Slurm array task per case.
     python3 -m dryconv study NAME count       how many (the Makefile's job list)
     python3 -m dryconv study NAME run INDEX   run case INDEX (0 = the costliest)
     python3 -m dryconv study NAME slurm       write NAME.sbatch, one array task per case
+    python3 -m dryconv study NAME report      postprocess/figures/NAME.md and .png from the
+                                              finished cases (dryconv/studies/grid_report.py)
 
   sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
                2000 ... 20000 at I = 3e-3 and 0.1; at N = 2000, 5000, 10000 also cells twice as
@@ -27,7 +29,7 @@ import os
 import sys
 
 from dryconv.core import params as P
-from dryconv.core.paths import CASES, ROOT
+from dryconv.core.paths import CASES, FIGURES, ROOT
 from dryconv.studies import slurm
 
 TAUS = "1 10 100 1e4 1e5"
@@ -97,10 +99,11 @@ def options(argv):
     ap = argparse.ArgumentParser(prog="python3 -m dryconv study", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("name", choices=list(STUDIES))
-    ap.add_argument("action", choices=("list", "count", "run", "slurm"))
+    ap.add_argument("action", choices=("list", "count", "run", "slurm", "report"))
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
     ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
+    ap.add_argument("--out", default=FIGURES, help="where `report` writes NAME.md and NAME.png")
     ap.add_argument("--with-largest", action="store_true",
                     help="sizes: also 80000 grains on 2 ranks")
     slurm.add_options(ap, "")
@@ -113,6 +116,14 @@ def main(argv):
     cases = study(a.name, a.with_largest)
     if a.action == "count":
         print(len(cases))
+        return 0
+    if a.action == "report":
+        from dryconv.studies.grid_report import report   # numpy and matplotlib from here on
+        md = report(a.name, cases_dir, a.out)
+        if md is None:
+            print(f"error: no finished case of study {a.name} under {cases_dir}", file=sys.stderr)
+            return 1
+        print(f"wrote {md} and {md[:-3]}.png")
         return 0
     if a.action == "slurm":
         cases_dir = os.path.abspath(cases_dir)

@@ -51,3 +51,20 @@ def test_a_study_as_a_slurm_array(tmp_path):
     assert f"--output={tmp_path}/stiffness/study-stiffness-%A_%a.out" in text
     assert "study stiffness run \"$SLURM_ARRAY_TASK_ID\"" in text
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
+
+
+def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
+    """Two tiny cases of the sensitivity grid's kind: the table, the move the torques make
+    beyond their errors, and the figure."""
+    from dryconv.case import command
+    from dryconv.studies.grid_report import report
+    for torques in ("none", "rolling_twisting"):
+        assert command.main(["--I=0.1", "--N=200", "--strain=0.6", "--tau=1 1e4",
+                             f"--torques={torques}", "--cases-dir", str(tmp_path / "cases"),
+                             "--vtk-strain=0.3"]) == 0
+    md = report("sensitivity", str(tmp_path / "cases"), str(tmp_path / "out"))
+    text = open(md).read()
+    assert text.count("| 0.1 | 1 |") == 2 and "D_yy" in text
+    assert "I = 0.1, torques rolling_twisting, mu_r 0.4, e 0.8: nothing beyond its error" in text
+    assert "I = 0.1, torques none" in text and "mu -" in text
+    assert (tmp_path / "out" / "sensitivity.png").stat().st_size > 10000
