@@ -6,7 +6,7 @@
 PYTHON ?= /usr/bin/python3
 DRYCONV = PYTHONPATH='$(CURDIR)' $(PYTHON) -m dryconv
 BUILD  := build
-JOBS   := $(shell nproc 2>/dev/null || echo 2)
+JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 # DEPS=no skips the Debian package step (LIGGGHTS built from source, another distribution,
 # no root); by default it runs only when a tool the build needs is missing.
 DEPS   ?= auto
@@ -47,7 +47,7 @@ quote = '$(subst ','\'',$(1))'
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
     HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR LAUNCHER PYTHON DEPS \
     LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
-    SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN
+    SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
