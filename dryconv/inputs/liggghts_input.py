@@ -64,12 +64,22 @@ def template(name):
         return f.read()
 
 
+# The per-grain columns of the grains dumps (LIGGGHTS names the variable v_vfx "vfx")
+GRAIN_COLUMNS = "id type radius mass x y z vx vy vz v_vfx"
+
+
 def theta_columns(case):
     if not case.tau:
         return ""
     if len(case.tau) == 1:
         return "f_heat_theta"
     return " ".join(f"f_heat_theta[{k + 1}]" for k in range(len(case.tau)))
+
+
+def dump_template(name, case):
+    """dumps.in or dumps_end.in with the grains' columns, the theta fields last."""
+    columns = (GRAIN_COLUMNS + " " + theta_columns(case)).strip()
+    return template(name).replace("@GRAIN_COLUMNS@", columns)
 
 
 def heat_block(case):
@@ -114,10 +124,11 @@ def part_input(case, opts, sched, k, grain_volume):
     if case.tau:
         text += heat_block(case)
     text += (template("shear.in").replace("@START_FLOW@\n", "")
-             + template("dumps.in").replace("@THETA_COLUMNS@", theta_columns(case))
+             + dump_template("dumps.in", case)
              + (energy_budget_input.template_lines("energy", "${series_every}", k)[1]
                 if opts.energy_budget else "")
              + "run             ${part_steps}\n"
+             + dump_template("dumps_end.in", case)
              + f"write_restart   part{k}.restart   # for our driver only (it holds our fixes' "
                "state)\n")
     if k == sched.parts:
