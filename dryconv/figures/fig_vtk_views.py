@@ -23,10 +23,8 @@ Usage: /usr/bin/python3 postprocess/fig_vtk_views.py [CASE_DIR ...] [--step STEP
 """
 
 import argparse
-import glob
 import json
 import os
-import re
 import sys
 
 import matplotlib
@@ -39,7 +37,9 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 from dryconv.core.paths import CASES, FIGURES  # noqa: E402
 from dryconv.figures.staleness import newer_than  # noqa: E402
-from dryconv.read import vtk_legacy  # noqa: E402
+from dryconv.read import dumps, vtk_legacy  # noqa: E402
+from dryconv.read.dumps import (Box, column, dump_files, dump_steps,  # noqa: E402,F401
+                                theta_column)
 from dryconv.read.cases import case_folders  # noqa: E402
 from dryconv.read.tables import read_timeseries  # noqa: E402
 
@@ -47,27 +47,10 @@ SLAB = 2.5            # slab thickness in mean diameters: thin enough to see sin
 LONG = 1.5            # a contact longer than this (in d) after folding is a bug: dropped
 FORCE_WIDTH = 0.07    # line width, in d, of a contact carrying the mean normal force
 ARROW_RMS = 0.8       # arrow length, in d, of the rms velocity fluctuation
-SOURCES = [os.path.abspath(__file__), vtk_legacy.__file__]
+SOURCES = [os.path.abspath(__file__), vtk_legacy.__file__, dumps.__file__]
 
 
 # --- reading a case ----------------------------------------------------------------------------
-
-def dump_steps(case_dir):
-    """The steps of post/grains_<step>.vtk, in order."""
-    steps = []
-    for path in glob.glob(os.path.join(case_dir, "post", "grains_*.vtk")):
-        m = re.fullmatch(r"grains_(\d+)\.vtk", os.path.basename(path))
-        if m:
-            steps.append(int(m.group(1)))
-    return sorted(steps)
-
-
-def dump_files(case_dir, step):
-    post = os.path.join(case_dir, "post")
-    return {"grains": os.path.join(post, f"grains_{step}.vtk"),
-            "contacts": os.path.join(post, f"contacts_{step}.vtk"),
-            "box": os.path.join(post, f"grains_boundingBox_{step}.vtk")}
-
 
 def heat_cases(cases_dir):
     """Finished case folders (paths.case_folders) that ran heat."""
@@ -75,62 +58,6 @@ def heat_cases(cases_dir):
         with open(os.path.join(folder, "summary.json")) as f:
             if json.load(f).get("heat"):
                 yield folder
-
-
-class Box:
-    """The triclinic cell of LIGGGHTS: x along the shear, tilt xy from Lees-Edwards."""
-
-    def __init__(self, corners):
-        lo = corners[0]
-        self.lo = lo
-        self.lx = corners[1, 0] - lo[0]
-        self.ly = corners[3, 1] - lo[1]
-        self.xy = corners[3, 0] - lo[0]
-        self.lz = corners[4, 2] - lo[2]
-
-    @classmethod
-    def around(cls, points):
-        """An untilted box around the points, when no bounding-box file exists."""
-        lo, hi = points.min(axis=0), points.max(axis=0)
-        box = cls(np.array([lo, [hi[0], lo[1], lo[2]], hi, [lo[0], hi[1], lo[2]],
-                            [lo[0], lo[1], hi[2]]]))
-        box.periodic = False
-        return box
-
-    periodic = True
-
-    def outline(self):
-        x0, y0 = self.lo[:2]
-        return np.array([[x0, y0], [x0 + self.lx, y0], [x0 + self.lx + self.xy, y0 + self.ly],
-                         [x0 + self.xy, y0 + self.ly]])
-
-    def minimum_image(self, d):
-        """Separation vectors folded into the cell: z, then y (which shifts x by the tilt), then x,
-        as LAMMPS' Domain::minimum_image does for triclinic boxes."""
-        d = d.copy()
-        if not self.periodic:
-            return d
-        d[:, 2] -= self.lz * np.round(d[:, 2] / self.lz)
-        k = np.round(d[:, 1] / self.ly)
-        d[:, 1] -= k * self.ly
-        d[:, 0] -= k * self.xy
-        d[:, 0] -= self.lx * np.round(d[:, 0] / self.lx)
-        return d
-
-
-def column(cols, *names):
-    """The first of `names` among the dump columns (LIGGGHTS drops the v_ of variables)."""
-    for name in names:
-        if name in cols:
-            return cols[name]
-    raise KeyError(f"none of {names} in the VTK file (it has {sorted(cols)})")
-
-
-def theta_column(cols, k, nfields):
-    """theta of field k (1-based): one field is dumped as f_heat_theta, several as [k]."""
-    if nfields == 1:
-        return column(cols, "f_heat_theta", "f_heat_theta[1]")
-    return column(cols, f"f_heat_theta[{k}]")
 
 
 def load(case_dir, step=None):

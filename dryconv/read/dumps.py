@@ -1,0 +1,87 @@
+"""The raw VTK dumps of a case as LIGGGHTS writes them (cases/templates/dumps.in): which steps
+there are, the files of a step, the tilted cell of that step and the dump's columns by name."""
+
+import glob
+import os
+import re
+
+import numpy as np
+
+
+def dump_steps(case_dir):
+    """The steps of post/grains_<step>.vtk, in order."""
+    steps = []
+    for path in glob.glob(os.path.join(case_dir, "post", "grains_*.vtk")):
+        m = re.fullmatch(r"grains_(\d+)\.vtk", os.path.basename(path))
+        if m:
+            steps.append(int(m.group(1)))
+    return sorted(steps)
+
+
+def dump_files(case_dir, step):
+    post = os.path.join(case_dir, "post")
+    return {"grains": os.path.join(post, f"grains_{step}.vtk"),
+            "contacts": os.path.join(post, f"contacts_{step}.vtk"),
+            "box": os.path.join(post, f"grains_boundingBox_{step}.vtk")}
+
+
+class Box:
+    """The triclinic cell of LIGGGHTS: x along the shear, tilt xy from Lees-Edwards."""
+
+    def __init__(self, corners):
+        lo = corners[0]
+        self.lo = lo
+        self.lx = corners[1, 0] - lo[0]
+        self.ly = corners[3, 1] - lo[1]
+        self.xy = corners[3, 0] - lo[0]
+        self.lz = corners[4, 2] - lo[2]
+
+    @classmethod
+    def around(cls, points):
+        """An untilted box around the points, when no bounding-box file exists."""
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        box = cls(np.array([lo, [hi[0], lo[1], lo[2]], hi, [lo[0], hi[1], lo[2]],
+                            [lo[0], lo[1], hi[2]]]))
+        box.periodic = False
+        return box
+
+    periodic = True
+
+    def outline(self):
+        x0, y0 = self.lo[:2]
+        return np.array([[x0, y0], [x0 + self.lx, y0], [x0 + self.lx + self.xy, y0 + self.ly],
+                         [x0 + self.xy, y0 + self.ly]])
+
+    def tilted_back(self, strain):
+        """The same cell with the tilt of `strain` earlier (xy less strain * ly)."""
+        out = Box.__new__(Box)
+        out.__dict__.update(self.__dict__, xy=self.xy - strain * self.ly)
+        return out
+
+    def minimum_image(self, d):
+        """Separation vectors folded into the cell: z, then y (which shifts x by the tilt), then x,
+        as LAMMPS' Domain::minimum_image does for triclinic boxes."""
+        d = d.copy()
+        if not self.periodic:
+            return d
+        d[:, 2] -= self.lz * np.round(d[:, 2] / self.lz)
+        k = np.round(d[:, 1] / self.ly)
+        d[:, 1] -= k * self.ly
+        d[:, 0] -= k * self.xy
+        d[:, 0] -= self.lx * np.round(d[:, 0] / self.lx)
+        return d
+
+
+def column(cols, *names):
+    """The first of `names` among the dump columns (LIGGGHTS drops the v_ of variables)."""
+    for name in names:
+        if name in cols:
+            return cols[name]
+    raise KeyError(f"none of {names} in the VTK file (it has {sorted(cols)})")
+
+
+def theta_column(cols, k, nfields):
+    """theta of field k (1-based): one field is dumped as f_heat_theta, several as [k]."""
+    if nfields == 1:
+        return column(cols, "f_heat_theta", "f_heat_theta[1]")
+    return column(cols, f"f_heat_theta[{k}]")
