@@ -14,8 +14,13 @@ Guide", 11th ed., Kitware (2010), section "VTK File Formats", and vtkDataReader 
 
 LIGGGHTS packs consecutive dump columns into one FIELD array: `v` (3 components) is vx vy vz,
 `f_heat_theta[1-3]` is f_heat_theta[1..3]; `columns` undoes that.
+
+`write_polydata` writes the other way (file version 4.2, count-prefixed cells, one SCALARS or
+VECTORS attribute per named array, FIELD data of the whole dataset), as
+dryconv/figures/paraview_export.py does for ParaView.
 """
 
+import os
 import re
 
 import numpy as np
@@ -35,6 +40,7 @@ class VtkData:
         self.cell_types = None
         self.point_data = {}
         self.cell_data = {}
+        self.field_data = {}       # FIELD arrays of the dataset itself (before POINTS)
 
 
 class _Lines:
@@ -170,6 +176,8 @@ def parse(text):
         elif key == "METADATA":
             lines.i -= 1
             lines.skip_metadata()
+        elif key == "FIELD" and target is None:
+            _attribute(lines, words, 0, data.field_data)
         elif target is None or not _attribute(lines, words, count, target):
             raise ValueError(f"line {lines.i}: unexpected '{' '.join(words)}'")
     return data
@@ -199,3 +207,67 @@ def columns(arrays, vector_names=("v", "f", "omega", "tq")):
         else:
             out[name] = values
     return out
+
+
+# --- writing -----------------------------------------------------------------------------------
+
+PER_LINE = 9
+
+
+def _numbers(values, fmt):
+    flat = np.asarray(values).ravel()
+    return "".join(" ".join(fmt % v for v in flat[k:k + PER_LINE]) + "\n"
+                   for k in range(0, len(flat), PER_LINE))
+
+
+def _array_block(name, values):
+    """One named array: SCALARS (n,) int or double, or VECTORS (n, 3) double."""
+    values = np.asarray(values)
+    if values.ndim == 2 and values.shape[1] == 3:
+        return f"VECTORS {name} double\n" + _numbers(values, "%.9g")
+    if values.ndim != 1:
+        raise ValueError(f"array {name!r}: shape {values.shape} is neither (n,) nor (n, 3)")
+    if values.dtype.kind in "iub":
+        return f"SCALARS {name} int 1\nLOOKUP_TABLE default\n" + _numbers(values, "%d")
+    return f"SCALARS {name} double 1\nLOOKUP_TABLE default\n" + _numbers(values, "%.9g")
+
+
+def format_polydata(points, cells, point_data=None, cell_data=None, field_data=None,
+                    title="dryconv"):
+    """The text of a legacy VTK POLYDATA file: `cells` maps VERTICES/LINES/POLYGONS to a list of
+    point-index sequences; `field_data` maps names to one number each (e.g. the strain)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    out = ["# vtk DataFile Version 4.2", title.replace("\n", " ")[:255], "ASCII",
+           "DATASET POLYDATA"]
+    if field_data:
+        out.append(f"FIELD FieldData {len(field_data)}")
+        for name, value in field_data.items():
+            out.append(f"{name} 1 1 double")
+            out.append(repr(float(value)))
+    text = "\n".join(out) + f"\nPOINTS {len(points)} double\n" + _numbers(points, "%.9g")
+    ncells = 0
+    for key, cell_list in cells.items():
+        if key not in CELL_SECTIONS[:4]:
+            raise ValueError(f"cell section {key!r}: one of {CELL_SECTIONS[:4]} expected")
+        sizes = sum(len(c) + 1 for c in cell_list)
+        text += f"{key} {len(cell_list)} {sizes}\n" + "".join(
+            " ".join(str(int(i)) for i in (len(c), *c)) + "\n" for c in cell_list)
+        ncells += len(cell_list)
+    for section, arrays, count in (("POINT_DATA", point_data, len(points)),
+                                   ("CELL_DATA", cell_data, ncells)):
+        if not arrays:
+            continue
+        text += f"{section} {count}\n"
+        for name, values in arrays.items():
+            if len(values) != count:
+                raise ValueError(f"{section} array {name!r}: {len(values)} values for {count}")
+            text += _array_block(name, values)
+    return text
+
+
+def write_polydata(path, *args, **kwargs):
+    """format_polydata to `path`, replaced in one step (a reader never sees half a file)."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w") as f:
+        f.write(format_polydata(*args, **kwargs))
+    os.replace(tmp, path)
