@@ -38,7 +38,7 @@ quote = '$(subst ','\'',$(1))'
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
     HEAT_METHOD CASES_DIR PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
-    CAMPAIGN_PRESET HOURS SLURM_PARTITION
+    CAMPAIGN_PRESET HOURS SLURM_PARTITION CASE OUT
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -47,7 +47,7 @@ endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak version
+        campaign campaign-runs campaign-slurm accuracy soak version paraview
 
 ## help: list the targets
 help:
@@ -160,6 +160,18 @@ soak: build
 ## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
 figures:
 	@$(DRYCONV) figures --cases-dir=$(call quote,$(CASES_DIR))
+
+# ParaView (docs/paraview.md): CASE is a finished case folder, OUT the pictures' folder
+# (default: CASE/paraview/figures); tau picks Fig. 4(a)'s two thermal numbers (default "1 100").
+CASE ?=
+OUT  ?=
+
+## paraview: Figs. 1(b), 1(c), 4(a) of CASE by ParaView, e.g. make paraview CASE=cases/NAME [OUT= tau="1 100"]
+paraview:
+	@test -n $(call quote,$(CASE)) || { echo "make paraview: give CASE=<a case folder>" >&2; exit 2; }
+	@DEPS=$(call quote,$(DEPS)) bash tools/install_deps.sh paraview
+	@$(DRYCONV) paraview $(call quote,$(CASE)) $(if $(OUT),--out=$(call quote,$(OUT))) \
+	  $(if $(tau),--tau=$(call quote,$(tau)))
 
 ## clean: remove the build tree (case folders under cases/ are kept)
 clean:

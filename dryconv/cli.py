@@ -16,6 +16,10 @@ COMMANDS = {
     "summary-table": ("dryconv.figures.summary_table", "summary.md / summary.csv of every case"),
     "case-page": ("dryconv.figures.case_page", "the one-page picture of each case"),
     "vtk-views": ("dryconv.figures.fig_vtk_views", "Fig. 1 and 4-like views from the VTK dumps"),
+    "paraview-export": ("dryconv.figures.paraview_export", "ParaView's files of a case: "
+                        "<case>/paraview/ (named arrays, strain as time)"),
+    "paraview": ("dryconv.figures.paraview_views", "Figs. 1(b), 1(c), 4(a) rendered by "
+                 "ParaView's pvbatch (make paraview)"),
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
     "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
     "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),

@@ -2,6 +2,10 @@
 # Installs the Debian packages dryconv needs, without recommends (liggghts would otherwise pull
 # in ParaView). Silent and quick when everything is already there. DEPS=no skips it (LIGGGHTS
 # built from source, another distribution, no root: CMake then finds or misses the tools).
+# `install_deps.sh paraview` installs the optional pictures' packages instead: Debian's ParaView
+# (pvbatch, and python3-paraview, its Python modules: a Recommends only), xvfb and xauth (it
+# renders headless only under xvfb-run, which needs xauth). python3-vtk9 conflicts with
+# python3-paraview: it is refused rather than removed.
 set -euo pipefail
 
 if [ "${DEPS:-auto}" = "no" ]; then
@@ -16,6 +20,17 @@ fi
 
 PACKAGES=(liggghts libliggghts-dev openmpi-bin libopenmpi-dev cmake g++ make libgtest-dev
           python3-numpy python3-matplotlib python3-pytest)
+if [ "${1:-}" = "paraview" ]; then
+  PACKAGES=(paraview python3-paraview xvfb xauth)
+  if dpkg-query -W -f='${Status}' python3-vtk9 2>/dev/null | grep -q "install ok installed"; then
+    echo "error: python3-vtk9 is installed and conflicts with ParaView's python3-paraview;" \
+         "remove it first (apt-get remove python3-vtk9) to render with pvbatch" >&2
+    exit 1
+  fi
+elif [ -n "${1:-}" ]; then
+  echo "error: tools/install_deps.sh takes no argument or 'paraview', not '$1'" >&2
+  exit 2
+fi
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
