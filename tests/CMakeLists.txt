@@ -29,6 +29,7 @@ set(PYTHON_TESTS
   test_energy_budget
   test_grain_displacement
   test_vtk_views
+  test_paraview
   test_figures
   test_package
   test_regression)
