@@ -32,6 +32,7 @@ SLAB = 2.5            # slab thickness in mean diameters, as dryconv/figures/fig
 FORCE_RADIUS = 0.04   # tube radius, in d, of a contact carrying the mean normal force
 ARROW_RMS = 0.8       # arrow length, in d, of the rms velocity fluctuation
 WIDTH = 1600          # picture width in pixels; the height follows the cell's shape
+COOLER_WIDTH = 1200   # the same for Fig. 4(a), two views side by side
 BLACK, GREY = [0.0, 0.0, 0.0], [0.55, 0.55, 0.55]
 
 
@@ -188,12 +189,15 @@ def render_all(args):
 
 
 def cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms, time):
-    """Fig. 4(a): for each of two thermal numbers, the slab's grains with T < <T>."""
+    """Fig. 4(a): for each of two thermal numbers, the slab's grains with T < <T>, side by
+    side at COOLER_WIDTH (the shaded spheres make large PNGs), room for the colour bars below."""
+    half = [COOLER_WIDTH // 2, int(COOLER_WIDTH / 2 * size[1] / size[0] * 1.4)]
+    size = [2 * half[0], half[1]]
     layout = CreateLayout("Fig. 4(a) cooler grains")
     layout.SplitHorizontal(0, 0.5)
     views = []
     for cell_index, tag in zip((1, 2), args.tau_tags):
-        view = make_view([size[0] // 2, size[1]], bounds, layout, cell_index)
+        view = make_view(half, bounds, layout, cell_index)
         views.append(view)
         cold = threshold(in_slab, f"T_minus_mean_tau{tag}", "Below Lower Threshold")
         spheres = Glyph(Input=cold, GlyphType="Sphere")
@@ -201,8 +205,11 @@ def cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms, time)
         spheres.ScaleFactor = 1.0            # the sphere glyph's diameter is 1
         spheres.OrientationArray = ["POINTS", "No orientation array"]
         spheres.GlyphMode = "All Points"
-        spheres.GlyphType.ThetaResolution = spheres.GlyphType.PhiResolution = 12
+        spheres.GlyphType.ThetaResolution = spheres.GlyphType.PhiResolution = 10
         shown = Show(spheres, view)
+        # unlit: each grain one flat disc of its colour, as the paper draws them (and a PNG of
+        # a third of the size of shaded spheres)
+        shown.Ambient, shown.Diffuse = 1.0, 0.0
         theta = f"theta_tau{tag}"
         ColorBy(shown, ("POINTS", theta))
         lut = GetColorTransferFunction(theta)
