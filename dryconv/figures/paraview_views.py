@@ -6,7 +6,7 @@ dryconv/figures/pvbatch_views.py in Debian's pvbatch, headless under
 <out>/<prefix>_fig1b_contacts.png, _fig1c_velocity.png, _fig4a_cooler.png and <prefix>.pvsm.
 `make paraview CASE=...` installs paraview and xvfb first (tools/install_deps.sh paraview).
 
-Usage: /usr/bin/python3 -m dryconv paraview CASE_DIR [--out DIR] [--tau A B] [--strain S]
+Usage: /usr/bin/python3 -m dryconv paraview CASE_DIR [--out DIR] [--tau "A B"] [--strain S]
            [--slab D] [--prefix NAME]
 """
 
@@ -17,7 +17,8 @@ import subprocess
 import sys
 
 from dryconv.core.paths import ROOT
-from dryconv.figures import paraview_export
+
+FOLDER = "paraview"   # paraview_export.FOLDER: that module (numpy) is imported when it runs
 
 SCRIPT = os.path.join(ROOT, "dryconv", "figures", "pvbatch_views.py")   # run by pvbatch
 XVFB = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24"]
@@ -48,7 +49,7 @@ def main(argv=None):
     ap.add_argument("--slab", help="slab thickness in mean diameters (default 2.5)")
     ap.add_argument("--prefix", help="file name prefix (default: the case folder's name)")
     args = ap.parse_args(argv)
-    out = args.out or os.path.join(args.case, paraview_export.FOLDER, "figures")
+    out = args.out or os.path.join(args.case, FOLDER, "figures")
     extra = []
     for option in ("strain", "slab", "prefix"):
         if getattr(args, option):
@@ -61,6 +62,7 @@ def main(argv=None):
     if command is None:
         print(f"paraview: {why}", file=sys.stderr)
         return 2
+    from dryconv.figures import paraview_export
     try:
         paraview_export.export(args.case)
     except (OSError, ValueError, KeyError) as err:
