@@ -8,6 +8,11 @@
 #                                      missing Debian packages are installed
 #   tools/install_deps.sh PACKAGE...   optional packages that a test or target needs on demand
 #                                      (e.g. slurm-wlm munge), installed when missing
+#   tools/install_deps.sh paraview     the pictures' packages: Debian's ParaView (pvbatch, and
+#                                      python3-paraview, its Python modules: a Recommends only),
+#                                      xvfb and xauth (it renders headless only under xvfb-run,
+#                                      which needs xauth); python3-vtk9 conflicts with
+#                                      python3-paraview: it is refused rather than removed
 # DEPS=no skips both (another distribution, no root: CMake then finds or misses the tools).
 set -euo pipefail
 
@@ -41,7 +46,14 @@ sys.exit(any(u.find_spec(m) is None for m in ('numpy', 'matplotlib', 'pytest')))
     >/dev/null 2>&1 || return 1
 }
 
-if [ $# -gt 0 ]; then
+if [ "${1:-}" = "paraview" ]; then
+  PACKAGES=(paraview python3-paraview xvfb xauth)
+  if dpkg-query -W -f='${Status}' python3-vtk9 2>/dev/null | grep -q "install ok installed"; then
+    echo "error: python3-vtk9 is installed and conflicts with ParaView's python3-paraview;" \
+         "remove it first (apt-get remove python3-vtk9) to render with pvbatch" >&2
+    exit 1
+  fi
+elif [ $# -gt 0 ]; then
   PACKAGES=("$@")
 else
   tools_found && exit 0
