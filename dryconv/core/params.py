@@ -46,6 +46,9 @@ MAX_OVERLAP = 0.5
 # warm-up). quick: a few minutes on a laptop; paper: the paper's protocol, 5000 grains and 100
 # snapshots 0.1 strain apart (README, "Accuracy" for what the quick one costs in error).
 PRESETS = {"quick": {"grains": 2000, "strain": 5.0}, "paper": {"grains": 5000, "strain": 10.0}}
+# The grains' conductivity k_s, our unit of conductivity: then the thermal number
+# tau = sqrt(m sigma_yy / d) c / k_s is the heat capacity c per grain mass (k_s = 1).
+CONDUCTIVITY = 1.0
 # Neighbour skin, in d (LIGGGHTS `neighbor`).
 SKIN = 0.1
 # Contact torques (fixes/fix_contact_torques.h); the paper has rolling and twisting.

@@ -38,8 +38,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 from dryconv.core.paths import CASES, FIGURES  # noqa: E402
 from dryconv.figures.staleness import newer_than  # noqa: E402
 from dryconv.read import dumps, vtk_legacy  # noqa: E402
-from dryconv.read.dumps import (Box, column, dump_files, dump_steps,  # noqa: E402,F401
-                                theta_column)
+from dryconv.read.dumps import column, dump_files, dump_steps, theta_column  # noqa: E402
 from dryconv.read.cases import case_folders  # noqa: E402
 from dryconv.read.tables import read_timeseries  # noqa: E402
 
@@ -69,13 +68,8 @@ def load(case_dir, step=None):
         raise FileNotFoundError(f"no post/grains_<step>.vtk in {case_dir}")
     step = steps[-1] if step is None else step
     files = dump_files(case_dir, step)
-    grains = vtk_legacy.read(files["grains"])
-    cols = vtk_legacy.columns(grains.point_data)
+    grains, cols, box = dumps.read_grains(case_dir, step)
     pos = grains.points
-    if os.path.exists(files["box"]):
-        box = Box(vtk_legacy.read(files["box"]).points)
-    else:
-        box = Box.around(pos)
     radius = column(cols, "radius")
     d = 2.0 * radius.mean()
     v = {"vfx": column(cols, "v_vfx", "vfx"), "vx": column(cols, "vx"),

@@ -42,8 +42,10 @@ def variables(case, opts, sched, part, grain_volume):
         "part": part,
     }
     if case.tau:
-        # k_s = 1, c = tau, gradient 1: fluxes come out in units of q_s = k_s G directly
-        out.update(gradient=1.0, capacities=" ".join(f"{t:.12g}" for t in case.tau),
+        # k_s = 1, c = tau, gradient 1: tau = sqrt(m sigma / d) c / k_s is the capacity, and
+        # fluxes come out in units of q_s = k_s G directly
+        out.update(gradient=1.0, conductivity=P.CONDUCTIVITY,
+                   capacities=" ".join(f"{t:.12g}" for t in case.tau),
                    flux_every=sched.flux, transient_every=sched.transient,
                    heat_every=opts.heat_every, heat_method=opts.heat_method)
     return out

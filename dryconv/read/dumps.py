@@ -7,6 +7,8 @@ import re
 
 import numpy as np
 
+from dryconv.read import vtk_legacy
+
 
 def dump_steps(case_dir):
     """The steps of post/grains_<step>.vtk, in order."""
@@ -85,3 +87,15 @@ def theta_column(cols, k, nfields):
     if nfields == 1:
         return column(cols, "f_heat_theta", "f_heat_theta[1]")
     return column(cols, f"f_heat_theta[{k}]")
+
+
+def read_grains(case_dir, step):
+    """(the grains' VtkData, their point columns by name, the cell Box) of one dump step; a
+    step without its bounding-box file gets an untilted box around the grains."""
+    files = dump_files(case_dir, step)
+    grains = vtk_legacy.read(files["grains"])
+    if os.path.exists(files["box"]):
+        box = Box(vtk_legacy.read(files["box"]).points)
+    else:
+        box = Box.around(grains.points)
+    return grains, vtk_legacy.columns(grains.point_data), box

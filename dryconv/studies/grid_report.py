@@ -18,7 +18,7 @@ import numpy as np
 
 from dryconv.read.cases import case_folders
 from dryconv.read.stats import replica_mean
-from dryconv.studies.velocity_correlation import case_correlation
+from dryconv.read.velocity_correlation import case_correlation
 
 LARGE_TAU = 1e4
 
@@ -204,7 +204,7 @@ def report(name, cases_dir, out_dir):
              "estimates, summary.json `*_transients`); errors: block errors, several seeds "
              "merged by the larger of their scatter and their combined errors; the correlation "
              "length is the integral of the velocity fluctuation's C(r) up to its first zero "
-             "(dryconv/studies/velocity_correlation.py).", "", table(rows, lead), ""]
+             "(dryconv/read/velocity_correlation.py).", "", table(rows, lead), ""]
     if name == "stiffness":
         for inertial in sorted({k["I"] for k, _ in rows}):
             fit = stiffness_fit(rows, inertial)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from dryconv.figures import fig_vtk_views
+from dryconv.read import dumps
 from dryconv.read import vtk_legacy
 
 # Version 5.1, as LIGGGHTS writes it: OFFSETS/CONNECTIVITY, packed FIELD arrays.
@@ -87,7 +88,7 @@ def test_the_reader_refuses_what_it_cannot_read(broken, message):
 
 def test_the_minimum_image_folds_contacts_across_the_tilted_cell():
     corners = np.array([[0, 0, 0], [10, 0, 0], [13, 8, 0], [3, 8, 0], [0, 0, 6.0]])
-    box = fig_vtk_views.Box(corners)
+    box = dumps.Box(corners)
     # across y the image is shifted by the tilt xy = 3 along x
     sep = box.minimum_image(np.array([[-3.5, -7.6, 5.8], [9.6, 0.2, 0.1]]))
     assert np.allclose(sep, [[-0.5, 0.4, -0.2], [-0.4, 0.2, 0.1]])
@@ -99,7 +100,7 @@ def test_views_of_a_real_short_case(tmp_path, driver):
     assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
                           "--torques=none", "--cases-dir", str(tmp_path), "--name", "views"]) == 0
     case = tmp_path / "views"
-    step = fig_vtk_views.dump_steps(case)[-1]
+    step = dumps.dump_steps(case)[-1]
     data = fig_vtk_views.load(str(case))
     assert data["step"] == step and data["taus"] == taus and sorted(data["theta"]) == taus
 
@@ -144,6 +145,6 @@ def test_views_of_a_real_short_case(tmp_path, driver):
     assert fig_vtk_views.main([str(case), "--out", str(out), "--force"]) == 0
     assert png.stat().st_mtime_ns > stamp - 10**9
     # an earlier step without heat: the two mechanical views only, in a file of its own
-    first = fig_vtk_views.dump_steps(case)[0]
+    first = dumps.dump_steps(case)[0]
     assert fig_vtk_views.main([str(case), "--out", str(out), "--step", str(first)]) == 0
     assert (out / f"views_views_step{first}.png").stat().st_size > 20000

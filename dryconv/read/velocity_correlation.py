@@ -6,7 +6,7 @@ of Kharel & Rognon, PRL 119, 178001 (2017), who find l ~ d I^(-1/2), bounded by 
 
 import numpy as np
 
-from dryconv.figures import fig_vtk_views
+from dryconv.read import dumps
 
 REFERENCES = 1500       # grains each dump's pairs are taken from (all others as partners)
 BIN = 0.25              # in d
@@ -28,29 +28,28 @@ def correlation(pos, v, box, rng, bins):
 
 def case_correlation(case_dir, seed=1):
     """(bin centres, C(r), correlation length) over every grain dump of a case, or None."""
-    steps = fig_vtk_views.dump_steps(case_dir)
+    steps = dumps.dump_steps(case_dir)
     if not steps:
         return None
     rng = np.random.default_rng(seed)
     total_dots = total_counts = None
-    square, grains = 0.0, 0
+    square, count = 0.0, 0
     for step in steps:
-        data = fig_vtk_views.load(case_dir, step)
-        box = data["box"]
-        v = np.column_stack([data["v"]["vfx"], data["v"]["vy"]])
+        grains, cols, box = dumps.read_grains(case_dir, step)
+        v = np.column_stack([dumps.column(cols, "v_vfx", "vfx"), dumps.column(cols, "vy")])
         half = 0.5 * min(box.lx, box.ly, box.lz)
         bins = np.arange(0.0, half + BIN, BIN)
-        dots, counts = correlation(data["pos"], v, box, rng, bins)
+        dots, counts = correlation(grains.points, v, box, rng, bins)
         if total_dots is None:
             total_dots, total_counts = dots, counts
         else:
             n = min(len(dots), len(total_dots))
             total_dots, total_counts = total_dots[:n] + dots[:n], total_counts[:n] + counts[:n]
         square += float((v ** 2).sum())
-        grains += len(v)
+        count += len(v)
     centres = 0.5 * (bins[:-1] + bins[1:])[:len(total_dots)]
     c = np.where(total_counts > 0, total_dots / np.maximum(total_counts, 1), np.nan) / \
-        (square / grains)
+        (square / count)
     first_zero = int(np.argmax(c <= 0.0)) if (c <= 0.0).any() else len(c)
     length = float(np.nansum(c[:first_zero]) * BIN)
     return centres, c, length
