@@ -56,7 +56,7 @@ endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak version paraview
+        campaign campaign-runs campaign-slurm accuracy soak version format lint paraview
 
 ## help: list the targets
 help:
@@ -106,6 +106,15 @@ test: build
 ## bench: measure speed (steps/s) and write BENCHMARKS.md
 bench: build
 	@$(DRYCONV) bench
+
+## format: lay out the Python (black) and the C++ (clang-format) as their configurations say
+format:
+	@black -q dryconv tests
+	@clang-format -i --style=file fixes/*.cpp fixes/*.h tests/cpp/*.cpp
+
+## lint: check the layout and the linters (black --check, flake8, clang-format); make test runs it
+lint:
+	@bash tools/lint.sh
 
 ## version: the project's version, the checkout's commit and the LIGGGHTS version
 version:

@@ -52,3 +52,6 @@ foreach(name IN LISTS PYTHON_TESTS)
   set_tests_properties(python.${name} PROPERTIES
     ENVIRONMENT "DRYCONV_DRIVER=$<TARGET_FILE:dryconv>;PYTHONPATH=${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The layout and the linters (tools/lint.sh, `make lint`).
+add_test(NAME lint COMMAND bash ${PROJECT_SOURCE_DIR}/tools/lint.sh)

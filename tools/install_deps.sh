@@ -23,7 +23,7 @@ fi
 # Whether every tool the build needs is already there, wherever it came from.
 tools_found() {
   local tool found
-  for tool in cmake make mpicxx; do
+  for tool in cmake make mpicxx black flake8 clang-format; do
     command -v "$tool" >/dev/null 2>&1 || return 1
   done
   command -v c++ >/dev/null 2>&1 || command -v g++ >/dev/null 2>&1 || return 1
@@ -58,7 +58,7 @@ elif [ $# -gt 0 ]; then
 else
   tools_found && exit 0
   PACKAGES=(liggghts libliggghts-dev openmpi-bin libopenmpi-dev cmake g++ make libgtest-dev
-            python3-numpy python3-matplotlib python3-pytest)
+            python3-numpy python3-matplotlib python3-pytest black flake8 clang-format)
 fi
 
 if ! command -v dpkg-query >/dev/null 2>&1; then
