@@ -30,6 +30,10 @@ VTK_STRAIN ?= 1
 ENERGY_BUDGET ?= no
 HEAT_METHOD ?= chebyshev
 CASES_DIR  ?= cases
+# NAME: the case's folder (empty: from its parameters); FORCE=yes runs a case estimated above a
+# few core-hours.
+NAME       ?=
+FORCE      ?= no
 
 # A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
 quote = '$(subst ','\'',$(1))'
@@ -37,7 +41,7 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD CASES_DIR PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
+    HEAT_METHOD CASES_DIR NAME FORCE PYTHON DEPS CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP \
     CAMPAIGN_PRESET HOURS SLURM_PARTITION
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
@@ -47,7 +51,7 @@ endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak version
+        campaign campaign-runs campaign-slurm accuracy soak faults version
 
 ## help: list the targets
 help:
@@ -68,14 +72,15 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= CASES_DIR= NAME= FORCE=yes]
 case: build
 	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
 	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
 	  --np=$(call quote,$(NP)) --kappa=$(call quote,$(KAPPA)) --seed=$(call quote,$(SEED)) \
 	  --servo-mass=$(call quote,$(M)) --torques=$(call quote,$(TORQUES)) \
 	  --vtk-strain=$(call quote,$(VTK_STRAIN)) --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
-	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR))
+	  --heat-method=$(call quote,$(HEAT_METHOD)) --cases-dir=$(call quote,$(CASES_DIR)) \
+	  --name=$(call quote,$(NAME)) --force=$(call quote,$(FORCE))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
 test: build
@@ -125,7 +130,7 @@ CAMPAIGN_PRESET ?= paper
 CAMPAIGN_ARGS   = --I=$(call quote,$(CAMPAIGN_I)) --tau=$(call quote,$(CAMPAIGN_TAU)) \
                   --seeds=$(call quote,$(CAMPAIGN_SEEDS)) --preset=$(call quote,$(CAMPAIGN_PRESET)) \
                   --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) --np=$(call quote,$(CAMPAIGN_NP)) \
-                  --cases-dir=$(call quote,$(abspath $(CASES_DIR))) \
+                  --cases-dir=$(call quote,$(if $(filter /%,$(CASES_DIR)),$(CASES_DIR),$(CURDIR)/$(CASES_DIR))) \
                   --heat-method=$(call quote,$(HEAT_METHOD))
 CAMPAIGN_RUNS  := $(addprefix campaign/,$(shell seq 0 $$(( $(words $(CAMPAIGN_I)) * $(words $(CAMPAIGN_SEEDS)) - 1 ))))
 .PHONY: $(CAMPAIGN_RUNS)
@@ -156,6 +161,10 @@ accuracy: build
 ## soak: the hard cases run long and checked (table in postprocess/figures/soak.md)
 soak: build
 	@$(DRYCONV) soak
+
+## faults: kill, crowd, fill the disk of and damage a tiny case; table in postprocess/figures/faults.md
+faults: build
+	@$(DRYCONV) faults
 
 ## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
 figures:

@@ -19,6 +19,8 @@ COMMANDS = {
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
     "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
     "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),
+    "faults": ("dryconv.studies.faults", "the fault campaign: kills, concurrent commands, full "
+               "disks, damaged restarts (make faults)"),
     "bench": ("dryconv.studies.bench", "speed, written to BENCHMARKS.md (make bench)"),
     "version": ("dryconv.core.provenance", "the project's version, commit and LIGGGHTS version"),
 }

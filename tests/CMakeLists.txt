@@ -31,7 +31,10 @@ set(PYTHON_TESTS
   test_vtk_views
   test_figures
   test_package
-  test_regression)
+  test_regression
+  test_reliability
+  test_reliability_cli
+  test_faults)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

@@ -6,6 +6,7 @@ import math
 
 from dryconv.core import params as P
 from dryconv.core.errors import CaseError
+from dryconv.core.naming import check_name
 from dryconv.core.options import (CHECKPOINT_STRAIN, FLUX_STRAIN, HEAT_METHOD, HEAT_METHODS,
                                   TRANSIENT_STRAIN, Options)
 from dryconv.core.paths import CASES
@@ -48,7 +49,8 @@ def yes_no(name, text):
 def parser():
     ap = argparse.ArgumentParser(prog="python3 -m dryconv case", description=DESCRIPTION,
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    ap.add_argument("--I", required=True, help="inertial number, (0, 1]")
+    ap.add_argument("--I", required=True,
+                    help="inertial number, (0, 0.5] (at most 0.3 when KAPPA > 3e-3)")
     ap.add_argument("--tau", default="", help="thermal number(s), space separated; "
                     "none: mechanics only")
     ap.add_argument("--preset", default="quick", help="defaults of N and STRAIN: "
@@ -58,7 +60,7 @@ def parser():
     ap.add_argument("--strain", default="", help="measured shear strain, after the warm-up "
                     "(empty: the preset's)")
     ap.add_argument("--np", default="1", help="MPI ranks")
-    ap.add_argument("--kappa", default="1e-3", help="sigma_yy / E, (0, 0.1)")
+    ap.add_argument("--kappa", default="1e-3", help="sigma_yy / E, (0, 0.01]")
     ap.add_argument("--seed", default="1", help="seed of the initial packing")
     ap.add_argument("--servo-mass", default=str(P.SERVO_MASS),
                     help="servo mass M per unit area, in m/d^2")
@@ -85,7 +87,10 @@ def parser():
                     help="yes: book the energy budget (fix energy/budget, +76 %% time): "
                     "energy_budget.<part>.dat, closure in summary.json")
     ap.add_argument("--cases-dir", default=CASES, help="where case folders go")
-    ap.add_argument("--name", default="", help="folder name (empty: from the parameters)")
+    ap.add_argument("--name", default="", help="folder name (empty: from the parameters); one "
+                    "folder under the cases folder, not a reserved one (prepared)")
+    ap.add_argument("--force", nargs="?", const="yes", default="no",
+                    help="yes: run a case estimated above a few core-hours (make case FORCE=yes)")
     return ap
 
 
@@ -121,4 +126,8 @@ def parse(argv):
                         + " or ".join(HEAT_METHODS))
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
+    wrong = check_name(a.name)
+    if wrong:
+        raise CaseError(wrong)
+    opts.force = yes_no("FORCE", a.force)
     return case, opts, a.cases_dir, a.name

@@ -1,6 +1,10 @@
 """`python3 -m dryconv case ...` (make case): parse and check the command line first (no
-numpy needed, so --help and bad values are answered anywhere), then run the case."""
+numpy needed, so --help and bad values are answered anywhere), then run the case. Every failure
+is one line on stderr, never a traceback: a CaseError or bad parameter (exit 2), a write error
+such as a full disk (exit 2), Ctrl-C or SIGTERM (exit 130 / 143, saying where the same command
+resumes)."""
 
+import signal
 import sys
 
 from dryconv.case.args import parse
@@ -8,13 +12,38 @@ from dryconv.core import params as P
 from dryconv.core.errors import CaseError
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a batch system's stop, `kill`): handled as Ctrl-C."""
+
+
+def terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv):
-    """Exit status 0 when the case finished, 2 on an error (one message)."""
+    """Exit status 0 when the case finished, 2 on an error (one message), 130/143 when
+    interrupted."""
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
         case, opts, cases_dir, name = parse(argv)
-        from dryconv.case.runner import run_case   # numpy and the LIGGGHTS chain from here on
-        run_case(case, opts, cases_dir, name)
+        from dryconv.case.runner import Interrupted, run_case   # numpy and LIGGGHTS from here
+        try:
+            run_case(case, opts, cases_dir, name)
+        except Interrupted as err:
+            print(f"{'terminated' if isinstance(err.__context__, Terminated) else 'interrupted'}"
+                  f"{str(err)[len('interrupted'):]}", file=sys.stderr)
+            return 143 if isinstance(err.__context__, Terminated) else 130
         return 0
     except (CaseError, P.ParameterError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:
+        where = f" ({err.filename})" if err.filename else ""
+        print(f"error: {err.strerror or err}{where}; finished parts are kept and the same "
+              "command resumes once the cause is fixed", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted before the case started; nothing was changed", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -1,74 +1,116 @@
 """Run one case: its shared warm-up, its measured parts (each a LIGGGHTS process that starts
 from the restart of the one before, so that a run killed at any moment resumes from its last
 checkpoint and gives the same bits as an uninterrupted run on the same rank count), then its
-summary.
+finish (dryconv/case/finish.py).
 
   prepare   compression and WARMUP_STRAIN of shear, kept in <cases>/prepared/<mechanics>/ and
             reused by every case of the same mechanics (any tau, any STRAIN);
   part k    CHECKPOINT_STRAIN of the measured STRAIN each (with heat, if tau are given), in
-            <cases>/<name>.partial/; the parts' outputs are joined when the last one ends.
-The case folder is renamed to <cases>/<name>/ only when it has finished, so a failed or
-interrupted run never touches an earlier finished case.
+            <cases>/<name>.partial/; part k is done when part<k>.done records the size and
+            sha256 of its restart and outputs, and a resume checks them before LIGGGHTS reads.
+One command at a time owns a case (<cases>/<name>.lock) and a warm-up (<base>.lock): flock,
+held until the command ends (dryconv/core/locking.py). The runner removes only folders that
+carry its marker file; the case folder is renamed to <cases>/<name>/ only when it has finished.
 """
 
-import fcntl
 import glob
-import json
 import os
 import re
 import shutil
-import sys
 import time
 
+from dryconv.case import guards
+from dryconv.case.finish import finish_case, marker
+from dryconv.core import files
 from dryconv.core.errors import CaseError
-from dryconv.core.naming import PREPARED, case_name, differing_parameters, mechanics_name, \
-    same_parameters
-from dryconv.core.options import Schedule
+from dryconv.core.faultpoints import reach
+from dryconv.core.locking import exclusive
+from dryconv.core.naming import MARKER, PREPARED, case_name, differing_parameters, \
+    mechanics_name, same_parameters
 from dryconv.core.schema import SCHEMA_VERSION
 from dryconv.inputs.liggghts_input import part_input, write_prepare
-from dryconv.run.liggghts import Progress, command, last_thermo_strain, run_liggghts
-from dryconv.summary.case import summarize_case
+from dryconv.run.liggghts import Progress, command, last_thermo_strain, run_liggghts, \
+    stall_limit
+
+# A part whose file system has less than this free when it ends may have lost writes that
+# LIGGGHTS does not check (fwrite into a full disk): it is not trusted, and runs again.
+FULL_DISK_BYTES = 8192
+# Parameters that a partial case may change on resume: ranks do not change a restart.
+HARMLESS = ("np",)
+# The make variables of the parameters, for messages (the others are --options).
+MAKE_NAMES = {"inertial_number": "I", "kappa": "KAPPA", "grains": "N", "seed": "SEED",
+              "strain": "STRAIN", "servo_mass": "M", "torques": "TORQUES", "tau": "tau",
+              "np": "NP", "vtk_strain": "VTK_STRAIN", "energy_budget": "ENERGY_BUDGET",
+              "heat_method": "HEAT_METHOD"}
 
 
-def prepared_state(case, opts, cases_dir, progress):
+class Interrupted(CaseError):
+    """Ctrl-C or SIGTERM: the message says where the same command resumes."""
+
+
+def make_folder(path):
+    os.makedirs(path)
+    files.write_text(os.path.join(path, MARKER), "Made by dryconv (dryconv/case/runner.py): "
+                     "it may remove this folder when it is not a finished case.\n")
+
+
+def ours(path):
+    """Whether `path` is a folder the runner made (its marker, or the record of an older one)."""
+    return os.path.exists(os.path.join(path, MARKER)) or \
+        os.path.exists(os.path.join(path, "params.json"))
+
+
+def remove_ours(path):
+    if os.path.exists(path):
+        if not ours(path):
+            raise CaseError(f"{path} exists and was not made by dryconv; it is kept: move it "
+                            "away or give this case another NAME")
+        shutil.rmtree(path)
+
+
+def check_disk_after(path, what):
+    free = files.free_bytes(path)
+    if free < FULL_DISK_BYTES:
+        raise CaseError(f"the disk of {path} is full ({free} bytes free) after {what}: its files "
+                        "may be cut short, so it is not kept as done; free some space and run "
+                        f"the same command (it runs {what} again)")
+
+
+def predicted_row_s(case, opts, thermo_steps):
+    return thermo_steps * case.grains * guards.SECONDS_PER_GRAIN_STEP / opts.ranks
+
+
+def prepared_state(case, opts, cases_dir, progress, sched):
     """The compressed and warmed-up state of this mechanics: made once, then reused."""
     base = os.path.join(cases_dir, PREPARED, f"{mechanics_name(case, opts)}_np{opts.ranks}")
     os.makedirs(os.path.dirname(base), exist_ok=True)
-    with open(base + ".lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)   # two cases of the same mechanics prepare it once
+    waiting = f"[{os.path.basename(base)}] waiting for the warm-up made by {{holder}}"
+    with exclusive(base + ".lock", f"warm-up {base}", wait=True, waiting=waiting):
         info = os.path.join(base, "prepared.json")
         if os.path.exists(info):
-            with open(info) as f:
-                return base, json.load(f)
+            record = files.read_json(info, f"remove {base} to make the warm-up again")
+            files.verify(os.path.join(base, "prepared.restart"), record.get("restart"),
+                         f"remove {base} to make the warm-up again")
+            return base, record
         work = base + ".partial"
-        shutil.rmtree(work, ignore_errors=True)
-        os.makedirs(work)
+        remove_ours(work)
+        make_folder(work)
         warmup, grain_volume = write_prepare(work, case, opts)
         progress.stage("warm-up", 0.0, 0.0, opts.warmup_strain)
         wall = run_liggghts(work, command(opts.ranks, "in.prepare", "log.prepare"), progress,
-                            "stdout.prepare.txt")
+                            "stdout.prepare.txt",
+                            stall_limit(predicted_row_s(case, opts, sched.thermo)))
+        check_disk_after(work, "the warm-up")
+        restart = os.path.join(work, "prepared.restart")
+        files.verify(restart, None, f"remove {work} to make the warm-up again")
         record = {"mechanics": case.as_dict(), "np": opts.ranks, "skin": opts.skin,
                   "grain_volume": grain_volume, "compress_steps": warmup.compress,
                   "warmup_steps": warmup.warmup, "start_step": warmup.compress + warmup.warmup,
                   "start_strain": last_thermo_strain(os.path.join(work, "stdout.prepare.txt")),
-                  "wall_s": wall}
-        with open(os.path.join(work, "prepared.json"), "w") as f:
-            json.dump(record, f, indent=2)
+                  "wall_s": wall, "restart": files.fingerprint(restart)}
+        files.write_json(info.replace(base, work), record)
         os.rename(work, base)
         return base, record
-
-
-def join_parts(work, pattern, out, parts):
-    """Concatenate the per-part files (fix print / ave/spatial output) into one."""
-    with open(os.path.join(work, out), "w") as dest:
-        for k in range(1, parts + 1):
-            path = os.path.join(work, pattern.format(k))
-            with open(path) as f:
-                lines = f.readlines()
-            if k > 1:
-                lines = [l for l in lines if not l.startswith("#")]
-            dest.writelines(lines)
-            os.remove(path)
 
 
 def clean_part(work, k, first_step):
@@ -81,60 +123,100 @@ def clean_part(work, k, first_step):
             os.remove(path)
 
 
-def run_production(work, case, opts, sched, start, progress):
+def part_files(case, opts, k, last):
+    names = [f"part{k}.restart", f"timeseries.{k}.dat", f"profile.{k}.dat",
+             f"stdout.part{k}.txt", f"log.part{k}"]
+    if case.tau:
+        names += [f"fluxes.{k}.dat", f"transients.{k}.dat", f"budget.{k}.dat"]
+    if opts.energy_budget:
+        names.append(f"energy_budget.{k}.dat")
+    return names + (["sheared.data"] if last else [])
+
+
+def restart_record(work, k, record):
+    """What part k's starting restart must be: from part k-1's marker, or the warm-up's."""
+    if k == 1:
+        return record.get("part0_restart")
+    found = marker(work, k - 1)
+    return found and found.get(f"part{k - 1}.restart")
+
+
+def check_part(work, case, sched, k):
+    """After LIGGGHTS ended well: the disk did not fill, every row and the restart are there."""
+    check_disk_after(work, f"part {k}")
+    path = os.path.join(work, f"timeseries.{k}.dat")
+    with open(path) as f:
+        rows = sum(1 for line in f if line.strip() and not line.startswith("#"))
+    if rows != sched.part_steps(k) // sched.base:
+        raise CaseError(f"{path} holds {rows} rows where {sched.part_steps(k) // sched.base} "
+                        f"were written (a write was lost); the same command runs part {k} again")
+    files.verify(os.path.join(work, f"part{k}.restart"), None,
+                 f"the same command runs part {k} again")
+
+
+def run_production(work, case, opts, sched, record, progress):
     """Run the parts that are not done yet; return the wall time of those run now."""
     wall = 0.0
     for k in range(1, sched.parts + 1):
         if os.path.exists(os.path.join(work, f"part{k}.done")):
             continue
-        first_step = start["start_step"] + (k - 1) * sched.part
-        if not os.path.exists(os.path.join(work, f"part{k - 1}.restart")):
-            raise CaseError(f"the checkpoint part{k - 1}.restart that part {k} starts from is "
-                            f"missing in {work}; parts 1-{k - 1} are kept there. Remove that "
-                            "folder to run the case again from its warm-up.")
+        first_step = record["start_step"] + (k - 1) * sched.part
+        again = (f"remove {work}/part{k - 1}.done to run part {k - 1} again"
+                 if k > 1 and os.path.exists(os.path.join(work, f"part{k - 2}.restart"))
+                 else f"remove the folder {work} to run the case again from its warm-up")
+        files.verify(os.path.join(work, f"part{k - 1}.restart"), restart_record(work, k, record),
+                     f"part {k} starts from it; parts 1-{k - 1} are kept: {again}")
         clean_part(work, k, first_step)
-        with open(os.path.join(work, f"in.part{k}"), "w") as f:
-            f.write(part_input(case, opts, sched, k, start["grain_volume"]))
+        files.write_text(os.path.join(work, f"in.part{k}"),
+                         part_input(case, opts, sched, k, record["grain_volume"]))
         done = (k - 1) * sched.part / sched.production * case.strain
-        progress.stage(f"part {k}/{sched.parts}", start["start_strain"] + done, done,
+        progress.stage(f"part {k}/{sched.parts}", record["start_strain"] + done, done,
                        case.strain)
         try:
             wall += run_liggghts(work, command(opts.ranks, f"in.part{k}", f"log.part{k}"),
-                                 progress, f"stdout.part{k}.txt")
+                                 progress, f"stdout.part{k}.txt",
+                                 stall_limit(predicted_row_s(case, opts, sched.thermo)))
+            check_part(work, case, sched, k)
         except CaseError as err:
             kept = f"parts 1-{k - 1} are kept there; " if k > 1 else ""
             raise CaseError(f"{err}\nPart {k} of {sched.parts} failed; {kept}the same command "
                             f"resumes from part {k} once the cause is fixed.") from None
-        open(os.path.join(work, f"part{k}.done"), "w").close()
+        reach(f"part{k}:ran")
+        made = {name: files.fingerprint(os.path.join(work, name))
+                for name in part_files(case, opts, k, k == sched.parts)}
+        files.write_json(os.path.join(work, f"part{k}.done"),
+                         {"part": k, "np": opts.ranks, "files": made})
+        reach(f"part{k}:done")
         if k >= 2 and os.path.exists(os.path.join(work, f"part{k - 2}.restart")):
             os.remove(os.path.join(work, f"part{k - 2}.restart"))   # keep the last two
     return wall
 
 
-def join_outputs(work, case, parts):
-    """Join the parts' outputs into the case's files; the last restart becomes sheared.restart."""
-    join_parts(work, "timeseries.{}.dat", "timeseries.dat", parts)
-    join_parts(work, "profile.{}.dat", "profile.dat", parts)
-    join_parts(work, "stdout.part{}.txt", "stdout.txt", parts)
-    join_parts(work, "log.part{}", "log.liggghts", parts)
-    if case.tau:
-        join_parts(work, "fluxes.{}.dat", "fluxes.dat", parts)
-        join_parts(work, "transients.{}.dat", "transients.dat", parts)
-        join_parts(work, "budget.{}.dat", "budget.dat", parts)
-    os.replace(os.path.join(work, f"part{parts}.restart"), os.path.join(work, "sheared.restart"))
-    for path in glob.glob(os.path.join(work, "part*.restart")) + \
-            glob.glob(os.path.join(work, "part*.done")):
-        os.remove(path)
+def resumable(work, record):
+    """The record of the partial case in `work` when it is this case (None: none to resume).
+    Other parameters are said, never deleted; ranks may change (HARMLESS)."""
+    if not os.path.exists(work):
+        return None
+    path = os.path.join(work, "params.json")
+    if not os.path.exists(path):
+        remove_ours(work)   # made, but killed before its first record: nothing to keep
+        return None
+    old = files.read_json(path, f"remove {work} to run the case again from its warm-up")
+    other = {k: v for k, v in differing_parameters(old, record).items() if k not in HARMLESS}
+    if other:
+        said = ", ".join(f"{MAKE_NAMES.get(k, k)}={o!r} there, {n!r} now"
+                         for k, (o, n) in other.items())
+        back = " ".join(f"{MAKE_NAMES.get(k, '--' + k.replace('_', '-'))}={o}"
+                        for k, (o, _) in other.items())
+        raise CaseError(f"{work} holds part of this case run with other parameters ({said}): "
+                        f"to resume it, run the same command with {back}; to start over, "
+                        "remove that folder")
+    return old
 
 
-def draw_page(case_dir):
-    """The case's one-page picture (dryconv/figures/case_page.py); a plotting failure is
-    reported but never costs the finished case."""
-    try:
-        from dryconv.figures.case_page import draw_case_page
-        draw_case_page(case_dir)
-    except Exception as err:  # noqa: BLE001 - the case itself is done and kept
-        print(f"warning: {case_dir}/case.png was not drawn: {err}", file=sys.stderr)
+def first_part_to_run(work, parts):
+    return next((k for k in range(1, parts + 1)
+                 if not os.path.exists(os.path.join(work, f"part{k}.done"))), None)
 
 
 def run_case(case, opts, cases_dir, name=""):
@@ -144,38 +226,67 @@ def run_case(case, opts, cases_dir, name=""):
     work = final + ".partial"
     command(opts.ranks, "in.prepare")   # a missing build is reported before any writing
     record = dict(case.as_dict(), **opts.as_dict())
-    if os.path.exists(os.path.join(final, "summary.json")):
-        with open(os.path.join(final, "params.json")) as f:
-            record_old = json.load(f)
-        if same_parameters(record_old, record):
-            print(f"[{name}] already finished: {final}/summary.json")
+    if finished(final, name, record):
+        return final
+    base = os.path.join(cases_dir, PREPARED, f"{mechanics_name(case, opts)}_np{opts.ranks}")
+    prepared_exists = os.path.exists(work) or os.path.exists(os.path.join(base, "prepared.json"))
+    sched, estimate, strain = guards.check_case(case, opts, cases_dir, prepared_exists,
+                                                opts.force)
+    os.makedirs(cases_dir, exist_ok=True)
+    with exclusive(final + ".lock", f"case {name}"):
+        if finished(final, name, record):
             return final
-        other = ", ".join(f"{k} {old!r} there, {new!r} now" for k, (old, new) in
-                          differing_parameters(record_old, record).items())
-        raise CaseError(f"{final} holds a finished case with other parameters ({other}); "
-                        "it is kept. Move it away, or give this run another SEED or NAME.")
-    resume = False
-    if os.path.exists(os.path.join(work, "params.json")):
-        with open(os.path.join(work, "params.json")) as f:
-            resume = same_parameters(json.load(f), record)
-    if not resume:
-        shutil.rmtree(work, ignore_errors=True)
+        try:
+            return run_locked(case, opts, cases_dir, name, record, sched, estimate, strain)
+        except KeyboardInterrupt:
+            k = first_part_to_run(work, sched.parts) if os.path.exists(work) else None
+            where = (f"from part {k}" if k else "the finish" if os.path.exists(work)
+                     else "from its warm-up")
+            raise Interrupted(f"interrupted; the same command resumes {where} ({work})") from None
+
+
+def finished(final, name, record):
+    if not os.path.exists(os.path.join(final, "summary.json")):
+        return False
+    old = files.read_json(os.path.join(final, "params.json"), f"{final} is kept; move it away")
+    if same_parameters(old, record):
+        print(f"[{name}] already finished: {final}/summary.json")
+        return True
+    other = ", ".join(f"{k} {old!r} there, {new!r} now" for k, (old, new) in
+                      differing_parameters(old, record).items())
+    raise CaseError(f"{final} holds a finished case with other parameters ({other}); "
+                    "it is kept. Move it away, or give this run another SEED or NAME.")
+
+
+def run_locked(case, opts, cases_dir, name, record, sched, estimate, strain):
+    final = os.path.join(cases_dir, name)
+    work = final + ".partial"
     progress = Progress(name)
     started = time.time()
-    prepared, start = prepared_state(case, opts, cases_dir, progress)
-    sched = Schedule(case, opts)
-    if not resume:
+    old = resumable(work, record)
+    remove_ours(final)   # a leftover without summary.json; a user's folder is refused
+    print(f"[{name}] {estimate}" + (f"; {strain}" if strain else ""), flush=True)
+    if old is None:
+        prepared, start = prepared_state(case, opts, cases_dir, progress, sched)
+        make_folder(work)
         os.makedirs(os.path.join(work, "post"))
-        shutil.copy(os.path.join(prepared, "prepared.restart"),
-                    os.path.join(work, "part0.restart"))
+        shutil.copyfile(os.path.join(prepared, "prepared.restart"),
+                        os.path.join(work, "part0.restart"))
         for copied in ("in.prepare", "timeseries.prepare.dat", "stdout.prepare.txt",
                        "log.prepare"):
-            shutil.copy(os.path.join(prepared, copied), os.path.join(work, copied))
-    record.update(prepared=os.path.relpath(prepared, cases_dir), start_step=start["start_step"],
-                  start_strain=start["start_strain"], parts=sched.parts,
-                  production_steps=sched.production, schema_version=SCHEMA_VERSION)
-    with open(os.path.join(work, "params.json"), "w") as f:
-        json.dump(record, f, indent=2)
+            shutil.copyfile(os.path.join(prepared, copied), os.path.join(work, copied))
+        record.update(prepared=os.path.relpath(prepared, cases_dir),
+                      start_step=start["start_step"], start_strain=start["start_strain"],
+                      grain_volume=start["grain_volume"], part0_restart=start.get("restart"))
+    else:
+        for key in ("prepared", "start_step", "start_strain", "part0_restart"):
+            record[key] = old.get(key)
+        record["grain_volume"] = old.get("grain_volume") or files.read_json(
+            os.path.join(cases_dir, old["prepared"], "prepared.json"),
+            "remove it and the case's .partial folder")["grain_volume"]
+    record.update(parts=sched.parts, production_steps=sched.production,
+                  strain_run=sched.production / sched.per_strain, schema_version=SCHEMA_VERSION)
+    files.write_json(os.path.join(work, "params.json"), record)
     done = sum(os.path.exists(os.path.join(work, f"part{k}.done"))
                for k in range(1, sched.parts + 1))
     print(f"[{name}] {case.grains} grains, I = {case.inertial_number:g}, "
@@ -183,16 +294,10 @@ def run_case(case, opts, cases_dir, name=""):
           f"warm-up ({sched.production} steps of {case.timestep:.4g} t_i in {sched.parts} "
           f"part(s){f', {done} done' if done else ''}) on {opts.ranks} rank(s) in {work}",
           flush=True)
-    wall = run_production(work, case, opts, sched, start, progress)
-    join_outputs(work, case, sched.parts)
-    summary = summarize_case(work, case, opts, record)
-    summary["wall_s"] = wall
-    summary["total_wall_s"] = time.time() - started
-    with open(os.path.join(work, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2)
-    shutil.rmtree(final, ignore_errors=True)
-    os.rename(work, final)
-    draw_page(final)
+    wall = 0.0
+    if not os.path.exists(os.path.join(work, "summary.json")):
+        wall = run_production(work, case, opts, sched, record, progress)
+    summary = finish_case(work, final, case, opts, record, sched.parts, wall, started)
     print(f"[{name}] done in {time.time() - started:.0f} s: mu = {summary['mu']:.4f} +/- "
           f"{summary['mu_err']:.4f}, nu = {summary['nu']:.4f} +/- {summary['nu_err']:.4f}, "
           f"profile R^2 = {summary['profile_r2']:.4f} -> {final}/summary.json")

@@ -8,6 +8,27 @@ from dryconv.core.options import HEAT_METHOD, Options
 from dryconv.core.schema import older_defaults
 
 PREPARED = "prepared"   # the shared warm-ups' folder under a cases folder
+# A file in every folder the runner makes (case, .partial, warm-up): it removes no folder
+# without it, so a NAME that meets a user's folder never deletes it.
+MARKER = "made-by-dryconv"
+# Names a case may not take: they are the runner's own (warm-ups, the campaign's log).
+RESERVED = (PREPARED, "templates", "campaign-wall.log")
+SUFFIXES = (".partial", ".lock", ".tmp")
+
+
+def check_name(name):
+    """The error text for a case NAME that would leave its cases folder, take a reserved name or
+    look like an option; None when it is fine."""
+    if not name:
+        return None
+    if "/" in name or "\\" in name or name in (".", "..") or name.startswith(".."):
+        return f"NAME={name!r} must be a single folder name (no '/', no '..')"
+    if name in RESERVED or any(name.endswith(s) for s in SUFFIXES):
+        return (f"NAME={name!r} must not be one of the runner's own names "
+                f"({', '.join(RESERVED)}, or end in {', '.join(SUFFIXES)})")
+    if name.startswith("-") or name.startswith(".") or any(ord(c) < 32 for c in name):
+        return f"NAME={name!r} must not start with '-' or '.' nor hold control characters"
+    return None
 
 
 def mechanics_name(case, opts):

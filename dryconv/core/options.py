@@ -32,8 +32,10 @@ class Options:
     def __init__(self, ranks=1, vtk_strain=1.0, heat_every=P.HEAT_EVERY,
                  checkpoint_strain=CHECKPOINT_STRAIN, transient_strain=TRANSIENT_STRAIN,
                  flux_strain=FLUX_STRAIN, skin=P.SKIN,
-                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False, heat_method=HEAT_METHOD):
+                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False, heat_method=HEAT_METHOD,
+                 force=False):
         self.ranks, self.vtk_strain, self.heat_every = ranks, vtk_strain, heat_every
+        self.force = force   # run a case estimated above a few core-hours (not a parameter)
         self.heat_method = heat_method
         self.warmup_strain = warmup_strain
         self.energy_budget = energy_budget

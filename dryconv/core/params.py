@@ -50,6 +50,18 @@ SKIN = 0.1
 TORQUES = ("none", "rolling", "rolling_twisting")
 
 
+# The ranges that run, measured with 200-grain cases (0.5 strain of warm-up, 0.5 measured;
+# docs/reliability-notes.md): I = 0.7 runs and I = 1 makes the servo explode (at M = 0.1 and
+# M = 1); KAPPA = 0.01 runs and 0.02 overlaps by half a diameter while compressing; at KAPPA =
+# 0.01, I = 0.5 overlaps too; M = 0.1 ... 10 runs, M = 0.01 diverges at I = 3e-3 (1e-3 at
+# I = 0.1) and M = 100 at I = 0.1.
+MAX_INERTIAL_NUMBER = 0.5
+MAX_KAPPA = 0.01
+MAX_KAPPA_FAST = 3e-3
+MAX_INERTIAL_NUMBER_SOFT = 0.3
+MIN_SERVO_MASS, MAX_SERVO_MASS = 0.1, 10.0
+
+
 class ParameterError(ValueError):
     """A case parameter outside its allowed range; the message names it."""
 
@@ -117,11 +129,17 @@ class CaseParameters:
         for name in ("inertial_number", "kappa", "strain", "servo_mass", "steps_per_contact",
                      "polydispersity"):
             _check_number(name, getattr(self, name))
-        if not 0.0 < self.inertial_number <= 1.0:
-            raise ParameterError(f"I must be in (0, 1] (the paper: 3e-3 ... 1e-1), "
+        if not 0.0 < self.inertial_number <= MAX_INERTIAL_NUMBER:
+            raise ParameterError(f"I must be in (0, {MAX_INERTIAL_NUMBER:g}] (the paper: 3e-3 ... "
+                                 f"1e-1; the servo cannot hold the cell above), "
                                  f"got {self.inertial_number:g}")
-        if not 0.0 < self.kappa < 0.1:
-            raise ParameterError(f"KAPPA must be in (0, 0.1) (the paper: 1e-3), got {self.kappa:g}")
+        if not 0.0 < self.kappa <= MAX_KAPPA:
+            raise ParameterError(f"KAPPA must be in (0, {MAX_KAPPA:g}] (the paper: 1e-3; softer "
+                                 f"grains overlap by half a diameter), got {self.kappa:g}")
+        if self.kappa > MAX_KAPPA_FAST and self.inertial_number > MAX_INERTIAL_NUMBER_SOFT:
+            raise ParameterError(f"I must be <= {MAX_INERTIAL_NUMBER_SOFT:g} when KAPPA > "
+                                 f"{MAX_KAPPA_FAST:g} (the grains overlap by half a diameter), "
+                                 f"got I = {self.inertial_number:g} at KAPPA = {self.kappa:g}")
         if not isinstance(self.grains, int) or self.grains < MIN_GRAINS:
             raise ParameterError(f"N must be an integer >= {MIN_GRAINS} (the cell must be several "
                                  f"grains wide), got {self.grains!r}")
@@ -129,8 +147,10 @@ class CaseParameters:
             raise ParameterError(f"SEED must be a positive integer, got {self.seed!r}")
         if not self.strain > 0.0:
             raise ParameterError(f"STRAIN must be > 0, got {self.strain:g}")
-        if not self.servo_mass > 0.0:
-            raise ParameterError(f"M (servo mass) must be > 0, got {self.servo_mass:g}")
+        if not MIN_SERVO_MASS <= self.servo_mass <= MAX_SERVO_MASS:
+            raise ParameterError(f"M (servo mass) must be in [{MIN_SERVO_MASS:g}, "
+                                 f"{MAX_SERVO_MASS:g}] m/d^2 (outside, the servo rings or "
+                                 f"diverges), got {self.servo_mass:g}")
         if not self.steps_per_contact >= 10.0:
             raise ParameterError(f"steps_per_contact must be >= 10, got {self.steps_per_contact:g}")
         if not 0.0 <= self.polydispersity < 0.5:

@@ -5,6 +5,7 @@ thermo rows, lost grains)."""
 import os
 import re
 import subprocess
+import threading
 import time
 
 from dryconv.core.errors import CaseError
@@ -66,23 +67,83 @@ class Progress:
             self.last = now
 
 
-def run_liggghts(work, cmd, progress=None, stdout="stdout.txt"):
-    """Run the driver in `work`, saving its output; feed the progress line as it goes."""
+# The watchdog: a LIGGGHTS child that writes no thermo row for STALL_FACTOR times the time a
+# row is predicted to take (and at least STALL_MIN_S, or $DRYCONV_STALL_S) is stopped, and so is
+# one whose output passes MAX_OUTPUT_BYTES (a damaged restart can make it print forever).
+STALL_MIN_S = 120.0
+STALL_FACTOR = 50.0
+MAX_OUTPUT_BYTES = 256 * 2**20
+
+
+def _die_with_parent():
+    """In the child, before exec: SIGKILL it when its runner dies (Linux prctl
+    PR_SET_PDEATHSIG), so that no orphan LIGGGHTS writes into a case that a new command owns."""
+    try:
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(1, 9)
+    except (OSError, AttributeError):
+        pass
+
+
+def stall_limit(predicted_row_s=0.0):
+    minimum = float(os.environ.get("DRYCONV_STALL_S", STALL_MIN_S))
+    return max(minimum, STALL_FACTOR * predicted_row_s)
+
+
+def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
+    """Run the driver in `work`, saving its output; feed the progress line as it goes. With
+    `stall` (seconds), a run that writes no thermo row for that long is stopped."""
     start = time.time()
-    shearing = False
+    state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None}
     last_lines = []
+    stall = stall if stall is not None else stall_limit()
     with open(os.path.join(work, stdout), "w", buffering=1) as log:   # tail -f shows it live
         proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, errors="replace", env=mpi_environment(), bufsize=1)
-        for line in proc.stdout:
-            log.write(line)
-            last_lines = (last_lines + [line.rstrip()])[-30:]
-            if line.split()[:3] == ["Step", "Atoms", "strain"]:
-                shearing = True
-            m = THERMO_ROW.match(line)
-            if m and shearing and progress:
-                progress.thermo(float(m.group(3)))
-        proc.wait()
+                                text=True, errors="replace", env=mpi_environment(), bufsize=1,
+                                preexec_fn=_die_with_parent)
+
+        def follow():
+            try:
+                for line in proc.stdout:
+                    state["bytes"] += len(line)
+                    if state["bytes"] > MAX_OUTPUT_BYTES:
+                        state["error"] = (f"LIGGGHTS wrote more than {MAX_OUTPUT_BYTES >> 20} MB "
+                                          "of output without ending; it was stopped")
+                        proc.kill()
+                        return
+                    log.write(line)
+                    last_lines[:] = (last_lines + [line.rstrip()])[-30:]
+                    if line.split()[:3] == ["Step", "Atoms", "strain"]:
+                        state["shearing"] = True
+                    m = THERMO_ROW.match(line)
+                    if m:
+                        state["last_row"] = time.time()
+                        if state["shearing"] and progress:
+                            progress.thermo(float(m.group(3)))
+            except OSError as err:          # the disk is full: stop the child, say so
+                state["error"] = err
+                proc.kill()
+
+        reader = threading.Thread(target=follow, daemon=True)
+        reader.start()
+        try:
+            while proc.poll() is None:
+                reader.join(timeout=1.0)
+                if time.time() - state["last_row"] > stall and proc.poll() is None:
+                    proc.kill()
+                    state["error"] = (f"LIGGGHTS wrote no thermo row for {stall:.0f} s, far "
+                                      "longer than the schedule predicts (a hang); it was "
+                                      "stopped")
+            reader.join(timeout=10.0)
+        finally:
+            if proc.poll() is None:         # Ctrl-C, SIGTERM or an error here: no orphan child
+                proc.kill()
+            proc.wait()
+    if isinstance(state["error"], OSError):
+        raise state["error"]
+    if state["error"]:
+        raise CaseError(f"{state['error']} in {work}; its output is in "
+                        f"{os.path.join(work, stdout)}.")
     if proc.returncode != 0:
         errors = [l for l in last_lines if l.startswith("ERROR")]
         reason = errors[0] if errors else "\n".join(last_lines[-5:])

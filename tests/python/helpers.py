@@ -7,14 +7,14 @@ import itertools
 import math
 import os
 import subprocess
+import time
 
 import numpy as np
 import pytest
 
 from dryconv.core import params as P
-from dryconv.inputs import packing
-
 from dryconv.core.paths import ROOT, driver
+from dryconv.inputs import packing
 # The granular set-up of the small test inputs (the paper's grains, dryconv/core/params.py).
 from dryconv.inputs.granular import granular_setup as granular_header  # noqa: F401
 # The environment in which our cases start mpirun (lets Open MPI run as root, as here).
@@ -71,7 +71,6 @@ def thermo_rows(output, first_column="Step"):
         else:
             header = None
     return rows
-
 
 
 # --- reading the driver's output ---------------------------------------------------------------
@@ -145,7 +144,6 @@ def read_data_file(path):
             "x": a[:, 4], "y": a[:, 5], "z": a[:, 6],
             "lo": np.array([box[c][0] for c in "xyz"]), "hi": np.array([box[c][1] for c in "xyz"]),
             "tilt": tilt}
-
 
 
 # --- the contact network, recomputed here ------------------------------------------------------
@@ -247,7 +245,6 @@ def mass_norm(values, mass):
     return float(np.sqrt((mass * values**2).sum()))
 
 
-
 # --- the shared packings -----------------------------------------------------------------------
 
 PACKING_SEED = 3
@@ -285,7 +282,6 @@ write_data      packed.data
             "network": Network(snapshot)}
 
 
-
 def frozen_header(pack, dt):
     """The packing with every grain at rest and no time integration: a fixed contact network."""
     return (granular_header(pack["data"].name, pack["case"].youngs_modulus, dt)
@@ -294,7 +290,6 @@ def frozen_header(pack, dt):
 
 def copy_packing(pack, workdir):
     (workdir / pack["data"].name).write_text(pack["data"].read_text())
-
 
 
 # --- the heat fix's schemes, written again from their formulas (heat_conduction_law.h) -------
@@ -334,7 +329,6 @@ def update_factor(method, z, stiffness):
     tw = np.where(w <= 1.0, np.cos(s * np.arccos(np.clip(w, -1.0, 1.0))),
                   np.cosh(s * np.arccosh(np.maximum(w, 1.0))))
     return (1.0 + tw) / (1.0 + ts)
-
 
 
 def euler_evolution(net, weights, u0, h, steps, capacity):
@@ -417,7 +411,6 @@ run             {steps}
     return thermo_rows(out)[-1]
 
 
-
 # --- a small sheared case's warm-up input -------------------------------------------------------
 
 RESTART = "write_restart   prepared.restart\n"
@@ -436,3 +429,22 @@ def sheared_input(tmp_path, torques):
     warmup = (tmp_path / "c" / "in.prepare").read_text()
     assert warmup.endswith(RESTART)
     return warmup[: -len(RESTART)]
+
+
+SMALL_CASE = ["--I=0.1", "--N=200", "--strain=0.2", "--tau=1", "--checkpoint-strain=0.1",
+              "--warmup-strain=0.1", "--seed=5"]
+
+
+def small_case(cases_dir, *extra, name="c", env=None, start=False, kill_at=None, **run):
+    """The tiny case: run, started (start=True), or SIGKILLed once `kill_at` is in its .partial."""
+    cmd = [*CASE_COMMAND, *SMALL_CASE, *extra, "--cases-dir", str(cases_dir), "--name", name]
+    if not (start or kill_at):
+        return subprocess.run(cmd, capture_output=True, text=True, env=project_env(env), **run)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=project_env(env), start_new_session=True)
+    work = cases_dir / f"{name}.partial"
+    while kill_at and proc.poll() is None and not (work / kill_at).exists():
+        time.sleep(0.02)
+    if kill_at:
+        os.killpg(proc.pid, 9), proc.communicate()
+    return work if kill_at else proc

@@ -19,11 +19,11 @@ def run_case(*args, env=None):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--I", "0"], "I must be in (0, 1]"),
-    (["--I=-1e-2"], "I must be in (0, 1]"),
+    (["--I", "0"], "I must be in (0, 0.5]"),
+    (["--I=-1e-2"], "I must be in (0, 0.5]"),
     (["--I", "abc"], "I='abc' is not a number"),
     (["--I", "1e-2", "--tau", "x1"], "tau='x1' is not a number"),
-    (["--I", "1e-2", "--kappa", "0.5"], "KAPPA must be in (0, 0.1)"),
+    (["--I", "1e-2", "--kappa", "0.5"], "KAPPA must be in (0, 0.01]"),
     (["--I", "1e-2", "--N", "20"], "N must be an integer >= 200"),
     (["--I", "1e-2", "--N", "2000.5"], "N='2000.5' must be an integer"),
     (["--I", "1e-2", "--strain", "-1"], "STRAIN must be > 0"),
@@ -120,16 +120,26 @@ def test_heat_conduction_names_the_bad_keyword(driver, tmp_path, fix_args, messa
 
 
 def test_a_servo_that_diverges_stops_with_what_where_and_what_to_change(tmp_path):
-    """A servo mass 100 times too light: the height overshoots, grains overlap, the stress is
-    no longer finite; fix stress/servo stops the run naming the step and the remedies, and the
-    output written so far stays in the .partial folder."""
-    proc = run_case("--I", "0.1", "--N", "200", "--strain", "0.5", "--servo-mass", "1e-3",
-                    "--cases-dir", str(tmp_path))
-    assert proc.returncode == 2
-    assert "fix stress/servo" in proc.stderr and "at step" in proc.stderr
-    assert "use a smaller time step" in proc.stderr and "a larger 'mass'" in proc.stderr
-    kept = list(tmp_path.glob("prepared/*.partial/stdout.prepare.txt"))
-    assert kept and "Step" in kept[0].read_text()
+    """A servo mass 100 times too light (below the range a case accepts, so written into the
+    warm-up's input here): the height overshoots, grains overlap, the stress is no longer
+    finite; fix stress/servo stops the run naming the step and the remedies."""
+    from dryconv.core.errors import CaseError
+    from dryconv.core.options import Options
+    from dryconv.inputs.liggghts_input import write_prepare
+    from dryconv.run.liggghts import command, run_liggghts
+    case = P.CaseParameters(inertial_number=0.1, grains=200, strain=0.5)
+    write_prepare(str(tmp_path), case, Options())
+    text = (tmp_path / "in.prepare").read_text()
+    (tmp_path / "in.prepare").write_text(text.replace(
+        f"variable        servo_mass equal {case.servo_mass:.12g}",
+        "variable        servo_mass equal 0.001"))
+    with pytest.raises(CaseError) as err:
+        run_liggghts(str(tmp_path), command(1, "in.prepare", "log.prepare"), None,
+                     "stdout.prepare.txt")
+    message = str(err.value)
+    assert "fix stress/servo" in message and "at step" in message
+    assert "use a smaller time step" in message and "a larger 'mass'" in message
+    assert "Step" in (tmp_path / "stdout.prepare.txt").read_text()
 
 
 @pytest.mark.parametrize("bound, stops", [(0.2, True), (0.4, False)])

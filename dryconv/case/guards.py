@@ -1,0 +1,171 @@
+"""What a case costs and whether it can run, decided before anything is written: steps and
+core-hours (a case above FORCE_CORE_HOURS asks for FORCE=yes), memory for N grains, the disk its
+files need, LIGGGHTS's 32-bit step counts, the heat fix's stage cap for the smallest tau, one flux
+snapshot at least, and the strain that really runs (whole profile windows). Every refusal is
+one CaseError naming the parameter and what runs."""
+
+import math
+import os
+
+from dryconv.core import params as P
+from dryconv.core.errors import CaseError
+from dryconv.core.files import free_bytes
+from dryconv.core.options import Schedule, WarmupSchedule
+from dryconv.inputs.packing import SPACING_MARGIN
+
+# Core-seconds per grain-step of the cases' mechanics (BENCHMARKS.md, row `case`: 3.1e6
+# particle-steps/s on one rank) and what each heat field adds (case_heat15: +9 % for 15).
+SECONDS_PER_GRAIN_STEP = 1.0 / 3.1e6
+PER_HEAT_FIELD = 0.006
+ENERGY_BUDGET_COST = 0.76
+FORCE_CORE_HOURS = 4.0
+# LIGGGHTS counts the steps of a run, and every output interval, in an int.
+INT_MAX = 2**31 - 1
+# Memory: LIGGGHTS's atoms, neighbour lists and contact histories plus the packing's arrays.
+BYTES_PER_GRAIN = 4096
+# The heat fix's stages per update of one field (fixes/heat_conduction_law.h) are refused above
+# this: 1e4 stages every HEAT_EVERY steps cost some hundred times the mechanics.
+MAX_STAGES = 10_000
+# Stiffness 2 dt_h max_i(sum_j g_ij / m_i) / tau per unit of dt_h / tau at kappa = 1e-3: 35 at
+# tau = 0.01, dt_h = 10 steps of 0.007255 (heat_conduction_law.h); it scales as the contact
+# radius, kappa^(1/3). Twice that covers the grains whose contacts conduct most.
+RATE_AT_KAPPA_1E3 = 35.0 * 0.01 / (2.0 * 10 * 0.007255)
+RATE_MARGIN = 2.0
+CHEBYSHEV_GROWTH = 0.66   # beta_s = 0.66 s^2 (heat_conduction_law.h)
+# Disk: bytes per grain of a restart (plus per heat field), a VTK dump pair, sheared.data.
+RESTART_PER_GRAIN, RESTART_PER_FIELD, DUMP_PER_GRAIN, DATA_PER_GRAIN = 600, 16, 650, 300
+TABLE_BYTES_PER_STRAIN = 30_000      # timeseries and profiles, per unit strain
+HEAT_TABLE_BYTES_PER_STRAIN = 30_000  # fluxes and transients, per field and unit strain
+LOG_BYTES_PER_PART = 30_000
+PAGE_BYTES = 300_000                  # case.png
+DISK_MARGIN = 1.25
+
+
+def initial_box(case):
+    """The dilute packing's box (dryconv/inputs/packing.py), without drawing the packing."""
+    width = case.cell_width
+    across = max(1, int(math.floor(width / (SPACING_MARGIN * (1.0 + case.polydispersity)))))
+    layers = int(math.ceil(case.grains / across**2))
+    return width, layers * width / across, width
+
+
+def stiffness(case, opts, tau):
+    """The heat fix's stiffness estimate for thermal number tau (its max over the run)."""
+    rate = RATE_AT_KAPPA_1E3 * (case.kappa / 1e-3) ** (1.0 / 3.0) * RATE_MARGIN
+    return 2.0 * opts.heat_every * case.timestep * rate / tau
+
+
+def stages(method, stiff):
+    if method == "euler":
+        return math.ceil(stiff)
+    return math.ceil(math.sqrt(stiff / CHEBYSHEV_GROWTH))
+
+
+def check_stages(case, opts):
+    cap = MAX_STAGES if opts.heat_method == "euler" else CHEBYSHEV_GROWTH * MAX_STAGES**2
+    for tau in case.tau:
+        s = stages(opts.heat_method, stiffness(case, opts, tau))
+        if s > MAX_STAGES:
+            smallest = tau * stiffness(case, opts, tau) / cap
+            raise CaseError(f"tau={tau:g} needs about {s:.3g} {opts.heat_method} stages per heat "
+                            f"update, beyond the cap of {MAX_STAGES}: the smallest tau that runs "
+                            f"at this I, KAPPA and HEAT_METHOD is about {smallest:.2g}")
+
+
+def check_step_counts(case, opts, sched, warmup):
+    """Every count LIGGGHTS reads as an int must fit one: name I and KAPPA with what runs."""
+    counts = {"a part": sched.part, "the compression": warmup.compress,
+              "the warm-up": warmup.warmup, "the VTK interval": sched.vtk,
+              "the flux interval": sched.flux}
+    what, largest = max(counts.items(), key=lambda kv: kv[1])
+    if largest <= INT_MAX:
+        return
+    ratio = largest / INT_MAX
+    ways = []
+    if case.inertial_number * ratio <= P.MAX_INERTIAL_NUMBER:
+        ways.append(f"I must be >= {case.inertial_number * ratio:.2g} at this KAPPA")
+    if ratio < 1e30 and case.kappa * ratio**3 <= P.MAX_KAPPA:
+        ways.append(f"KAPPA must be >= {case.kappa * ratio**3:.2g} at this I")
+    raise CaseError(
+        f"I={case.inertial_number:g} and KAPPA={case.kappa:g} need {largest:.3g} steps in "
+        f"{what}, beyond LIGGGHTS's {INT_MAX} per run: "
+        + (", or ".join(ways) if ways else "I and KAPPA must be larger"))
+
+
+def check_snapshots(case, sched):
+    """A heat case needs one flux snapshot at least (its averages are over snapshots)."""
+    if case.tau and sched.production < sched.flux:
+        windows = -(-sched.flux // sched.window)
+        raise CaseError(f"STRAIN={case.strain:g} is shorter than one flux snapshot "
+                        f"({sched.flux / sched.per_strain:.4g} strain): STRAIN must be at least "
+                        f"{windows * sched.window / sched.per_strain:.4g}")
+
+
+def check_memory(case):
+    need = case.grains * BYTES_PER_GRAIN
+    try:
+        with open("/proc/meminfo") as f:
+            info = {line.split(":")[0]: int(line.split()[1]) * 1024 for line in f}
+        have = info.get("MemAvailable", info.get("MemTotal"))
+    except (OSError, ValueError, IndexError):
+        return
+    if have and need > have:
+        raise CaseError(f"N={case.grains} needs about {need / 2**30:.3g} GiB of memory, "
+                        f"more than the {have / 2**30:.3g} GiB this machine has free: N must be "
+                        f"<= {have // BYTES_PER_GRAIN}")
+
+
+def disk_needed(case, opts, sched, prepared_exists):
+    """Bytes a case's folder holds at its fullest (the last two restarts and the next, the
+    parts' tables beside their joined copies at the finish), plus its warm-up if not made."""
+    restart = case.grains * (RESTART_PER_GRAIN + RESTART_PER_FIELD * len(case.tau)) + 16_384
+    strain = sched.production / sched.per_strain
+    dumps = math.floor(strain / opts.vtk_strain) + 1
+    tables = strain * (TABLE_BYTES_PER_STRAIN + HEAT_TABLE_BYTES_PER_STRAIN * len(case.tau))
+    need = (3 * restart + case.grains * DATA_PER_GRAIN + dumps * case.grains * DUMP_PER_GRAIN
+            + 2 * tables + 2 * sched.parts * LOG_BYTES_PER_PART + PAGE_BYTES)
+    if not prepared_exists:
+        need += restart + case.grains * 80 + 2 * LOG_BYTES_PER_PART
+    return int(DISK_MARGIN * need)
+
+
+def check_disk(cases_dir, need):
+    if os.environ.get("DRYCONV_DISK_CHECK", "yes") == "no":
+        return
+    where = cases_dir
+    while not os.path.isdir(where) and os.path.dirname(where) != where:
+        where = os.path.dirname(where) or "."
+    have = free_bytes(where)
+    if need > have:
+        raise CaseError(f"the case needs about {need / 1e6:.3g} MB of disk in {cases_dir}, "
+                        f"which has {have / 1e6:.3g} MB free: free some space or give another "
+                        "CASES_DIR")
+
+
+def estimate(case, opts, sched, warmup, prepared_exists):
+    """(steps, core-hours) of what this command will run."""
+    steps = sched.production + (0 if prepared_exists else warmup.compress + warmup.warmup)
+    cost = 1.0 + PER_HEAT_FIELD * len(case.tau) + ENERGY_BUDGET_COST * opts.energy_budget
+    return steps, steps * case.grains * SECONDS_PER_GRAIN_STEP * cost / 3600.0
+
+
+def check_case(case, opts, cases_dir, prepared_exists, force):
+    """Every check above, in order; returns (Schedule, estimate line, strain line)."""
+    check_memory(case)
+    sched = Schedule(case, opts)
+    warmup = WarmupSchedule(case, opts, initial_box(case))
+    check_step_counts(case, opts, sched, warmup)
+    check_stages(case, opts)
+    check_snapshots(case, sched)
+    steps, hours = estimate(case, opts, sched, warmup, prepared_exists)
+    line = f"estimate: {steps:.3g} steps of {case.grains} grains, about {hours:.2g} core-hours"
+    if hours > FORCE_CORE_HOURS and not force:
+        raise CaseError(f"{line}, above {FORCE_CORE_HOURS:g}: run it with FORCE=yes (make case) "
+                        "or --force if that is meant")
+    check_disk(cases_dir, disk_needed(case, opts, sched, prepared_exists))
+    ran = sched.production / sched.per_strain
+    strain = ""
+    if abs(ran - case.strain) > 1e-9 * case.strain:
+        strain = (f"STRAIN={case.strain:g} runs {ran:.4g}: whole profile windows of "
+                  f"{sched.window / sched.per_strain:.4g} strain")
+    return sched, line, strain
