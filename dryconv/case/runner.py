@@ -164,6 +164,11 @@ def run_production(work, case, opts, sched, record, progress):
         again = (f"remove {work}/part{k - 1}.done to run part {k - 1} again"
                  if k > 1 and os.path.exists(os.path.join(work, f"part{k - 2}.restart"))
                  else f"remove the folder {work} to run the case again from its warm-up")
+        if not os.path.exists(os.path.join(work, f"part{k - 1}.restart")):
+            raise CaseError(f"the checkpoint part{k - 1}.restart that part {k} starts from is "
+                            f"missing in {work}; parts 1-{k - 1} are kept there. Remove that "
+                            "folder to run the case again from its warm-up"
+                            + (f" (or {again})." if again.startswith("remove " + work) else "."))
         files.verify(os.path.join(work, f"part{k - 1}.restart"), restart_record(work, k, record),
                      f"part {k} starts from it; parts 1-{k - 1} are kept: {again}")
         clean_part(work, k, first_step)
