@@ -8,7 +8,7 @@ finish (dryconv/case/finish.py).
   part k    CHECKPOINT_STRAIN of the measured STRAIN each (with heat, if tau are given), in
             <cases>/<name>.partial/; part k is done when part<k>.done records the size and
             sha256 of its restart and outputs, and a resume checks them before LIGGGHTS reads.
-One command at a time owns a case (<cases>/<name>.lock) and a warm-up (<base>.lock): flock,
+One command at a time owns a case (<cases>/.locks/<name>.lock) and a warm-up (<base>.lock): flock,
 held until the command ends (dryconv/core/locking.py). The runner removes only folders that
 carry its marker file; the case folder is renamed to <cases>/<name>/ only when it has finished.
 """
@@ -35,6 +35,8 @@ from dryconv.run.liggghts import Progress, command, last_thermo_strain, run_ligg
 # A part whose file system has less than this free when it ends may have lost writes that
 # LIGGGHTS does not check (fwrite into a full disk): it is not trusted, and runs again.
 FULL_DISK_BYTES = 8192
+# The case locks' folder: beside the cases, out of the way of globs over case folders.
+LOCKS = ".locks"
 # Parameters that a partial case may change on resume: ranks do not change a restart.
 HARMLESS = ("np",)
 # The make variables of the parameters, for messages (the others are --options).
@@ -237,8 +239,8 @@ def run_case(case, opts, cases_dir, name=""):
     prepared_exists = os.path.exists(work) or os.path.exists(os.path.join(base, "prepared.json"))
     sched, estimate, strain = guards.check_case(case, opts, cases_dir, prepared_exists,
                                                 opts.force)
-    os.makedirs(cases_dir, exist_ok=True)
-    with exclusive(final + ".lock", f"case {name}"):
+    os.makedirs(os.path.join(cases_dir, LOCKS), exist_ok=True)
+    with exclusive(os.path.join(cases_dir, LOCKS, name + ".lock"), f"case {name}"):
         if finished(final, name, record):
             return final
         try:
