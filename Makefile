@@ -37,7 +37,13 @@ ASPECT     ?= 1
 RESTITUTION ?= 0.8
 ROLLING_FRICTION ?= 0.4
 CASES_DIR  ?= cases
+# CASES_DIR as an absolute path, also when it holds spaces (abspath would split it)
+CASES_ABS   = $(if $(filter /%,$(CASES_DIR)),$(CASES_DIR),$(CURDIR)/$(CASES_DIR))
 LAUNCHER   ?=
+# NAME: the case's folder (empty: from its parameters); FORCE=yes runs a case estimated above a
+# few core-hours.
+NAME       ?=
+FORCE      ?= no
 
 # A value as one shell word, whatever it holds: 'it'\''s' (no quoting of our own breaks it).
 quote = '$(subst ','\'',$(1))'
@@ -45,7 +51,7 @@ quote = '$(subst ','\'',$(1))'
 # Every variable a target reads from the command line: any other one (a misspelt TAU=, n=)
 # is refused with the list, instead of running the default case silently.
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
-    HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR LAUNCHER PYTHON DEPS \
+    HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR NAME FORCE LAUNCHER PYTHON DEPS \
     LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
     SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS CASE OUT
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
@@ -56,7 +62,7 @@ endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak version format lint paraview
+        campaign campaign-runs campaign-slurm accuracy soak faults version format lint paraview
 
 ## help: list the targets
 help:
@@ -87,7 +93,7 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
-## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= ASPECT= RESTITUTION= ROLLING_FRICTION= CASES_DIR= LAUNCHER=]
+## case: run one case, e.g. make case I=1e-2 tau=100 [PRESET=quick|paper N= STRAIN= NP= KAPPA= SEED= M= TORQUES= VTK_STRAIN= ENERGY_BUDGET= HEAT_METHOD= ASPECT= RESTITUTION= ROLLING_FRICTION= CASES_DIR= NAME= FORCE=yes LAUNCHER=]
 case: build
 	@$(DRYCONV) case --I=$(call quote,$(I)) --tau=$(call quote,$(tau)) \
 	  --preset=$(call quote,$(PRESET)) --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) \
@@ -97,6 +103,7 @@ case: build
 	  --heat-method=$(call quote,$(HEAT_METHOD)) --aspect=$(call quote,$(ASPECT)) \
 	  --restitution=$(call quote,$(RESTITUTION)) \
 	  --rolling-friction=$(call quote,$(ROLLING_FRICTION)) --cases-dir=$(call quote,$(CASES_DIR)) \
+	  --name=$(call quote,$(NAME)) --force=$(call quote,$(FORCE)) \
 	  --launcher=$(call quote,$(LAUNCHER))
 
 ## test: run the whole test suite (CTest: C++ unit tests, driver and Python tests)
@@ -157,7 +164,7 @@ CAMPAIGN_PRESET ?= paper
 CAMPAIGN_ARGS   = --I=$(call quote,$(CAMPAIGN_I)) --tau=$(call quote,$(CAMPAIGN_TAU)) \
                   --seeds=$(call quote,$(CAMPAIGN_SEEDS)) --preset=$(call quote,$(CAMPAIGN_PRESET)) \
                   --N=$(call quote,$(N)) --strain=$(call quote,$(STRAIN)) --np=$(call quote,$(CAMPAIGN_NP)) \
-                  --cases-dir=$(call quote,$(abspath $(CASES_DIR))) \
+                  --cases-dir=$(call quote,$(CASES_ABS)) \
                   --kappa=$(call quote,$(KAPPA)) --servo-mass=$(call quote,$(M)) \
                   --torques=$(call quote,$(TORQUES)) --vtk-strain=$(call quote,$(VTK_STRAIN)) \
                   --energy-budget=$(call quote,$(ENERGY_BUDGET)) \
@@ -207,13 +214,13 @@ study-runs: $(STUDY_RUNS)
 ## sizes-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array
 sizes-slurm stiffness-slurm sensitivity-slurm:
 	@$(DRYCONV) study $(@:-slurm=) slurm --strain=$(call quote,$(STUDY_STRAIN)) \
-	  --cases-dir=$(call quote,$(abspath $(CASES_DIR))/$(@:-slurm=)) \
+	  --cases-dir=$(call quote,$(CASES_ABS)/$(@:-slurm=)) \
 	  --hours=$(call quote,$(or $(HOURS),24)) --partition=$(call quote,$(SLURM_PARTITION)) \
 	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON))
 
 $(STUDY_RUNS): study/%:
 	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \
-	  --cases-dir=$(call quote,$(abspath $(CASES_DIR))/$(STUDY))
+	  --cases-dir=$(call quote,$(CASES_ABS)/$(STUDY))
 
 ## accuracy: what accuracy costs in time (table and plot in postprocess/figures)
 accuracy: build
@@ -222,6 +229,10 @@ accuracy: build
 ## soak: the hard cases run long and checked (table in postprocess/figures/soak.md)
 soak: build
 	@$(DRYCONV) soak
+
+## faults: kill, crowd, fill the disk of and damage a tiny case; table in postprocess/figures/faults.md
+faults: build
+	@$(DRYCONV) faults
 
 ## figures: rebuild postprocess/figures/ from the cases that exist (only what is stale)
 figures:

@@ -44,7 +44,10 @@ set(PYTHON_TESTS
   test_build_options
   test_launcher
   test_slurm_cluster
-  test_studies)
+  test_studies
+  test_reliability
+  test_reliability_cli
+  test_faults)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
