@@ -47,7 +47,8 @@ set(PYTHON_TESTS
   test_studies
   test_reliability
   test_reliability_cli
-  test_faults)
+  test_faults
+  test_diffusion_cases)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

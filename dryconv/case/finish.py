@@ -17,6 +17,7 @@ import time
 from dryconv.core import files
 from dryconv.core.errors import CaseError
 from dryconv.core.faultpoints import reach
+from dryconv.figures import paraview_export
 from dryconv.summary.case import summarize_case
 
 # What each part writes that the finish joins, by the joined name.
@@ -24,10 +25,11 @@ JOINED = {"timeseries.dat": "timeseries.{}.dat", "profile.dat": "profile.{}.dat"
           "stdout.txt": "stdout.part{}.txt", "log.liggghts": "log.part{}"}
 JOINED_HEAT = {"fluxes.dat": "fluxes.{}.dat", "transients.dat": "transients.{}.dat",
                "budget.dat": "budget.{}.dat"}
+JOINED_MECHANICS = {"diffusion.dat": "diffusion.{}.dat"}
 
 
 def joined_files(case):
-    return dict(JOINED, **(JOINED_HEAT if case.tau else {}))
+    return dict(JOINED, **(JOINED_HEAT if case.tau else JOINED_MECHANICS))
 
 
 def marker(work, k):
@@ -108,4 +110,5 @@ def finish_case(work, final, case, opts, record, parts, wall, started):
     os.rename(work, final)
     reach("finish:renamed")
     draw_page(final)
+    paraview_export.export_or_warn(final)
     return summary

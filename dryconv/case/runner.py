@@ -130,6 +130,8 @@ def part_files(case, opts, k, last):
              f"stdout.part{k}.txt", f"log.part{k}"]
     if case.tau:
         names += [f"fluxes.{k}.dat", f"transients.{k}.dat", f"budget.{k}.dat"]
+    else:
+        names.append(f"diffusion.{k}.dat")
     if opts.energy_budget:
         names.append(f"energy_budget.{k}.dat")
     return names + (["sheared.data"] if last else [])
@@ -265,6 +267,31 @@ def finished(final, name, record):
                     "it is kept. Move it away, or give this run another SEED or NAME.")
 
 
+def results_line(summary):
+    """The case's results in one line: the mechanics, and per tau (or their ranges, for more
+    than three) the best estimates of q_cond, q_conv (Eq. (3) on the transients) and Nu."""
+    text = (f"mu = {summary['mu']:.4f} +/- {summary['mu_err']:.4f}, nu = {summary['nu']:.4f} "
+            f"+/- {summary['nu_err']:.4f}, profile R^2 = {summary['profile_r2']:.4f}")
+    heat = summary.get("heat") or []
+    if not heat:
+        return text
+    keys = (("q_cond", "q_cond_transients"), ("q_conv", "q_conv_eq3_transients"),
+            ("Nu", "Nu_transients"))
+    if len(heat) <= 3:
+        parts = [f"tau = {h['tau']:g}: " + ", ".join(f"{label} {h[key]:.3g}" for label, key in keys)
+                 for h in heat]
+        text += "; " + "; ".join(parts)
+    else:
+        ranges = [f"{label} {min(h[key] for h in heat):.3g} ... {max(h[key] for h in heat):.3g}"
+                  for label, key in keys]
+        text += (f"; over tau = {heat[0]['tau']:g} ... {heat[-1]['tau']:g}: "
+                 + ", ".join(ranges))
+    if summary.get("diffusion"):
+        d = summary["diffusion"]
+        text += f"; D_yy = {d['D_yy']:.3g} +/- {d['D_yy_err']:.2g} d^2 gammadot"
+    return text + " (fluxes in q_s)"
+
+
 def run_locked(case, opts, cases_dir, name, record, sched, estimate, strain):
     final = os.path.join(cases_dir, name)
     work = final + ".partial"
@@ -305,9 +332,8 @@ def run_locked(case, opts, cases_dir, name, record, sched, estimate, strain):
     if not os.path.exists(os.path.join(work, "summary.json")):
         wall = run_production(work, case, opts, sched, record, progress)
     summary = finish_case(work, final, case, opts, record, sched.parts, wall, started)
-    print(f"[{name}] done in {time.time() - started:.0f} s: mu = {summary['mu']:.4f} +/- "
-          f"{summary['mu_err']:.4f}, nu = {summary['nu']:.4f} +/- {summary['nu_err']:.4f}, "
-          f"profile R^2 = {summary['profile_r2']:.4f} -> {final}/summary.json")
+    print(f"[{name}] done: {results_line(summary)}; wall time of this command "
+          f"{time.time() - started:.0f} s -> {final}/summary.json")
     if not summary["steady"]:
         print(f"[{name}] warning: less than 1 strain of steady state was found; "
               "run a larger STRAIN for trustworthy averages.")

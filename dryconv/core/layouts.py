@@ -77,6 +77,11 @@ def transient_table_names(taus):
     return flux_table_names(taus) + vector_names("displacement/y")
 
 
+def diffusion_table_names():
+    """diffusion.dat of a mechanics-only case: step, strain, then fix displacement/y's outputs."""
+    return ["step", "strain"] + vector_names("displacement/y")
+
+
 def budget_table_names(taus):
     """budget.dat: part, step, the total heat of each field, the heat per unit capacity that
     advection added in this part."""

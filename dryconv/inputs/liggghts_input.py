@@ -39,6 +39,7 @@ def variables(case, opts, sched, part, grain_volume):
         "profile_every": sched.window,
         "profile_bin": PROFILE_BIN,
         "vtk_every": sched.vtk,
+        "transient_every": sched.transient,
         "part": part,
     }
     if case.tau:
@@ -46,7 +47,7 @@ def variables(case, opts, sched, part, grain_volume):
         # fluxes come out in units of q_s = k_s G directly
         out.update(gradient=1.0, conductivity=P.CONDUCTIVITY,
                    capacities=" ".join(f"{t:.12g}" for t in case.tau),
-                   flux_every=sched.flux, transient_every=sched.transient,
+                   flux_every=sched.flux,
                    heat_every=opts.heat_every, heat_method=opts.heat_method)
     return out
 
@@ -88,6 +89,29 @@ def dump_template(name, case):
 HEAT = "heat/contact_conduction"
 
 
+def title(names):
+    """A table's title: its column names after a '#', the first line of its file
+    (numpy.genfromtxt(names=True) reads it; the runner's join keeps it once)."""
+    return "# " + " ".join(names)
+
+
+def displacement_lines():
+    """The variables of fix displacement/y's outputs and their row in a fix print."""
+    names = layouts.vector_names("displacement/y")
+    variables = "".join(f"variable        {name} equal "
+                        f"f_displacement[{layouts.index('displacement/y', name)}]\n"
+                        for name in names)
+    return variables, " ".join(f"${{{name}}}" for name in names)
+
+
+def diffusion_block():
+    """diffusion.in (the self-diffusion of a mechanics-only case) with its row and title."""
+    variables, row = displacement_lines()
+    return (template("diffusion.in").replace("@DISPLACEMENT_VARIABLES@\n", variables)
+            .replace("@DISPLACEMENT_ROW@", row)
+            .replace("@DIFFUSION_TITLE@", title(layouts.diffusion_table_names())))
+
+
 def heat_block(case):
     """heat.in with its rows and titles filled in: they depend on the number of thermal numbers.
     A title is the table's column names after a '#' (dryconv/core/layouts.py), the first line of
@@ -97,17 +121,13 @@ def heat_block(case):
     flux_vars = "".join(f"variable        flux_{k} equal c_fluxes[{k}]\n"
                         for k in range(1, count + 1))
     row = "${step} ${strain} " + " ".join(f"${{flux_{k}}}" for k in range(1, count + 1))
-    disp_vars = "".join(f"variable        {name} equal "
-                        f"f_displacement[{layouts.index('displacement/y', name)}]\n"
-                        for name in layouts.vector_names("displacement/y"))
-    transient_row = row + " " + " ".join(f"${{{name}}}"
-                                         for name in layouts.vector_names("displacement/y"))
+    disp_vars, disp_row = displacement_lines()
+    transient_row = row + " " + disp_row
     budget_vars = "".join(f"variable        heat_{k + 1} equal "
                           f"f_heat[{layouts.index(HEAT, 'heat', k, n)}]\n" for k in range(n))
     budget_vars += ("variable        advected equal "
                     f"f_heat[{layouts.index(HEAT, 'advected', fields=n)}]\n")
     budget_row = " ".join(f"${{heat_{k}}}" for k in range(1, n + 1)) + " ${advected}"
-    title = lambda names: "# " + " ".join(names)  # noqa: E731
     return (template("heat.in").replace("@FLUX_VARIABLES@\n", flux_vars)
             .replace("@DISPLACEMENT_VARIABLES@\n", disp_vars)
             .replace("@FLUX_ROW@", row).replace("@TRANSIENT_ROW@", transient_row)
@@ -139,8 +159,7 @@ def part_input(case, opts, sched, k, grain_volume):
     values = variables(case, opts, sched, k, grain_volume)
     values["part_steps"] = sched.part_steps(k)
     text = template("setup.in").replace("@READ@", f"read_restart    part{k - 1}.restart")
-    if case.tau:
-        text += heat_block(case)
+    text += heat_block(case) if case.tau else diffusion_block()
     text += (template("shear.in").replace("@START_FLOW@\n", "")
              + dump_template("dumps.in", case)
              + (energy_budget_input.template_lines("energy", "${series_every}", k)[1]

@@ -137,7 +137,7 @@ def disk_fault(work, solo_dir, kilobytes):
             note = "refused before it started: " + proc.stderr.strip()[7:90] + "..."
         else:
             proc = run(path, {"DRYCONV_DISK_CHECK": "no"})
-            if proc.returncode == 0 or "done in" in proc.stdout or "Traceback" in proc.stderr:
+            if proc.returncode == 0 or "] done: " in proc.stdout or "Traceback" in proc.stderr:
                 return False, f"exit {proc.returncode} on a full disk: " + proc.stdout[-100:]
             note = "stopped: " + proc.stderr.strip().splitlines()[0][7:80] + "..."
         mount(path, 8192, remount=True)

@@ -13,7 +13,7 @@ from dryconv.read import energy_budget
 from dryconv.read.tables import read_table, read_timeseries
 from dryconv.run.liggghts import lost_atoms
 from dryconv.summary.describe import describe_params, describe_tables, write_profile_table
-from dryconv.summary.diffusion import summarize_diffusion
+from dryconv.summary.diffusion import summarize_diffusion, summarize_mechanics_diffusion
 from dryconv.summary.heat import summarize_heat
 from dryconv.summary.mechanics import summarize
 
@@ -51,6 +51,10 @@ def summarize_case(work, case, opts, record):
         if diffusion is not None:
             summary["diffusion"] = diffusion
         summary["heat_budget_error"] = heat_budget_error(work, case, summary["height"])
+    else:
+        diffusion = summarize_mechanics_diffusion(work, case.shear_rate, summary["strain_avg"][0])
+        if diffusion is not None:
+            summary["diffusion"] = diffusion
     if opts.energy_budget:
         # each part books its own budget from its setup (dryconv/read/energy_budget.py)
         parts_closure = energy_budget.closure(work)

@@ -24,6 +24,8 @@ TABLES = {
     "transients.dat": "transients.dat: the heat fluxes and fix displacement/y every transient "
                       "interval",
     "budget.dat": "budget.dat: the heat budget every flux interval",
+    "diffusion.dat": "diffusion.dat: fix displacement/y every transient interval (mechanics-only "
+                     "cases; heat cases have it in transients.dat)",
 }
 UNITS_MARK = "# units: "
 

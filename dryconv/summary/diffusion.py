@@ -20,12 +20,13 @@ transients' Eq. (3) average at the largest tau, dryconv/summary/heat.py):
 """
 
 import math
+import os
 
 import numpy as np
 
 from dryconv.core.layouts import per_tau_name
 from dryconv.read.stats import block_standard_error, linear_fit
-from dryconv.read.tables import read_transients
+from dryconv.read.tables import columns, read_transients
 
 SLOPE_BLOCKS = 4
 
@@ -48,6 +49,30 @@ def slope_estimate(strain, variance):
     return slope, err
 
 
+def diffusion_estimates(strain, covariance, variance, shear_rate):
+    """D_yy from both estimators over the rows given (the diffusive window)."""
+    slope, slope_err = slope_estimate(strain, variance)
+    return {"D_yy": float(covariance.mean()) / shear_rate,
+            "D_yy_err": block_standard_error(covariance)[0] / shear_rate,
+            "D_yy_slope": slope, "D_yy_slope_err": slope_err}
+
+
+def summarize_mechanics_diffusion(case_dir, shear_rate, start_strain):
+    """The "diffusion" entry of a mechanics-only case, from diffusion.dat over the mechanics'
+    steady window (from start_strain on); None for a case without that table."""
+    path = os.path.join(case_dir, "diffusion.dat")
+    if not os.path.exists(path):
+        return None
+    col = columns(path)
+    strain = col["strain"]
+    window = slice(int(np.searchsorted(strain, start_strain)), None)
+    out = diffusion_estimates(strain[window], col["dy_vy_covariance"][window],
+                              col["dy_variance"][window], shear_rate)
+    out.update(strain_avg=[float(strain[window][0]), float(strain[-1])],
+               rows=int(len(strain[window])), dy2_mean_end=float(col["dy2_mean"][-1]))
+    return out
+
+
 def summarize_diffusion(case_dir, taus, heat_entries, shear_rate, series):
     """The "diffusion" entry of summary.json, or None for a case without the displacement
     columns (written before schema 3)."""
@@ -59,9 +84,8 @@ def summarize_diffusion(case_dir, taus, heat_entries, shear_rate, series):
     start = window_start(strain, heat_entries)
     window = slice(start, None)
     cov = col["dy_vy_covariance"][window]
-    d_yy = float(cov.mean()) / shear_rate
-    d_yy_err = block_standard_error(cov)[0] / shear_rate
-    slope, slope_err = slope_estimate(strain[window], col["dy_variance"][window])
+    estimates = diffusion_estimates(strain[window], cov, col["dy_variance"][window], shear_rate)
+    d_yy, slope = estimates["D_yy"], estimates["D_yy_slope"]
     tau = max(taus)
     q3 = col[per_tau_name("q_conv_eq3", tau)][window] / tau
     nu = np.interp(col["step"][window], series["step"], series["nu"])
@@ -69,8 +93,7 @@ def summarize_diffusion(case_dir, taus, heat_entries, shear_rate, series):
     identity = float(q3.mean() / predicted.mean())
     identity_err = block_standard_error(q3 - identity * predicted)[0] / float(predicted.mean())
     return {
-        "D_yy": d_yy, "D_yy_err": d_yy_err,
-        "D_yy_slope": slope, "D_yy_slope_err": slope_err,
+        **estimates,
         "identity": identity, "identity_err": identity_err, "identity_tau": tau,
         "identity_slope": identity * d_yy / slope if slope else float("nan"),
         "strain_avg": [float(strain[start]), float(strain[-1])], "rows": int(len(cov)),

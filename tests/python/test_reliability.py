@@ -113,12 +113,12 @@ def test_3_a_full_disk_is_never_done_and_resumes_once_space_is_freed(tmp_path, t
     except OSError:
         pass
     out, _ = first.communicate(timeout=300)
-    assert first.returncode != 0 and "done in" not in out, out
+    assert first.returncode != 0 and "] done: " not in out, out
     assert "Traceback" not in out and not (disk / "c").exists()
     filler.unlink()
     again = small_case(disk, env=env, timeout=300)
     assert again.returncode == 0, again.stdout + again.stderr
-    assert "done in" in again.stdout
+    assert "] done: " in again.stdout
 
 
 def test_4_a_run_shorter_than_one_flux_snapshot_is_refused_before_it_starts(tmp_path):

@@ -242,8 +242,8 @@ def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm
     assert logs[0].count("== task 0") == 1, logs[0]
     first, _, second = logs[1].partition(f"== task 1 of job {job}, start 2,")
     assert f"== task 1 of job {job}, start 1," in first and second, logs[1]
-    assert "done in" not in first, "the task finished before it was requeued:\n" + logs[1]
-    assert "done in" in second
+    assert "] done: " not in first, "the task finished before it was requeued:\n" + logs[1]
+    assert "] done: " in second
     # it resumed: the warm-up was not redone, and the case is that of make, byte for byte
     assert prepared.stat().st_mtime_ns == warmed
     for name in names:
