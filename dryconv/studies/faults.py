@@ -63,6 +63,10 @@ def start(cases_dir, extra=None):
                             text=True, env=environment(extra), start_new_session=True)
 
 
+# What produced a case, not what it computed: the checkout may change between two runs.
+PROVENANCE = ("git_commit", "dryconv_version", "liggghts_version")
+
+
 def differences(case_dir, solo_dir):
     """The compared files that differ from the solo run (or are missing), and summary keys."""
     wrong = [n for n in COMPARED if not os.path.exists(os.path.join(case_dir, n))
@@ -70,7 +74,8 @@ def differences(case_dir, solo_dir):
              != open(os.path.join(solo_dir, n), "rb").read()]
     try:
         a, b = (json.load(open(os.path.join(d, "summary.json"))) for d in (case_dir, solo_dir))
-        wrong += [k for k in a.keys() | b.keys() if "wall" not in k and a.get(k) != b.get(k)]
+        wrong += [k for k in a.keys() | b.keys() if "wall" not in k and k not in PROVENANCE
+                  and a.get(k) != b.get(k)]
     except (OSError, ValueError):
         wrong.append("summary.json")
     return wrong

@@ -69,7 +69,9 @@ def test_8_ctrl_c_is_one_line_that_says_how_to_resume(tmp_path):
     out, _ = proc.communicate(timeout=60)
     assert proc.returncode == 130, out
     assert "Traceback" not in out
-    assert "interrupted; the same command resumes from part 2" in out
+    # the first part without its marker (a loaded machine may have finished part 2 in the 1 s)
+    resume = 1 + len(list(work.glob("part*.done")))
+    assert resume >= 2 and f"interrupted; the same command resumes from part {resume}" in out
 
 
 @pytest.mark.parametrize("damage", ["params.json", "prepared.restart"])
