@@ -7,10 +7,12 @@ and the runner when they are called."""
 def load_case(path):
     """A finished case folder as a dryconv.api.Case (summary, params, tables, units)."""
     from dryconv.api import load_case as load
+
     return load(path)
 
 
 def run_case(cases_dir=None, **options):
     """Run, resume or find one case (keywords: the make variables lower-cased); its folder."""
     from dryconv.api import run_case as run
+
     return run(cases_dir=cases_dir, **options)

@@ -15,13 +15,18 @@ import os
 
 from dryconv.core.schema import UNITS, column_unit
 
-TABLES = {"timeseries": "timeseries.dat", "fluxes": "fluxes.dat",
-          "transients": "transients.dat", "budget": "budget.dat"}
+TABLES = {
+    "timeseries": "timeseries.dat",
+    "fluxes": "fluxes.dat",
+    "transients": "transients.dat",
+    "budget": "budget.dat",
+}
 
 
 def structured(names, data):
     """Rows of a 2-D array as a structured array with these field names."""
     import numpy as np
+
     out = np.zeros(len(data), dtype=[(name, float) for name in names])
     for k, name in enumerate(names):
         out[name] = data[:, k]
@@ -35,6 +40,7 @@ class Case:
 
     def __init__(self, path):
         from dryconv.read import tables
+
         self.path = os.path.abspath(path)
         with open(os.path.join(self.path, "summary.json")) as f:
             self.summary = json.load(f)
@@ -57,6 +63,7 @@ class Case:
         name their columns, and a case can be read without the driver)."""
         from dryconv.core import layouts
         from dryconv.read import tables
+
         if tables.header_names(file) is not None:
             return None
         if attr == "timeseries":
@@ -81,6 +88,7 @@ def run_case(cases_dir=None, **options):
     heat_method, skin, warmup_strain, vtk_strain, flux_strain, transient_strain,
     checkpoint_strain, energy_budget (bool), name. Raises dryconv.core.errors.CaseError."""
     from dryconv.case import args, runner
+
     argv = []
     for key, value in options.items():
         if key == "tau" and not isinstance(value, str):

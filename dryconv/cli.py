@@ -16,16 +16,23 @@ COMMANDS = {
     "summary-table": ("dryconv.figures.summary_table", "summary.md / summary.csv of every case"),
     "case-page": ("dryconv.figures.case_page", "the one-page picture of each case"),
     "vtk-views": ("dryconv.figures.fig_vtk_views", "Fig. 1 and 4-like views from the VTK dumps"),
-    "paraview-export": ("dryconv.figures.paraview_export", "ParaView's files of a case: "
-                        "<case>/paraview/ (named arrays, strain as time)"),
-    "paraview": ("dryconv.figures.paraview_views", "Figs. 1(b), 1(c), 4(a) rendered by "
-                 "ParaView's pvbatch (make paraview)"),
+    "paraview-export": (
+        "dryconv.figures.paraview_export",
+        "ParaView's files of a case: " "<case>/paraview/ (named arrays, strain as time)",
+    ),
+    "paraview": (
+        "dryconv.figures.paraview_views",
+        "Figs. 1(b), 1(c), 4(a) rendered by " "ParaView's pvbatch (make paraview)",
+    ),
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
     "study": ("dryconv.studies.grids", "issue 15's grids: sizes, stiffness, sensitivity"),
     "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
     "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),
-    "faults": ("dryconv.studies.faults", "the fault campaign: kills, concurrent commands, full "
-               "disks, damaged restarts (make faults)"),
+    "faults": (
+        "dryconv.studies.faults",
+        "the fault campaign: kills, concurrent commands, full "
+        "disks, damaged restarts (make faults)",
+    ),
     "bench": ("dryconv.studies.bench", "speed, written to BENCHMARKS.md (make bench)"),
     "version": ("dryconv.core.provenance", "the project's version, commit and LIGGGHTS version"),
 }
@@ -33,8 +40,11 @@ COMMANDS = {
 
 def usage():
     width = max(len(c) for c in COMMANDS)
-    lines = ["usage: python3 -m dryconv COMMAND [ARGS]   (COMMAND --help for its options)", "",
-             "commands:"]
+    lines = [
+        "usage: python3 -m dryconv COMMAND [ARGS]   (COMMAND --help for its options)",
+        "",
+        "commands:",
+    ]
     lines += [f"  {name:<{width}}  {what}" for name, (_, what) in COMMANDS.items()]
     return "\n".join(lines)
 
@@ -51,12 +61,15 @@ def main(argv=None):
     try:
         module = importlib.import_module(COMMANDS[name][0])
         return module.main(rest)
-    except BrokenPipeError:          # `... list | head`: the reader has all it wanted
+    except BrokenPipeError:  # `... list | head`: the reader has all it wanted
         return 0
     except ModuleNotFoundError as err:
         if err.name not in ("numpy", "matplotlib", "PIL"):
             raise
-        print(f"error: `{name}` needs {err.name}, which {sys.executable} does not see: run it "
-              "with Debian's /usr/bin/python3 (apt-get install python3-numpy "
-              "python3-matplotlib)", file=sys.stderr)
+        print(
+            f"error: `{name}` needs {err.name}, which {sys.executable} does not see: run it "
+            "with Debian's /usr/bin/python3 (apt-get install python3-numpy "
+            "python3-matplotlib)",
+            file=sys.stderr,
+        )
         return 2

@@ -16,15 +16,17 @@
 
 using namespace LAMMPS_NS;
 
-ComputeCoordination::ComputeCoordination(LAMMPS *lmp, int &iarg, int narg, char **arg) :
-    Compute(lmp, iarg, narg, arg), pair_(nullptr), max_overlap_(0.0)
+ComputeCoordination::ComputeCoordination(LAMMPS *lmp, int &iarg, int narg, char **arg)
+    : Compute(lmp, iarg, narg, arg), pair_(nullptr), max_overlap_(0.0)
 {
   if (iarg + 2 == narg && std::string(arg[iarg]) == "max_overlap") {
     char *end = nullptr;
     max_overlap_ = std::strtod(arg[iarg + 1], &end);
     if (*end != '\0' || !(max_overlap_ > 0.0))
       error->all(FLERR, (std::string("compute coordination: 'max_overlap' must be a number > "
-                                     "0, got '") + arg[iarg + 1] + "'").c_str());
+                                     "0, got '") +
+                         arg[iarg + 1] + "'")
+                            .c_str());
     iarg += 2;
   }
   if (iarg < narg)

@@ -22,9 +22,9 @@ class ComputeCoordination : public Compute {
 
  private:
   class PairGran *pair_;
-  double max_overlap_;  // 0: no check
+  double max_overlap_; // 0: no check
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

@@ -22,10 +22,10 @@ using namespace dryconv::layout::heat_fluxes;
 // Per-field sums, then the field-independent ones, reduced over ranks in one call.
 enum FieldSum { CONDUCTION, CONVECTION, M_THETA, M_THETA_VY, THETA, THETA_SQ, FIELD_SUMS };
 enum GrainSum { MASS, M_VY, VY, VY_SQ, COUNT, GRAIN_SUMS };
-}  // namespace
+} // namespace
 
-ComputeHeatFluxes::ComputeHeatFluxes(LAMMPS *lmp, int &iarg, int narg, char **arg) :
-    Compute(lmp, iarg, narg, arg), heat_(nullptr)
+ComputeHeatFluxes::ComputeHeatFluxes(LAMMPS *lmp, int &iarg, int narg, char **arg)
+    : Compute(lmp, iarg, narg, arg), heat_(nullptr)
 {
   if (iarg + 1 != narg)
     error->all(FLERR, "compute heat/fluxes: expecting exactly one argument, the ID of a fix "
@@ -64,7 +64,7 @@ void ComputeHeatFluxes::compute_vector()
   std::vector<double> local(FIELD_SUMS * nfields + GRAIN_SUMS, 0.0), sums(local.size());
   double *grain = &local[FIELD_SUMS * nfields];
 
-  heat_->ensure_current_contacts();  // with `every N` the fix may not have collected this step
+  heat_->ensure_current_contacts(); // with `every N` the fix may not have collected this step
   heat_->refresh_ghosts();
   for (size_t c = 0; c < heat_->contact_count(); c++) {
     const int i = heat_->contact_i(c), j = heat_->contact_j(c);
@@ -93,8 +93,8 @@ void ComputeHeatFluxes::compute_vector()
     for (int k = 0; k < nfields; k++) {
       const double theta = heat_->theta(i, k);
       double *f = &local[FIELD_SUMS * k];
-      f[CONVECTION] += dryconv::convection_flux_term(
-          rmass[i], heat_->capacity(k), gradient * (x[i][Y] - y_centre) + theta, vy);
+      f[CONVECTION] += dryconv::convection_flux_term(rmass[i], heat_->capacity(k),
+                                                     gradient * (x[i][Y] - y_centre) + theta, vy);
       f[M_THETA] += rmass[i] * theta;
       f[M_THETA_VY] += rmass[i] * theta * vy;
       f[THETA] += theta;

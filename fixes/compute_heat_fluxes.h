@@ -3,8 +3,9 @@
 // The heat flux densities along y of Rognon & Einav, PRL 105, 218301 (2010), for every field of
 // a fix heat/contact_conduction, in units of q_s = k_s G, positive from hot to cold:
 //   q_cond     = (1/V) sum_c phi_c r_c,y                      Eq. (1), each contact once
-//   q_conv     = (1/V) sum_i m_i c T_i v_y,i                  Eq. (1), T_i = G (y_i - y_c) + theta_i
-//   q_conv_eq3 = rho c nu Cov(T~, v~_y) = (c/V) sum_i m_i (theta_i - <theta>)(v_y,i - <v_y>)
+//   q_conv     = (1/V) sum_i m_i c T_i v_y,i                  Eq. (1), T_i = G (y_i - y_c) +
+//   theta_i q_conv_eq3 = rho c nu Cov(T~, v~_y) = (c/V) sum_i m_i (theta_i - <theta>)(v_y,i -
+//   <v_y>)
 //                (mass-weighted means)                        Eq. (3)
 //   STD(T~)    = standard deviation of theta over the grains (temperature units)
 // with y_c the centre of the cell (the origin is immaterial while sum m v_y = 0, which
@@ -34,6 +35,6 @@ class ComputeHeatFluxes : public Compute {
   class FixHeatContactConduction *heat_;
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

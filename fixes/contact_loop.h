@@ -33,6 +33,6 @@ void for_each_overlap(const LAMMPS_NS::NeighList *list, double **x, const double
   }
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

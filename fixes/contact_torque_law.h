@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "hertz_contact.h"  // the stiffnesses and caps of the torques
+#include "hertz_contact.h" // the stiffnesses and caps of the torques
 
 namespace dryconv {
 
@@ -43,9 +43,8 @@ struct TorqueEnergy {
 // in the bench state), so a branch on the cap would mispredict often. Each outcome is the
 // arithmetic of its own branch, term by term: same bits.
 template <int N, bool AT_SETUP>
-inline bool spring_dashpot_step(double *angle, const double *rate, double stiffness,
-                                double dashpot, double cap, double dt, double *torque,
-                                TorqueEnergy *energy)
+inline bool spring_dashpot_step(double *angle, const double *rate, double stiffness, double dashpot,
+                                double cap, double dt, double *torque, TorqueEnergy *energy)
 {
   double turned[N];
   double angle_sq = 0.0, held_sq = 0.0, rate_sq = 0.0, loading = 0.0;
@@ -73,7 +72,7 @@ inline bool spring_dashpot_step(double *angle, const double *rate, double stiffn
   }
   if (energy) {
     energy->held = 0.5 * stiffness * held_sq;
-    const double elastic = scale * norm;  // cap / k, without a second division
+    const double elastic = scale * norm; // cap / k, without a second division
     // on the cap at a setup the slip is round-off of either sign: keep it >= 0
     const double slip = norm - elastic;
     energy->stored = sliding ? 0.5 * cap * elastic : 0.5 * stiffness * angle_sq;
@@ -87,11 +86,10 @@ inline bool spring_dashpot_torque(double *angle, const double *rate, double stif
                                   double dashpot, double cap, double dt, double *torque,
                                   TorqueEnergy *energy = nullptr)
 {
-  return dt == 0.0
-             ? spring_dashpot_step<N, true>(angle, rate, stiffness, dashpot, cap, dt, torque,
-                                            energy)
-             : spring_dashpot_step<N, false>(angle, rate, stiffness, dashpot, cap, dt, torque,
-                                             energy);
+  return dt == 0.0 ? spring_dashpot_step<N, true>(angle, rate, stiffness, dashpot, cap, dt, torque,
+                                                  energy)
+                   : spring_dashpot_step<N, false>(angle, rate, stiffness, dashpot, cap, dt, torque,
+                                                   energy);
 }
 
 // Keeps an accumulated rolling angle in the tangent plane of a contact whose normal turned, by
@@ -103,6 +101,6 @@ inline void project_onto_plane(double *angle, const double *normal)
   for (int k = 0; k < 3; k++) angle[k] -= along * normal[k];
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

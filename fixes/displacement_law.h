@@ -22,13 +22,13 @@ inline double displacement_step(double dt, double vy)
 
 // The sums over grains behind the statistics (reduced over ranks as one array).
 enum DisplacementSum {
-  SUM_MASS,      // sum m
-  SUM_M_DY,      // sum m dy
-  SUM_M_DY2,     // sum m dy^2
-  SUM_M_VY,      // sum m v_y
-  SUM_M_DY_VY,   // sum m dy v_y
-  SUM_COUNT,     // number of grains
-  SUM_DY2,       // sum dy^2
+  SUM_MASS,    // sum m
+  SUM_M_DY,    // sum m dy
+  SUM_M_DY2,   // sum m dy^2
+  SUM_M_VY,    // sum m v_y
+  SUM_M_DY_VY, // sum m dy v_y
+  SUM_COUNT,   // number of grains
+  SUM_DY2,     // sum dy^2
   DISPLACEMENT_SUMS
 };
 
@@ -44,11 +44,11 @@ inline void add_displacement_sums(double *sums, double mass, double dy, double v
 }
 
 struct DisplacementStatistics {
-  double mean = 0.0;                // <dy>, mass-weighted
-  double mean_square = 0.0;         // <dy^2>, mass-weighted
-  double variance = 0.0;            // <dy^2> - <dy>^2, mass-weighted
-  double mean_square_number = 0.0;  // <dy^2>, each grain counted once
-  double covariance_vy = 0.0;       // <dy v_y> - <dy><v_y>, mass-weighted: (1/2) d variance/dt
+  double mean = 0.0;               // <dy>, mass-weighted
+  double mean_square = 0.0;        // <dy^2>, mass-weighted
+  double variance = 0.0;           // <dy^2> - <dy>^2, mass-weighted
+  double mean_square_number = 0.0; // <dy^2>, each grain counted once
+  double covariance_vy = 0.0;      // <dy v_y> - <dy><v_y>, mass-weighted: (1/2) d variance/dt
 };
 
 // The statistics of the summed grains (all zero for no grains). The variance and covariance
@@ -74,6 +74,6 @@ inline double eq3_flux_per_tau(double mass_per_volume, double covariance_vy)
   return mass_per_volume * covariance_vy;
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

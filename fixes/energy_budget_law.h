@@ -39,10 +39,10 @@ namespace dryconv {
 // (Algebra: Delta U_t = 1/2 (xi - xi_old).(f + f_old) + source; v_t dt = xi_a - xi_old;
 // v_t . n = 0 because v_t is tangential.)
 struct SpringStep {
-  double xi[3];       // the spring after the step (what the pair stores)
+  double xi[3]; // the spring after the step (what the pair stores)
   bool sliding;
-  double work;        // W
-  double energy_change;  // Delta U_t
+  double work;          // W
+  double energy_change; // Delta U_t
   double source;
   double projection;
   double slide;
@@ -121,6 +121,6 @@ class TrapezoidIntegral {
   double banked_ = 0.0, sum_ = 0.0, first_half_ = 0.0, last_half_ = 0.0;
 };
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

@@ -32,8 +32,8 @@ const int ROLLING_SLOTS = 3;
 const int TWISTING_SLOTS = 1;
 const double DEFAULT_DAMPING = 0.3;
 const double TWIST_FRICTION_FACTOR = 3.0 * M_PI / 16.0;
-const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 for a solid sphere
-enum { ROLL, TWIST };  // the two springs' columns in a ContactBlock
+const double INERTIA_FACTOR = 0.4; // I = 2/5 m R^2 for a solid sphere
+enum { ROLL, TWIST };              // the two springs' columns in a ContactBlock
 using Block = FixContactTorques::ContactBlock;
 using Constants = FixContactTorques::ContactConstants;
 
@@ -43,8 +43,7 @@ using Constants = FixContactTorques::ContactConstants;
 // from the block's columns.
 template <bool ONE_TYPE, bool ROLLING, bool TWISTING, bool SETUP>
 inline __attribute__((always_inline)) void spring_kernel(Block &b, int n, double dt,
-                                                         double twice_eta,
-                                                         const Constants *table)
+                                                         double twice_eta, const Constants *table)
 {
   const Constants only = table[0];
   for (int k = 0; k < n; k++) {
@@ -110,8 +109,8 @@ __attribute__((target("avx2"))) void spring_kernel_avx2(Block &b, int n, double 
 }
 
 template <bool ROLLING, bool TWISTING>
-__attribute__((target("avx512f,prefer-vector-width=512"))) void spring_kernel_avx512(
-    Block &b, int n, double dt, double twice_eta, const Constants *table)
+__attribute__((target("avx512f,prefer-vector-width=512"))) void
+spring_kernel_avx512(Block &b, int n, double dt, double twice_eta, const Constants *table)
 {
   spring_kernel<true, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
 }
@@ -123,14 +122,14 @@ bool parse_yes_no(dryconv::ArgCursor &cur, const char *key)
   if (word == "no") return false;
   cur.fail(std::string("'") + key + "' must be 'yes' or 'no', got '" + word + "'");
 }
-}  // namespace
+} // namespace
 
-FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), rolling_(true), twisting_(true), rolling_coefficient_(-1.0),
-    twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), simd_(Simd::BASE),
-    pair_(nullptr), history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0),
-    stored_energy_(0.0), dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false),
-    pairs_listed_at_(-1)
+FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), rolling_(true), twisting_(true), rolling_coefficient_(-1.0),
+      twisting_coefficient_(-1.0), damping_ratio_(DEFAULT_DAMPING), ntypes_(0), simd_(Simd::BASE),
+      pair_(nullptr), history_offset_(-1), sliding_contacts_{0.0, 0.0}, contacts_(0.0),
+      stored_energy_(0.0), dissipated_energy_(0.0), exchanged_energy_(0.0), seen_a_step_(false),
+      pairs_listed_at_(-1)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -151,8 +150,7 @@ FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
       simd_request_ = cur.value("simd");
       if (simd_request_ != "auto" && simd_request_ != "base" && simd_request_ != "avx2" &&
           simd_request_ != "avx512")
-        cur.fail("'simd' must be 'auto', 'base', 'avx2' or 'avx512', got '" + simd_request_ +
-                 "'");
+        cur.fail("'simd' must be 'auto', 'base', 'avx2' or 'avx512', got '" + simd_request_ + "'");
     } else {
       cur.fail_unknown("'rolling', 'twisting', 'rolling_coefficient', 'twisting_coefficient', "
                        "'damping' or 'simd'");
@@ -165,7 +163,7 @@ FixContactTorques::FixContactTorques(LAMMPS *lmp, int narg, char **arg) :
   size_vector = OUT_COUNT;
   global_freq = 1;
   extvector = 0;
-  restart_global = 1;  // the cumulative energies [5], [6]
+  restart_global = 1; // the cumulative energies [5], [6]
 }
 
 int FixContactTorques::setmask()
@@ -197,16 +195,19 @@ void FixContactTorques::init()
   if (!atom->omega_flag || !atom->torque_flag || !atom->radius_flag || !atom->rmass_flag)
     dryconv::fix_fail(error, this, "needs atom_style granular (radius, mass, omega, torque)");
   if (!comm->ghost_velocity)
-    dryconv::fix_fail(error, this, "needs 'communicate single vel yes': ghost grains must carry "
-                                   "their angular velocity");
+    dryconv::fix_fail(error, this,
+                      "needs 'communicate single vel yes': ghost grains must carry "
+                      "their angular velocity");
   history_offset_ = dryconv::extra_history_offset(this, pair_, error);
   // The kernel's SIMD lanes: the widest this CPU has, or the one asked for (`simd`, so that
   // the tests can hold every kernel against the others on one machine: same bits).
   __builtin_cpu_init();
   const bool avx512 = __builtin_cpu_supports("avx512f"), avx2 = __builtin_cpu_supports("avx2");
   if ((simd_request_ == "avx512" && !avx512) || (simd_request_ == "avx2" && !avx2))
-    dryconv::fix_fail(error, this, "simd " + simd_request_ + " is not supported by this CPU: "
-                                   "use 'auto' (the default) or 'base'");
+    dryconv::fix_fail(error, this,
+                      "simd " + simd_request_ +
+                          " is not supported by this CPU: "
+                          "use 'auto' (the default) or 'base'");
   if (simd_request_ == "auto")
     simd_ = avx512 ? Simd::AVX512 : avx2 ? Simd::AVX2 : Simd::BASE;
   else
@@ -256,7 +257,7 @@ void FixContactTorques::apply_torques(bool advance)
   const int nall = atom->nlocal + atom->nghost;
   if (static_cast<int>(grains_.size()) < nall) grains_.resize(nall + nall / 4);
   {
-    const double *x = atom->x[0], *omega = atom->omega[0];  // LAMMPS arrays: contiguous
+    const double *x = atom->x[0], *omega = atom->omega[0]; // LAMMPS arrays: contiguous
     const double *radius = atom->radius, *rmass = atom->rmass;
     Grain *g = grains_.data();
     for (int i = 0; i < nall; i++) {
@@ -358,7 +359,7 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
 {
   ContactBlock &b = *block_;
   constexpr int NSLOTS = (ROLLING ? ROLLING_SLOTS : 0) + (TWISTING ? TWISTING_SLOTS : 0);
-  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS;  // our first slot's angle column
+  constexpr int FIRST_ANGLE = ROLLING ? 0 : ROLLING_SLOTS; // our first slot's angle column
   // The grains and angles of the block's pairs. No test of the overlap here: without a branch
   // the loads of many pairs are in flight at once (the grains are scattered in memory). The
   // pairs out of contact go through the kernel for nothing and are dropped after it.
@@ -396,7 +397,7 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
     spring_kernel<ONE_TYPE, ROLLING, TWISTING, false>(b, n, dt, twice_eta, table);
 
   // What needs the contact's history and the grains, one contact after the other.
-  double *__restrict torque = atom->torque[0];  // contiguous, 3 per grain
+  double *__restrict torque = atom->torque[0]; // contiguous, 3 per grain
   const int nlocal = atom->nlocal;
   // Local sums: the compiler cannot keep members in registers across the stores to torque[]
   // and to the history (they might alias).
@@ -408,7 +409,7 @@ void FixContactTorques::torque_block(int n, double dt, TorqueSums &sums)
   // additions in the same order as through memory.
   int current = -1;
   double torque_i[3] = {0.0, 0.0, 0.0};
-  double ghost_row[3];  // what a ghost j would get: its owner applies its own half
+  double ghost_row[3]; // what a ghost j would get: its owner applies its own half
   for (int k = 0; k < n; k++) {
     double *slots = b.slots[k];
     if (b.rsq[k] >= b.radsum[k] * b.radsum[k]) {
@@ -459,8 +460,8 @@ double FixContactTorques::compute_vector(int index)
   // 1: contacts; 2, 3: fractions of them whose rolling, twisting spring is at its cap;
   // 4: energy stored in the springs; 5, 6: energy dissipated, and gained other than by the
   // rotation, since the fix was created (fix_contact_torques.h).
-  double local[OUT_COUNT] = {contacts_, sliding_contacts_[0], sliding_contacts_[1],
-                             stored_energy_, dissipated_energy_, exchanged_energy_};
+  double local[OUT_COUNT] = {contacts_,      sliding_contacts_[0], sliding_contacts_[1],
+                             stored_energy_, dissipated_energy_,   exchanged_energy_};
   double global[OUT_COUNT];
   MPI_Allreduce(local, global, OUT_COUNT, MPI_DOUBLE, MPI_SUM, world);
   if (index == OUT_ROLLING_SLIDING || index == OUT_TWISTING_SLIDING)

@@ -29,10 +29,10 @@
 //   [6] energy the springs gained other than by the relative rotation, since the fix was
 //       created (kept across restarts; < 0: lost): the sum over steps (and runs' setups) of
 //       (the last step's angles, normal part removed, at this step's k in this step's
-//       contacts) less ([4] of the last step). It is k changing with the overlap while theta is held, theta's normal part
-//       removed as the contact turns, and the springs of contacts that open. The torque
-//       applies no force, so this energy comes from nowhere: per step, the work of the
-//       relative rotations on the torques = d[4] + d[5] - d[6] to the integration order, and
+//       contacts) less ([4] of the last step). It is k changing with the overlap while theta is
+//       held, theta's normal part removed as the contact turns, and the springs of contacts that
+//       open. The torque applies no force, so this energy comes from nowhere: per step, the work of
+//       the relative rotations on the torques = d[4] + d[5] - d[6] to the integration order, and
 //       kinetic + [4] + [5] - [6] (+ the pair's energies) is conserved.
 //   [4], [5] >= 0.
 #ifndef DRYCONV_FIX_CONTACT_TORQUES_H
@@ -65,12 +65,12 @@ class FixContactTorques : public Fix {
 
   // Per type pair (0-based, ntypes x ntypes): what the contact loop needs, precomputed.
   struct ContactConstants {
-    double ystar = 0.0;                   // effective Young's modulus Y*
-    double rolling_stiffness = 0.0;       // k_roll / a^3 = 4/3 Y*
-    double twisting_stiffness = 0.0;      // k_twist / a^3 = 16/3 G*
-    double rolling_sqrt_stiffness = 0.0;  // their square roots, for the dashpots
+    double ystar = 0.0;                  // effective Young's modulus Y*
+    double rolling_stiffness = 0.0;      // k_roll / a^3 = 4/3 Y*
+    double twisting_stiffness = 0.0;     // k_twist / a^3 = 16/3 G*
+    double rolling_sqrt_stiffness = 0.0; // their square roots, for the dashpots
     double twisting_sqrt_stiffness = 0.0;
-    double rolling_cap = 0.0;             // cap / (a F_n)
+    double rolling_cap = 0.0; // cap / (a F_n)
     double twisting_cap = 0.0;
   };
 
@@ -79,14 +79,14 @@ class FixContactTorques : public Fix {
   // SIMD lanes. 128 contacts: their columns (29 kB) stay in the L1 cache.
   static constexpr int BLOCK = 128;
   struct alignas(64) ContactBlock {
-    int i[BLOCK], j[BLOCK], pair_type[BLOCK];  // pair_type: index in constants_
-    double *slots[BLOCK];                      // the contact's first history slot of ours
+    int i[BLOCK], j[BLOCK], pair_type[BLOCK]; // pair_type: index in constants_
+    double *slots[BLOCK];                     // the contact's first history slot of ours
     // read from the grains: x_i - x_j, omega_i - omega_j, |x_i - x_j|^2, R_i + R_j, R_i R_j,
     // I_i I_j, I_i + I_j
     double del[3][BLOCK], wrel[3][BLOCK], rsq[BLOCK], radsum[BLOCK], radius_product[BLOCK];
     double inertia_product[BLOCK], inertia_sum[BLOCK];
-    double angle[4][BLOCK];   // the springs' angles (rolling x, y, z, twist): read, advanced
-    double moment[3][BLOCK];  // the couple on grain i (-moment on j)
+    double angle[4][BLOCK];  // the springs' angles (rolling x, y, z, twist): read, advanced
+    double moment[3][BLOCK]; // the couple on grain i (-moment on j)
     // per spring (ROLL, TWIST): TorqueEnergy's terms and 1 when at the cap
     double held[2][BLOCK], stored[2][BLOCK], dissipated[2][BLOCK], sliding[2][BLOCK];
   };
@@ -95,22 +95,22 @@ class FixContactTorques : public Fix {
   void apply_torques(bool advance);
 
   bool rolling_, twisting_;
-  double rolling_coefficient_, twisting_coefficient_;  // < 0: take the default from mu
+  double rolling_coefficient_, twisting_coefficient_; // < 0: take the default from mu
   double damping_ratio_;
 
   int ntypes_;
   std::vector<ContactConstants> constants_;
 
-  struct alignas(64) Grain {  // what a contact reads of a grain: one cache line
+  struct alignas(64) Grain { // what a contact reads of a grain: one cache line
     double x[3], radius, inertia, omega[3];
   };
-  std::vector<Grain> grains_;  // owned grains, then ghosts
+  std::vector<Grain> grains_; // owned grains, then ghosts
   struct ListedPair {
     int i, j;
-    double *slots;       // the pair's first history slot of ours
-    const int *touched;  // the pair style's flag: seen in contact since the list was built
+    double *slots;      // the pair's first history slot of ours
+    const int *touched; // the pair style's flag: seen in contact since the list was built
   };
-  std::vector<ListedPair> pairs_;  // the neighbour list's pairs (list_pairs())
+  std::vector<ListedPair> pairs_; // the neighbour list's pairs (list_pairs())
   void list_pairs();
 
   std::unique_ptr<ContactBlock> block_;
@@ -124,20 +124,20 @@ class FixContactTorques : public Fix {
   void torque_block(int n, double dt, TorqueSums &sums);
 
   enum class Simd { BASE, AVX2, AVX512 };
-  Simd simd_;  // the kernel's SIMD lanes (init()): the CPU's widest, or `simd`'s
+  Simd simd_; // the kernel's SIMD lanes (init()): the CPU's widest, or `simd`'s
   std::string simd_request_ = "auto";
 
   class PairGran *pair_;
-  int history_offset_;  // first of our slots in each contact's history
-  double sliding_contacts_[2];  // this rank's contacts at the rolling, twisting cap
+  int history_offset_;         // first of our slots in each contact's history
+  double sliding_contacts_[2]; // this rank's contacts at the rolling, twisting cap
   double contacts_;
-  double stored_energy_;      // this rank's share of [4], this step
-  double dissipated_energy_;  // this rank's share of [5], summed over its steps
-  double exchanged_energy_;   // of [6]; only the sum over the ranks has a meaning
-  bool seen_a_step_;          // stored_energy_ holds [4] of an earlier call
-  bigint pairs_listed_at_;    // neighbor->ncalls when pairs_ was listed
+  double stored_energy_;     // this rank's share of [4], this step
+  double dissipated_energy_; // this rank's share of [5], summed over its steps
+  double exchanged_energy_;  // of [6]; only the sum over the ranks has a meaning
+  bool seen_a_step_;         // stored_energy_ holds [4] of an earlier call
+  bigint pairs_listed_at_;   // neighbor->ncalls when pairs_ was listed
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

@@ -15,11 +15,11 @@ using namespace dryconv::layout::displacement_y;
 
 namespace {
 const int Y = 1;
-const int RESTART_VALUES = 2;  // a grain's restart record: its length, then dy
-}  // namespace
+const int RESTART_VALUES = 2; // a grain's restart record: its length, then dy
+} // namespace
 
-FixDisplacementY::FixDisplacementY(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), dy_(nullptr)
+FixDisplacementY::FixDisplacementY(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), dy_(nullptr)
 {
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
   if (cur.more()) {
@@ -34,7 +34,7 @@ FixDisplacementY::FixDisplacementY(LAMMPS *lmp, int narg, char **arg) :
   size_peratom_cols = 0;
   peratom_freq = 1;
   restart_peratom = 1;
-  create_attribute = 1;  // grains created later start at dy = 0 (set_arrays)
+  create_attribute = 1; // grains created later start at dy = 0 (set_arrays)
 
   // Per-atom storage managed through Atom's callbacks (grow, and restart), as LAMMPS's fix
   // store does: dy travels with a grain in exchanges and sorts and sits in restart files.
@@ -95,8 +95,8 @@ double FixDisplacementY::compute_vector(int index)
   out[OUT_VARIANCE] = s.variance;
   out[OUT_MEAN_SQUARE_NUMBER] = s.mean_square_number;
   out[OUT_COVARIANCE_VY] = s.covariance_vy;
-  out[OUT_EQ3_PER_TAU] = dryconv::eq3_flux_per_tau(sums[dryconv::SUM_MASS] / volume,
-                                                    s.covariance_vy);
+  out[OUT_EQ3_PER_TAU] =
+      dryconv::eq3_flux_per_tau(sums[dryconv::SUM_MASS] / volume, s.covariance_vy);
   return out[index];
 }
 

@@ -54,9 +54,9 @@ class FixDisplacementY : public Fix {
   double memory_usage() override;
 
  private:
-  double *dy_;  // per atom, owned by this fix (vector_atom points to it)
+  double *dy_; // per atom, owned by this fix (vector_atom points to it)
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

@@ -26,10 +26,10 @@ namespace torques_layout = dryconv::layout::contact_torques;
 
 namespace {
 const int X = 0, Y = 1, Z = 2;
-const int SLOTS = 4;            // our history slots: the spring xi of the last step, its k_t
-const int PAIR_SHEAR = 0;       // the pair's own slots: shearx, sheary, shearz (hertz, history)
+const int SLOTS = 4;      // our history slots: the spring xi of the last step, its k_t
+const int PAIR_SHEAR = 0; // the pair's own slots: shearx, sheary, shearz (hertz, history)
 const int PAIR_SLOTS = 3;
-const double INERTIA_FACTOR = 0.4;  // I = 2/5 m R^2 (fix nve/sphere)
+const double INERTIA_FACTOR = 0.4; // I = 2/5 m R^2 (fix nve/sphere)
 // fix contact/torques: its springs' energy now, what its dashpots and caps dissipated, what its
 // springs gained other than by the rotation (0-based indices of its compute_vector).
 const int TORQUE_ENERGY = torques_layout::OUT_STORED;
@@ -40,15 +40,16 @@ inline double dot3(const double *a, const double *b)
 {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
-}  // namespace
+} // namespace
 
-FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), shear_rate_(0.0), pair_(nullptr), history_offset_(-1), ntypes_(0),
-    comm_h_rate_{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, local_{0.0}, power_now_{0.0}, max_{0.0},
-    virial_xy_(0.0), virial_yy_(0.0), kinetic_pred_(0.0), sigma_yy_prev_local_(0.0),
-    height_prev_(0.0), pending_volume_change_(0.0), tilt_prev_(0.0), tilt_started_(false),
-    started_(false), integrated_(false), correction_weight_(1.0), torques_(nullptr),
-    torque_u0_(0.0), torque_d0_(0.0), torque_s0_(0.0), torque_state_(0), gathered_step_(-1), out_{0.0}
+FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), shear_rate_(0.0), pair_(nullptr), history_offset_(-1), ntypes_(0),
+      comm_h_rate_{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, local_{0.0}, power_now_{0.0}, max_{0.0},
+      virial_xy_(0.0), virial_yy_(0.0), kinetic_pred_(0.0), sigma_yy_prev_local_(0.0),
+      height_prev_(0.0), pending_volume_change_(0.0), tilt_prev_(0.0), tilt_started_(false),
+      started_(false), integrated_(false), correction_weight_(1.0), torques_(nullptr),
+      torque_u0_(0.0), torque_d0_(0.0), torque_s0_(0.0), torque_state_(0),
+      gathered_step_(-1), out_{0.0}
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -64,7 +65,7 @@ FixEnergyBudget::FixEnergyBudget(LAMMPS *lmp, int narg, char **arg) :
   size_vector = O_COUNT;
   global_freq = 1;
   extvector = 0;
-  comm_forward = 6;  // full-step v and omega of the ghosts
+  comm_forward = 6; // full-step v and omega of the ghosts
 }
 
 int FixEnergyBudget::setmask()
@@ -95,15 +96,15 @@ void FixEnergyBudget::init()
   if (!pair_) dryconv::fix_fail(error, this, "needs a granular pair style (pair_style gran ...)");
   if (!atom->omega_flag || !atom->radius_flag || !atom->rmass_flag)
     dryconv::fix_fail(error, this, "needs atom_style granular (radius, mass, omega)");
-  if (!comm->ghost_velocity)
-    dryconv::fix_fail(error, this, "needs 'communicate single vel yes'");
+  if (!comm->ghost_velocity) dryconv::fix_fail(error, this, "needs 'communicate single vel yes'");
   if (force->newton_pair)
     dryconv::fix_fail(error, this, "needs 'newton off' (as the shear history does)");
   // The contact law replayed here is `model hertz tangential history` with default options,
   // whose only history is the spring (shearx, sheary, shearz) in the first three slots.
   if (pair_->dnum_pair() != PAIR_SLOTS)
-    dryconv::fix_fail(error, this, "expects 'pair_style gran model hertz tangential history' "
-                                   "with default options (3 history values of the pair)");
+    dryconv::fix_fail(error, this,
+                      "expects 'pair_style gran model hertz tangential history' "
+                      "with default options (3 history values of the pair)");
   history_offset_ = dryconv::extra_history_offset(this, pair_, error);
 
   ntypes_ = atom->ntypes;
@@ -305,12 +306,11 @@ FixEnergyBudget::ContactSums FixEnergyBudget::contact_loop(bool advance, double 
       const double share = j < nlocal ? 1.0 : 0.5;
       const Constants &k = constants_[(type[i] - 1) * ntypes_ + (type[j] - 1)];
       const double reff = dryconv::effective_radius(radius[i], radius[j]);
-      const double energy = elastic_energy(k, reff, radsum, rsq);  // U_n now
+      const double energy = elastic_energy(k, reff, radsum, rsq); // U_n now
       if (scale != 0.0) {
         // The rescale multiplied the y-branch of every pair by `scale`: the normal springs'
         // energy before it, from the same pair (W_dil,exact).
-        const double pre_sq = del[0] * del[0] + del[1] * del[1] / (scale * scale) +
-                              del[2] * del[2];
+        const double pre_sq = del[0] * del[0] + del[1] * del[1] / (scale * scale) + del[2] * del[2];
         local_[L_DIL_EXACT] += share * (energy - elastic_energy(k, reff, radsum, pre_sq));
       }
       if (tilt_extra != 0.0 && j >= nlocal) {
@@ -327,11 +327,11 @@ FixEnergyBudget::ContactSums FixEnergyBudget::contact_loop(bool advance, double 
         release_spring(slots, shear, share, advance);
         continue;
       }
-      const ContactRecord c = replay_contact(i, j, del, rsq, share, k, reff, shear, slots,
-                                             advance, sums.spring_err);
+      const ContactRecord c =
+          replay_contact(i, j, del, rsq, share, k, reff, shear, slots, advance, sums.spring_err);
       records_.push_back(c);
       sums.un += share * energy;
-      sums.ut += share * 0.5 * slots[3] * dot3(shear, shear);  // slots[3]: this step's k_t
+      sums.ut += share * 0.5 * slots[3] * dot3(shear, shear); // slots[3]: this step's k_t
       sums.vxy += share * c.force[X] * del[Y];
       sums.vyy += share * c.force[Y] * del[Y];
       for (int d = 0; d < 3; d++) f_rec[3 * i + d] += c.force[d];
@@ -346,8 +346,7 @@ FixEnergyBudget::ContactSums FixEnergyBudget::contact_loop(bool advance, double 
 // build) is what a new contact would start from. A contact that has just opened had k_t > 0 at
 // its last step: its spring energy went with k_t -> 0 (the source term, which books k_t's
 // changes at fixed xi).
-void FixEnergyBudget::release_spring(double *slots, const double *shear, double share,
-                                     bool advance)
+void FixEnergyBudget::release_spring(double *slots, const double *shear, double share, bool advance)
 {
   if (advance && slots[3] > 0.0) local_[L_SOURCE] -= share * 0.5 * slots[3] * dot3(slots, slots);
   for (int d = 0; d < 3; d++) slots[d] = shear[d];
@@ -361,9 +360,8 @@ void FixEnergyBudget::release_spring(double *slots, const double *shear, double 
 FixEnergyBudget::ContactRecord FixEnergyBudget::replay_contact(int i, int j, const double *del,
                                                                double rsq, double share,
                                                                const Constants &k, double reff,
-                                                               const double *shear,
-                                                               double *slots, bool advance,
-                                                               double &spring_err)
+                                                               const double *shear, double *slots,
+                                                               bool advance, double &spring_err)
 {
   double **v = atom->v, **omega = atom->omega;
   const double *radius = atom->radius, *rmass = atom->rmass;
@@ -456,9 +454,9 @@ void FixEnergyBudget::check_forces(const std::vector<double> &f_rec)
 
 // Relative velocity of the contact points of record c: v_t,rel (tangential, with the grains'
 // spins, as surface_model_default.h) and v_n.
-void FixEnergyBudget::relative_velocity(const ContactRecord &c, const double *vi,
-                                        const double *wi, const double *vj, const double *wj,
-                                        double *vt, double &vn) const
+void FixEnergyBudget::relative_velocity(const ContactRecord &c, const double *vi, const double *wi,
+                                        const double *vj, const double *wj, double *vt,
+                                        double &vn) const
 {
   const double vr[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
   vn = dot3(vr, c.n);

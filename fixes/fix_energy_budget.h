@@ -58,30 +58,42 @@ class FixEnergyBudget : public Fix {
  private:
   // Local (this rank's) sums; global values are their sums over ranks.
   enum Local {
-    L_DIL, L_REMAP, L_K, L_UN, L_UT, L_SLIDE, L_PROJ, L_SOURCE, L_E0, L_DIL_EXACT,
-    L_SPRING_PAIR, L_UN0, L_LAG, L_COUNT
+    L_DIL,
+    L_REMAP,
+    L_K,
+    L_UN,
+    L_UT,
+    L_SLIDE,
+    L_PROJ,
+    L_SOURCE,
+    L_E0,
+    L_DIL_EXACT,
+    L_SPRING_PAIR,
+    L_UN0,
+    L_LAG,
+    L_COUNT
   };
   enum Power { P_SHEAR, P_IMAGE, P_DN, P_DT, P_SPRING, P_NORMAL, P_ATOMS, P_COUNT };
   enum Max { M_FORCE_ERR, M_FORCE, M_SPRING_ERR, M_COUNT };
 
   struct ContactRecord {
     int i, j;
-    double share;       // 1, or 1/2 for a contact with a ghost (newton off: seen twice)
-    double n[3];        // unit normal (x_i - x_j)/r
-    double ri, rj;      // lever arms R - delta/2 (surface_model_default.h)
-    double elastic;     // elastic normal force k_n delta
-    double damp_n;      // normal damping force along n, -gamma_n v_n (half-step v)
-    double damp_t[3];   // tangential damping force, -gamma_t v_t (0 while sliding)
-    double spring[3];   // k_t xi (the spring's force on i is minus this)
-    double force[3];    // total pair force on i
-    int image_y;        // which y-image of the cell j is in (0 inside)
+    double share;     // 1, or 1/2 for a contact with a ghost (newton off: seen twice)
+    double n[3];      // unit normal (x_i - x_j)/r
+    double ri, rj;    // lever arms R - delta/2 (surface_model_default.h)
+    double elastic;   // elastic normal force k_n delta
+    double damp_n;    // normal damping force along n, -gamma_n v_n (half-step v)
+    double damp_t[3]; // tangential damping force, -gamma_t v_t (0 while sliding)
+    double spring[3]; // k_t xi (the spring's force on i is minus this)
+    double force[3];  // total pair force on i
+    int image_y;      // which y-image of the cell j is in (0 inside)
   };
 
   // This rank's sums over the touching contacts of a contact pass.
   struct ContactSums {
-    double un = 0.0, ut = 0.0;    // U_n, U_t
-    double vxy = 0.0, vyy = 0.0;  // sum_c F_x r_y, F_y r_y
-    double spring_err = 0.0;      // largest mismatch of the replayed spring
+    double un = 0.0, ut = 0.0;   // U_n, U_t
+    double vxy = 0.0, vyy = 0.0; // sum_c F_x r_y, F_y r_y
+    double spring_err = 0.0;     // largest mismatch of the replayed spring
   };
   struct Constants;
 
@@ -93,8 +105,8 @@ class FixEnergyBudget : public Fix {
                            std::vector<double> &f_rec);
   void release_spring(double *slots, const double *shear, double share, bool advance);
   ContactRecord replay_contact(int i, int j, const double *del, double rsq, double share,
-                               const Constants &k, double reff, const double *shear,
-                               double *slots, bool advance, double &spring_err);
+                               const Constants &k, double reff, const double *shear, double *slots,
+                               bool advance, double &spring_err);
   void check_forces(const std::vector<double> &f_rec);
   void full_step_pass(bool setup);
   void relative_velocity(const ContactRecord &c, const double *vi, const double *wi,
@@ -111,23 +123,23 @@ class FixEnergyBudget : public Fix {
   std::vector<Constants> constants_;
   static double elastic_energy(const Constants &k, double reff, double radsum, double dist_sq);
   std::vector<ContactRecord> records_;
-  std::vector<double> full_velocity_;  // v, omega at full step of owned and ghost grains
-  double comm_h_rate_[6];              // image velocity rates used by the last forward comm
+  std::vector<double> full_velocity_; // v, omega at full step of owned and ghost grains
+  double comm_h_rate_[6];             // image velocity rates used by the last forward comm
 
   double local_[L_COUNT];
   dryconv::TrapezoidIntegral power_[P_COUNT];
   double power_now_[P_COUNT];
   double max_[M_COUNT];
-  double virial_xy_, virial_yy_;       // this rank's sum_c F_x r_y, F_y r_y (this step)
-  double kinetic_pred_;                // this rank's K at the next half step, predicted
-  double sigma_yy_prev_local_;         // this rank's share of sigma_yy at the last full step
+  double virial_xy_, virial_yy_; // this rank's sum_c F_x r_y, F_y r_y (this step)
+  double kinetic_pred_;          // this rank's K at the next half step, predicted
+  double sigma_yy_prev_local_;   // this rank's share of sigma_yy at the last full step
   double height_prev_;
-  double pending_volume_change_;       // dV of a servo move since the last full step
-  double tilt_prev_;                   // the box tilt xy the ghosts had at the last pass
+  double pending_volume_change_; // dV of a servo move since the last full step
+  double tilt_prev_;             // the box tilt xy the ghosts had at the last pass
   bool tilt_started_;
   bool started_;
-  bool integrated_;                    // fix nve/sphere moves the grains
-  double correction_weight_;           // trapezoid weight (in dt) of the last full-step power
+  bool integrated_;          // fix nve/sphere moves the grains
+  double correction_weight_; // trapezoid weight (in dt) of the last full-step power
 
   class Fix *torques_;
   double torque_u0_, torque_d0_, torque_s0_;
@@ -137,6 +149,6 @@ class FixEnergyBudget : public Fix {
   double out_[dryconv::layout::energy_budget::O_COUNT];
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

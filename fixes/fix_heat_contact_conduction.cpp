@@ -27,7 +27,7 @@ namespace heat_layout = dryconv::layout::heat_contact_conduction;
 
 namespace {
 const int Y = 1;
-const double THETA_SPANS = 100.0;  // |theta| above this many G H stops the run
+const double THETA_SPANS = 100.0; // |theta| above this many G H stops the run
 
 // x rounded up to 3 significant digits, so that "%.3g" of it is not below x.
 double round_up(double x)
@@ -36,13 +36,12 @@ double round_up(double x)
   const double unit = std::pow(10.0, std::floor(std::log10(x)) - 2.0);
   return std::ceil(x / unit) * unit;
 }
-}
+} // namespace
 
-FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), every_(1), chebyshev_(true),
-    theta_(nullptr),
-    pair_(nullptr), contacts_step_(-1), last_conduction_step_(update->ntimestep), substeps_used_(0),
-    advected_per_capacity_(0.0)
+FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), gradient_(0.0), conductivity_(1.0), every_(1), chebyshev_(true),
+      theta_(nullptr), pair_(nullptr), contacts_step_(-1), last_conduction_step_(update->ntimestep),
+      substeps_used_(0), advected_per_capacity_(0.0)
 {
   if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all'");
   bool have_gradient = false;
@@ -82,7 +81,7 @@ FixHeatContactConduction::FixHeatContactConduction(LAMMPS *lmp, int narg, char *
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
-  comm_forward = static_cast<int>(capacity_.size());  // the most a sub-step sends per grain
+  comm_forward = static_cast<int>(capacity_.size()); // the most a sub-step sends per grain
 }
 
 // One field is stored as a "scalar" property/atom, several as a "vector" (post_create).
@@ -100,8 +99,13 @@ void FixHeatContactConduction::post_create()
 {
   // One column per field, kept across migration and restarts, sent to ghosts, starting at 0
   // (LIGGGHTS's "vector" style needs two values or more: one field is a "scalar").
-  std::vector<std::string> words = {theta_id_, "all", "property/atom", theta_id_,
-                                    capacity_.size() > 1 ? "vector" : "scalar", "yes", "yes",
+  std::vector<std::string> words = {theta_id_,
+                                    "all",
+                                    "property/atom",
+                                    theta_id_,
+                                    capacity_.size() > 1 ? "vector" : "scalar",
+                                    "yes",
+                                    "yes",
                                     "no"};
   for (size_t k = 0; k < capacity_.size(); k++) words.push_back("0.0");
   std::vector<char *> args;
@@ -174,7 +178,7 @@ void FixHeatContactConduction::collect_contacts()
         const double reff = dryconv::effective_radius(radius[i], radius[j]);
         const double a = dryconv::hertz_contact_radius(reff, radsum - std::sqrt(rsq));
         const double g = dryconv::smooth_contact_conductance(conductivity_, a);
-        const double dy = x[j][1] - x[i][1];  // y_j - y_i of the touching image
+        const double dy = x[j][1] - x[i][1]; // y_j - y_i of the touching image
         if (j < nlocal) {
           contact_i_.push_back(i);
           contact_j_.push_back(j);
@@ -200,7 +204,7 @@ void FixHeatContactConduction::ensure_current_contacts()
 }
 
 void FixHeatContactConduction::post_force(int /*vflag*/)
-{  // Conduction every `every_` steps over the steps since the last one, on this step's contacts
+{ // Conduction every `every_` steps over the steps since the last one, on this step's contacts
   // (a first-order sampling of the contact network; its error is measured in `make accuracy`).
   if (update->ntimestep % every_ != 0) return;
   const double interval = (update->ntimestep - last_conduction_step_) * update->dt;
@@ -218,8 +222,8 @@ void FixHeatContactConduction::post_force(int /*vflag*/)
 // the cap stops the run here, before its first step, rather than at it.
 void FixHeatContactConduction::setup(int /*vflag*/)
 {
-  const bigint next = (update->ntimestep / every_ + 1) * every_;  // the first conduction step
-  if (next > update->laststep) return;  // none in this run (e.g. a `run 0`)
+  const bigint next = (update->ntimestep / every_ + 1) * every_; // the first conduction step
+  if (next > update->laststep) return; // none in this run (e.g. a `run 0`)
   // The check needs this network's contacts, but the fix's list stays as it was: compute
   // heat/fluxes may read it at this step (a continued run: the last step's list, in the order of
   // the neighbour list before this setup rebuilt it).
@@ -337,7 +341,7 @@ template <int N>
 void FixHeatContactConduction::conduction_substep(const int *fields, std::int64_t stage)
 {
   const int nlocal = atom->nlocal;
-  double *w[N], *f[N];  // flux_ is zero on entry and left zero
+  double *w[N], *f[N]; // flux_ is zero on entry and left zero
   for (int a = 0; a < N; a++) {
     w[a] = &work_[static_cast<size_t>(fields[a]) * work_stride_];
     f[a] = &flux_[static_cast<size_t>(a) * nlocal];
@@ -414,7 +418,7 @@ void FixHeatContactConduction::conduct(std::int64_t stages_max)
     int active = 0;
     while (active < nfields && schedule_[order[active]].stages > s) active++;
     comm_fields_.assign(order.begin(), order.begin() + active);
-    comm->forward_comm_fix(this);  // ghosts carry the owners' theta of the previous stage
+    comm->forward_comm_fix(this); // ghosts carry the owners' theta of the previous stage
     // the active fields in groups of 4, 2, 1: one pass over the contacts per group
     int a = 0;
     for (; a + 4 <= active; a += 4) conduction_substep<4>(&order[a], s + 1);
@@ -465,8 +469,7 @@ double FixHeatContactConduction::compute_vector(int index)
   }
   const double *rmass = atom->rmass;
   double local = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    local += rmass[i] * capacity_[index] * theta(i, index);
+  for (int i = 0; i < atom->nlocal; i++) local += rmass[i] * capacity_[index] * theta(i, index);
   double total = 0.0;
   MPI_Allreduce(&local, &total, 1, MPI_DOUBLE, MPI_SUM, world);
   return total;
@@ -498,7 +501,7 @@ int FixHeatContactConduction::pack_comm(int n, int *list, double *buf, int /*pbc
     const double *column = &work_[static_cast<size_t>(comm_fields_[f]) * work_stride_];
     for (int a = 0; a < n; a++) buf[a * nsend + f] = column[list[a]];
   }
-  return nsend;  // this Comm wants the values per grain
+  return nsend; // this Comm wants the values per grain
 }
 
 void FixHeatContactConduction::unpack_comm(int n, int first, double *buf)

@@ -59,7 +59,7 @@ class FixHeatContactConduction : public Fix {
   double capacity(int k) const { return capacity_[k]; }
   double gradient() const { return gradient_; }
   double conductivity() const { return conductivity_; }
-  void ensure_current_contacts();  // the contact list below is of this step after this call
+  void ensure_current_contacts(); // the contact list below is of this step after this call
   size_t contact_count() const { return contact_i_.size(); }
   int contact_i(size_t c) const { return contact_i_[c]; }
   int contact_j(size_t c) const { return contact_j_[c]; }
@@ -78,10 +78,10 @@ class FixHeatContactConduction : public Fix {
   // How one field is advanced over an update: its number of stages, and their coefficients.
   struct FieldSchedule {
     std::int64_t stages = 1;
-    bool chebyshev = false;  // false: `stages` Euler sub-steps
+    bool chebyshev = false; // false: `stages` Euler sub-steps
     dryconv::ChebyshevStages cheb;
-    double euler_step = 0.0;  // interval / stages / capacity
-    double chebyshev_scale = 0.0;  // interval / capacity
+    double euler_step = 0.0;      // interval / stages / capacity
+    double chebyshev_scale = 0.0; // interval / capacity
   };
   std::vector<std::int64_t> stage_counts(double interval, double rate);
   std::int64_t schedule_fields(double interval, double rate);
@@ -92,7 +92,7 @@ class FixHeatContactConduction : public Fix {
   double gradient_;
   double conductivity_;
   int every_;
-  bool chebyshev_;  // method chebyshev (default) or euler
+  bool chebyshev_; // method chebyshev (default) or euler
   std::vector<double> capacity_;
   std::vector<FieldSchedule> schedule_;
   std::string theta_id_;
@@ -108,20 +108,20 @@ class FixHeatContactConduction : public Fix {
     int i, j;
     double g, dy;
   };
-  std::vector<GhostContact> ghost_contacts_;  // collect_contacts()'s scratch
+  std::vector<GhostContact> ghost_contacts_; // collect_contacts()'s scratch
   std::vector<double> inverse_mass_;
-  std::vector<double> work_;  // field k of grain i (owned or ghost) at k * work_stride_ + i
-  std::vector<double> grain_rate_;  // sum_j g_ij per owned grain, reused
+  std::vector<double> work_;       // field k of grain i (owned or ghost) at k * work_stride_ + i
+  std::vector<double> grain_rate_; // sum_j g_ij per owned grain, reused
   size_t work_stride_ = 0;
-  std::vector<double> previous_;  // Y_{j-2} of the Chebyshev stages, field k at k * nlocal + i
-  std::vector<double> flux_;             // per owned grain and field of a sub-step, reused
-  std::vector<int> comm_fields_;         // the fields the next forward communication sends
-  bigint contacts_step_;                 // the step whose contacts the list holds
+  std::vector<double> previous_; // Y_{j-2} of the Chebyshev stages, field k at k * nlocal + i
+  std::vector<double> flux_;     // per owned grain and field of a sub-step, reused
+  std::vector<int> comm_fields_; // the fields the next forward communication sends
+  bigint contacts_step_;         // the step whose contacts the list holds
   bigint last_conduction_step_;
   std::int64_t substeps_used_;
-  double advected_per_capacity_;  // this rank's grains, cumulative
+  double advected_per_capacity_; // this rank's grains, cumulative
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

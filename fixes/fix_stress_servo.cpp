@@ -30,16 +30,16 @@ const int VOIGT_XY = 3;
 const int Y = 1;
 // Largest factor by which H may change during a sheared run before the run is stopped.
 const double MAX_HEIGHT_CHANGE = 1.5;
-}  // namespace
+} // namespace
 
-FixStressServo::FixStressServo(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), sigma_target_(0.0), areal_mass_(0.0), shear_rate_(0.0), damp_rate_(0.0),
-    servo_every_(1), cell_{0.0, 0.0}, sigma_yy_(0.0), sigma_yy_kinetic_(0.0), shear_stress_(0.0),
-    kinetic_energy_(0.0), tilt_increment_(0.0), strain_(0.0), setup_height_(0.0), move_pending_(0),
-    virial_id_(nullptr),
-    virial_(nullptr)
+FixStressServo::FixStressServo(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), sigma_target_(0.0), areal_mass_(0.0), shear_rate_(0.0), damp_rate_(0.0),
+      servo_every_(1), cell_{0.0, 0.0}, sigma_yy_(0.0), sigma_yy_kinetic_(0.0), shear_stress_(0.0),
+      kinetic_energy_(0.0), tilt_increment_(0.0), strain_(0.0), setup_height_(0.0),
+      move_pending_(0), virial_id_(nullptr), virial_(nullptr)
 {
-  if (igroup != 0) dryconv::fix_fail(error, this, "the group must be 'all' (the servo moves the cell)");
+  if (igroup != 0)
+    dryconv::fix_fail(error, this, "the group must be 'all' (the servo moves the cell)");
 
   bool have_target = false, have_mass = false;
   dryconv::ArgCursor cur(this, error, narg, arg, 3);
@@ -98,7 +98,8 @@ void FixStressServo::init()
 {
   if (!domain->yperiodic)
     dryconv::fix_fail(error, this, "the box must be periodic in y (the servo moves the y faces)");
-  if (!atom->rmass_flag) dryconv::fix_fail(error, this, "needs per-atom masses (atom_style sphere/granular)");
+  if (!atom->rmass_flag)
+    dryconv::fix_fail(error, this, "needs per-atom masses (atom_style sphere/granular)");
   const int icompute = modify->find_compute(virial_id_);
   if (icompute < 0) dryconv::fix_fail(error, this, "its virial compute was deleted");
   virial_ = modify->compute[icompute];
@@ -173,8 +174,9 @@ void FixStressServo::end_of_step()
   // post_integrate(), before ghosts are refreshed: outputs at this step (coordination, VTK)
   // thus still see owned and ghost grains in one consistent box.
   if (update->vflag_global != update->ntimestep)
-    dryconv::fix_fail(error, this, "the virial was not computed on a servo step; "
-                                   "another fix may have reset the compute schedule");
+    dryconv::fix_fail(error, this,
+                      "the virial was not computed on a servo step; "
+                      "another fix may have reset the compute schedule");
   measure_stress();
   cell_ = dryconv::servo_kick(cell_, sigma_yy_, sigma_target_, areal_mass_, damp_rate_,
                               servo_every_ * dt);
@@ -219,16 +221,26 @@ void FixStressServo::post_integrate()
 double FixStressServo::compute_vector(int index)
 {
   switch (index) {
-    case OUT_HEIGHT: return domain->boxhi[Y] - domain->boxlo[Y];
-    case OUT_HEIGHT_RATE: return cell_.rate;
-    case OUT_SIGMA_YY: return sigma_yy_;
-    case OUT_SIGMA_YY_KINETIC: return sigma_yy_kinetic_;
-    case OUT_SHEAR_STRESS: return shear_stress_;
-    case OUT_KINETIC_ENERGY: return kinetic_energy_;
-    case OUT_TILT_INCREMENT: return tilt_increment_;
-    case OUT_TILT_RATE: return shear_rate_ * (domain->boxhi[Y] - domain->boxlo[Y]);
-    case OUT_STRAIN: return strain_;
-    default: return 0.0;
+  case OUT_HEIGHT:
+    return domain->boxhi[Y] - domain->boxlo[Y];
+  case OUT_HEIGHT_RATE:
+    return cell_.rate;
+  case OUT_SIGMA_YY:
+    return sigma_yy_;
+  case OUT_SIGMA_YY_KINETIC:
+    return sigma_yy_kinetic_;
+  case OUT_SHEAR_STRESS:
+    return shear_stress_;
+  case OUT_KINETIC_ENERGY:
+    return kinetic_energy_;
+  case OUT_TILT_INCREMENT:
+    return tilt_increment_;
+  case OUT_TILT_RATE:
+    return shear_rate_ * (domain->boxhi[Y] - domain->boxlo[Y]);
+  case OUT_STRAIN:
+    return strain_;
+  default:
+    return 0.0;
   }
 }
 

@@ -39,7 +39,7 @@ class FixStressServo : public Fix {
   void rescale_height(double new_height);
 
   double sigma_target_;
-  double areal_mass_;     // M, mass per unit area of the x-z cross-section
+  double areal_mass_; // M, mass per unit area of the x-z cross-section
   double shear_rate_;
   double damp_rate_;
   int servo_every_;
@@ -47,13 +47,13 @@ class FixStressServo : public Fix {
   dryconv::CellHeight cell_;
   double sigma_yy_, sigma_yy_kinetic_, shear_stress_, kinetic_energy_;
   double tilt_increment_, strain_;
-  double setup_height_;  // H when the run started (the runaway check)
-  int move_pending_;  // 1: the height moves at the start of the next step
+  double setup_height_; // H when the run started (the runaway check)
+  int move_pending_;    // 1: the height moves at the start of the next step
 
   char *virial_id_;
   class Compute *virial_;
 };
 
-}  // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 #endif

@@ -24,16 +24,16 @@ inline int extra_history_offset(LAMMPS_NS::Fix *fix, LAMMPS_NS::PairGran *pair,
   const int offset = pair->fix_extra_dnum_index(fix);
   LAMMPS_NS::FixContactHistory *history = pair->get_fix_history();
   if (offset < 0 || !history || history->get_dnum() != pair->dnum())
-    fix_fail(error, fix, "must be defined before the first run, so that the contact history "
-                         "holds its slots");
+    fix_fail(error, fix,
+             "must be defined before the first run, so that the contact history "
+             "holds its slots");
   return offset;
 }
 
 // A material table of the pair style (fix property/global NAME): per atom type, or per pair
 // of types when per_pair (LIGGGHTS stops the run, naming it and `caller`, when it is missing).
-inline LAMMPS_NS::FixPropertyGlobal *material_table(LAMMPS_NS::Modify *modify,
-                                                    const char *caller, const char *name,
-                                                    bool per_pair, int ntypes)
+inline LAMMPS_NS::FixPropertyGlobal *material_table(LAMMPS_NS::Modify *modify, const char *caller,
+                                                    const char *name, bool per_pair, int ntypes)
 {
   return static_cast<LAMMPS_NS::FixPropertyGlobal *>(modify->find_fix_property(
       name, "property/global", per_pair ? "peratomtypepair" : "peratomtype", ntypes,
@@ -44,7 +44,7 @@ inline LAMMPS_NS::FixPropertyGlobal *material_table(LAMMPS_NS::Modify *modify,
 // Poisson's ratios of both, the pair's coefficients of restitution and friction.
 struct PairMaterial {
   double youngs_a, poisson_a, youngs_b, poisson_b;
-  double restitution;  // 1 (no damping) when not read
+  double restitution; // 1 (no damping) when not read
   double friction;
 };
 
@@ -75,6 +75,6 @@ inline std::vector<PairMaterial> pair_materials(LAMMPS_NS::Modify *modify, const
   return table;
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

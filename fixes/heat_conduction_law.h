@@ -29,8 +29,8 @@ inline double contact_temperature_difference(double gradient, double dy_ji, doub
 
 // phi = g (T_j - T_i), the heat per unit time that flows into grain i through a contact of
 // conductance g: what the conduction moves and what compute heat/fluxes measures (Eq. (1)).
-inline double contact_heat_flow(double conductance, double gradient, double dy_ji,
-                                double theta_i, double theta_j)
+inline double contact_heat_flow(double conductance, double gradient, double dy_ji, double theta_i,
+                                double theta_j)
 {
   return conductance * contact_temperature_difference(gradient, dy_ji, theta_i, theta_j);
 }
@@ -64,7 +64,7 @@ constexpr std::int64_t MAX_CHEBYSHEV_STAGES = 1000;
 // past the caps must not wrap to a small or negative one.
 inline std::int64_t saturated_count(double n)
 {
-  constexpr double LIMIT = 9.2e18;  // below 2^63
+  constexpr double LIMIT = 9.2e18; // below 2^63
   return n < LIMIT ? static_cast<std::int64_t>(n) : std::numeric_limits<std::int64_t>::max();
 }
 
@@ -95,10 +95,10 @@ inline std::int64_t conduction_substeps(double dt, double max_rate)
 // With s = 1 it is explicit Euler with factor 1 - z on [0, 1].
 struct ChebyshevStages {
   static constexpr double PEAK = 0.25;
-  std::int64_t stages = 1;  // s
-  double u = 0.0;     // w0 = cosh(u): T_j(w0) = cosh(j u)
+  std::int64_t stages = 1; // s
+  double u = 0.0;          // w0 = cosh(u): T_j(w0) = cosh(j u)
   double w0 = 1.0, w1 = 1.0;
-  double ts = 1.0;    // T_s(w0) = 2 / PEAK - 1
+  double ts = 1.0; // T_s(w0) = 2 / PEAK - 1
 };
 
 inline ChebyshevStages chebyshev_stages_of(std::int64_t s)
@@ -170,7 +170,7 @@ inline double chebyshev_at_w0(const ChebyshevStages &c, std::int64_t j)
 // most 1 in every mode: the three-term recurrence is internally stable for any s (unlike s
 // Euler steps of sizes 1/roots, which amplify the fast modes in between).
 struct ChebyshevStage {
-  double keep, previous, flux;  // Y_j = keep Y_{j-1} + previous Y_{j-2} + flux dt F(Y_{j-1})
+  double keep, previous, flux; // Y_j = keep Y_{j-1} + previous Y_{j-2} + flux dt F(Y_{j-1})
 };
 
 inline ChebyshevStage chebyshev_stage(const ChebyshevStages &c, std::int64_t j)
@@ -186,10 +186,11 @@ inline ChebyshevStage chebyshev_stage(const ChebyshevStages &c, std::int64_t j)
 inline double chebyshev_factor(const ChebyshevStages &c, double z)
 {
   const double w = c.w0 - c.w1 * z;
-  const double tw = std::fabs(w) <= 1.0 ? std::cos(c.stages * std::acos(w))
-                                        : (w > 0.0 ? std::cosh(c.stages * std::acosh(w))
-                                                   : (c.stages % 2 ? -1.0 : 1.0) *
-                                                         std::cosh(c.stages * std::acosh(-w)));
+  const double tw =
+      std::fabs(w) <= 1.0
+          ? std::cos(c.stages * std::acos(w))
+          : (w > 0.0 ? std::cosh(c.stages * std::acosh(w))
+                     : (c.stages % 2 ? -1.0 : 1.0) * std::cosh(c.stages * std::acosh(-w)));
   return (1.0 + tw) / (1.0 + c.ts);
 }
 
@@ -201,6 +202,6 @@ inline double two_grain_relaxation_rate(double conductance, double capacity, dou
   return conductance * (1.0 / (capacity * mass_1) + 1.0 / (capacity * mass_2));
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

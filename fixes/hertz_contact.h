@@ -112,10 +112,10 @@ inline double twisting_stiffness(double johnson_gstar, double contact_radius)
 //   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),  gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
 // (both >= 0 since beta <= 0), m* = m_i m_j / (m_i + m_j) (pair_gran_base.h).
 struct HertzContact {
-  double kn;       // F_n elastic / delta
-  double kt;       // tangential stiffness
-  double gamma_n;  // normal damping coefficient: F_n damping = -gamma_n v_n
-  double gamma_t;  // tangential damping coefficient: F_t damping = -gamma_t v_t,rel
+  double kn;      // F_n elastic / delta
+  double kt;      // tangential stiffness
+  double gamma_n; // normal damping coefficient: F_n damping = -gamma_n v_n
+  double gamma_t; // tangential damping coefficient: F_t damping = -gamma_t v_t,rel
 };
 
 inline HertzContact hertz_contact(double ystar, double mindlin_gstar, double beta, double reff,
@@ -140,6 +140,6 @@ inline double hertz_elastic_energy_at(double ystar, double reff, double overlap)
   return hertz_elastic_energy(kn * overlap, overlap);
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

@@ -39,13 +39,13 @@ inline bool to_int(const char *word, long &value)
 {
   const std::string text = std::string("fix ") + fix->style + " (id " + fix->id + "): " + message;
   error->all(FLERR, text.c_str());
-  std::abort();  // Error::all does not return; this tells the compiler so
+  std::abort(); // Error::all does not return; this tells the compiler so
 }
 
 class ArgCursor {
  public:
-  ArgCursor(LAMMPS_NS::Fix *fix, LAMMPS_NS::Error *error, int narg, char **arg, int first) :
-      fix_(fix), error_(error), narg_(narg), arg_(arg), pos_(first)
+  ArgCursor(LAMMPS_NS::Fix *fix, LAMMPS_NS::Error *error, int narg, char **arg, int first)
+      : fix_(fix), error_(error), narg_(narg), arg_(arg), pos_(first)
   {
   }
 
@@ -110,6 +110,6 @@ inline int parse_int(ArgCursor &cur, const char *key, int lower)
   return static_cast<int>(value);
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

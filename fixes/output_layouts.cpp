@@ -8,7 +8,8 @@ namespace layout {
 namespace {
 
 // Our names are plain identifiers: no character needs escaping in JSON.
-template <size_t N> void write_names(std::ostringstream &out, const char *const (&names)[N])
+template <size_t N>
+void write_names(std::ostringstream &out, const char *const (&names)[N])
 {
   out << "[";
   for (size_t k = 0; k < N; k++) out << (k ? ", " : "") << '"' << names[k] << '"';
@@ -35,7 +36,7 @@ void per_field(std::ostringstream &out, const char *style, const char *kind,
   out << "}";
 }
 
-}  // namespace
+} // namespace
 
 std::string layouts_json()
 {
@@ -60,5 +61,5 @@ std::string layouts_json()
   return out.str();
 }
 
-}  // namespace layout
-}  // namespace dryconv
+} // namespace layout
+} // namespace dryconv

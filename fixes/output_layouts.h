@@ -36,35 +36,74 @@ constexpr int SCHEMA_VERSION = 1;
 // fix stress/servo (fix_stress_servo.h describes each value).
 namespace stress_servo {
 enum Out {
-  OUT_HEIGHT, OUT_HEIGHT_RATE, OUT_SIGMA_YY, OUT_SIGMA_YY_KINETIC, OUT_SHEAR_STRESS,
-  OUT_KINETIC_ENERGY, OUT_TILT_INCREMENT, OUT_TILT_RATE, OUT_STRAIN, OUT_COUNT
+  OUT_HEIGHT,
+  OUT_HEIGHT_RATE,
+  OUT_SIGMA_YY,
+  OUT_SIGMA_YY_KINETIC,
+  OUT_SHEAR_STRESS,
+  OUT_KINETIC_ENERGY,
+  OUT_TILT_INCREMENT,
+  OUT_TILT_RATE,
+  OUT_STRAIN,
+  OUT_COUNT
 };
 constexpr const char *COLUMNS[] = {
-    "H", "H_rate", "sigma_yy", "sigma_yy_kinetic", "sigma_xy", "kinetic_energy",
-    "tilt_increment", "tilt_rate", "strain"};
+    "H",        "H_rate",         "sigma_yy",       "sigma_yy_kinetic",
+    "sigma_xy", "kinetic_energy", "tilt_increment", "tilt_rate",
+    "strain"};
 static_assert(std::size(COLUMNS) == OUT_COUNT, "a name per output of fix stress/servo");
-}  // namespace stress_servo
+} // namespace stress_servo
 
 // fix contact/torques (fix_contact_torques.h describes each value).
 namespace contact_torques {
 enum Out {
-  OUT_CONTACTS, OUT_ROLLING_SLIDING, OUT_TWISTING_SLIDING, OUT_STORED, OUT_DISSIPATED,
-  OUT_EXCHANGED, OUT_COUNT
+  OUT_CONTACTS,
+  OUT_ROLLING_SLIDING,
+  OUT_TWISTING_SLIDING,
+  OUT_STORED,
+  OUT_DISSIPATED,
+  OUT_EXCHANGED,
+  OUT_COUNT
 };
 constexpr const char *COLUMNS[] = {
     "contacts", "rolling_sliding_fraction", "twisting_sliding_fraction", "stored", "dissipated",
     "exchanged"};
 static_assert(std::size(COLUMNS) == OUT_COUNT, "a name per output of fix contact/torques");
-}  // namespace contact_torques
+} // namespace contact_torques
 
 // fix energy/budget: totals over the cell (not normalized), cumulative terms since the first
 // setup of the fix (fix_energy_budget.h gives the balance they close).
 namespace energy_budget {
 enum Out {
-  O_SHEAR, O_DIL, O_REMAP, O_IMAGE, O_K, O_UN, O_UT, O_UR, O_DN, O_DT, O_SLIDE, O_PROJ,
-  O_SOURCE, O_DR, O_RESIDUAL, O_WIN, O_STORED, O_DISSIPATED, O_FORCE_ERR, O_SPRING_ERR,
-  O_TORQUES, O_DIL_EXACT, O_SPRING_GRAINS, O_SPRING_PAIR, O_NORMAL_GRAINS, O_UN0, O_LAG,
-  O_ATOM_POWER, O_COUNT
+  O_SHEAR,
+  O_DIL,
+  O_REMAP,
+  O_IMAGE,
+  O_K,
+  O_UN,
+  O_UT,
+  O_UR,
+  O_DN,
+  O_DT,
+  O_SLIDE,
+  O_PROJ,
+  O_SOURCE,
+  O_DR,
+  O_RESIDUAL,
+  O_WIN,
+  O_STORED,
+  O_DISSIPATED,
+  O_FORCE_ERR,
+  O_SPRING_ERR,
+  O_TORQUES,
+  O_DIL_EXACT,
+  O_SPRING_GRAINS,
+  O_SPRING_PAIR,
+  O_NORMAL_GRAINS,
+  O_UN0,
+  O_LAG,
+  O_ATOM_POWER,
+  O_COUNT
 };
 constexpr const char *COLUMNS[] = {
     // 1 int G V sigma_xy dt, V sigma_xy = -sum_c F_x r_y - sum_i m c_x c_y (the contact virial
@@ -84,23 +123,23 @@ constexpr const char *COLUMNS[] = {
     //   through v; the elastic normal force is left out, its part is in U_n), tilt rate - G H
     //   in x
     "W_image",
-    "K",        // 5 kinetic energy of the fluctuations, translational + rotational (now)
-    "U_n",      // 6 Hertz elastic energy, sum 2/5 F_n delta (now)
-    "U_t",      // 7 tangential springs, sum 1/2 k_t |xi|^2 (now)
-    "U_r",      // 8 springs of fix contact/torques, f_torques[4] (now; 0 without)
-    "D_n",      // 9 normal viscous damping
-    "D_t",      // 10 tangential viscous damping
-    "D_slide",  // 11 Coulomb sliding
-    "D_proj",   // 12 spring energy lost by projecting xi onto the new tangent plane
+    "K",       // 5 kinetic energy of the fluctuations, translational + rotational (now)
+    "U_n",     // 6 Hertz elastic energy, sum 2/5 F_n delta (now)
+    "U_t",     // 7 tangential springs, sum 1/2 k_t |xi|^2 (now)
+    "U_r",     // 8 springs of fix contact/torques, f_torques[4] (now; 0 without)
+    "D_n",     // 9 normal viscous damping
+    "D_t",     // 10 tangential viscous damping
+    "D_slide", // 11 Coulomb sliding
+    "D_proj",  // 12 spring energy lost by projecting xi onto the new tangent plane
     // 13 energy the tangential springs gain when k_t changes with the overlap at fixed xi (and
     //    lose when a contact opens: its spring goes with k_t -> 0), plus the same for the
     //    springs of fix contact/torques, f_torques[6] since setup (0 without)
     "S_kt",
-    "D_r",       // 14 dashpots and caps of fix contact/torques, f_torques[5] since setup
-    "residual",  // 15 [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
-    "W_in",      // 16 [1]+[22]+[3]+[4]+[27]
-    "dE",        // 17 Delta E_stored = [5]+[6]+[7]+[8] - E_0
-    "D",         // 18 [9]+[10]+[11]+[12]+[14]
+    "D_r",      // 14 dashpots and caps of fix contact/torques, f_torques[5] since setup
+    "residual", // 15 [16]+[13] - ([5]+[6]+[7]+[8] - E_0) - ([9]+[10]+[11]+[12]+[14])
+    "W_in",     // 16 [1]+[22]+[3]+[4]+[27]
+    "dE",       // 17 Delta E_stored = [5]+[6]+[7]+[8] - E_0
+    "D",        // 18 [9]+[10]+[11]+[12]+[14]
     // 19 largest |F_pair - F_recomputed| / largest |F| of a grain, this step (the check that
     //    the fix books the pair's forces)
     "force_err",
@@ -130,7 +169,7 @@ constexpr const char *COLUMNS[] = {
     //    gives the fluctuations' kinetic energy, from the grains' total forces and torques)
     "atom_power"};
 static_assert(std::size(COLUMNS) == O_COUNT, "a name per output of fix energy/budget");
-}  // namespace energy_budget
+} // namespace energy_budget
 
 // fix heat/contact_conduction: per field k, the total heat sum_i m_i C_k theta_i; then the
 // largest number of sub-steps (stages) used this step and the heat per unit capacity that
@@ -142,7 +181,7 @@ static_assert(std::size(PER_FIELD) == PER_FIELD_COUNT, "a name per field's outpu
 enum FieldsThen { SUBSTEPS, ADVECTED, FIELDS_THEN_COUNT };
 constexpr const char *FIELDS_THEN[] = {"substeps", "advected"};
 static_assert(std::size(FIELDS_THEN) == FIELDS_THEN_COUNT, "a name per output after the fields");
-}  // namespace heat_contact_conduction
+} // namespace heat_contact_conduction
 
 // compute heat/fluxes: per field, the flux densities in units of q_s and STD(T~); then STD(v_y)
 // (compute_heat_fluxes.h).
@@ -153,29 +192,34 @@ static_assert(std::size(PER_FIELD) == PER_FIELD_COUNT, "a name per field's outpu
 enum FieldsThen { STD_VY, FIELDS_THEN_COUNT };
 constexpr const char *FIELDS_THEN[] = {"std_vy"};
 static_assert(std::size(FIELDS_THEN) == FIELDS_THEN_COUNT, "a name per output after the fields");
-}  // namespace heat_fluxes
+} // namespace heat_fluxes
 
 // fix displacement/y: mass-weighted moments of the grains' y displacement since the fix was
 // defined, and Eq. (3) of a field that does not conduct (fix_displacement_y.h).
 namespace displacement_y {
 enum Out {
-  OUT_MEAN, OUT_MEAN_SQUARE, OUT_VARIANCE, OUT_MEAN_SQUARE_NUMBER, OUT_COVARIANCE_VY,
-  OUT_EQ3_PER_TAU, OUT_COUNT
+  OUT_MEAN,
+  OUT_MEAN_SQUARE,
+  OUT_VARIANCE,
+  OUT_MEAN_SQUARE_NUMBER,
+  OUT_COVARIANCE_VY,
+  OUT_EQ3_PER_TAU,
+  OUT_COUNT
 };
 constexpr const char *COLUMNS[] = {"dy_mean",         "dy2_mean",         "dy_variance",
                                    "dy2_mean_number", "dy_vy_covariance", "q_eq3_per_tau"};
 static_assert(std::size(COLUMNS) == OUT_COUNT, "a name per output of fix displacement/y");
-}  // namespace displacement_y
+} // namespace displacement_y
 
 // compute coordination: a scalar, the mean number of contacts per grain.
 namespace coordination {
 constexpr const char *SCALAR = "coordination";
-}  // namespace coordination
+} // namespace coordination
 
 // The JSON object described above, for `dryconv -layouts`.
 std::string layouts_json();
 
-}  // namespace layout
-}  // namespace dryconv
+} // namespace layout
+} // namespace dryconv
 
 #endif

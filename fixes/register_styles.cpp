@@ -41,25 +41,28 @@ struct ModifyComputeMap {
   friend type member_pointer(ModifyComputeMap);
 };
 
-template <typename Tag, typename Tag::type Member> struct ExposeMember {
+template <typename Tag, typename Tag::type Member>
+struct ExposeMember {
   friend typename Tag::type member_pointer(Tag) { return Member; }
 };
 
 template struct ExposeMember<ModifyFixMap, &Modify::fix_map>;
 template struct ExposeMember<ModifyComputeMap, &Modify::compute_map>;
 
-template <typename T> Fix *create_fix(LAMMPS *lmp, int narg, char **arg)
+template <typename T>
+Fix *create_fix(LAMMPS *lmp, int narg, char **arg)
 {
   return new T(lmp, narg, arg);
 }
 
 // LIGGGHTS computes take the index of their first own argument by reference.
-template <typename T> Compute *create_compute(LAMMPS *lmp, int iarg, int narg, char **arg)
+template <typename T>
+Compute *create_compute(LAMMPS *lmp, int iarg, int narg, char **arg)
 {
   return new T(lmp, iarg, narg, arg);
 }
 
-}  // namespace
+} // namespace
 
 namespace dryconv {
 
@@ -84,4 +87,4 @@ void fix_triclinic_lamda_box(LAMMPS *lmp)
   }
 }
 
-}  // namespace dryconv
+} // namespace dryconv

@@ -9,7 +9,8 @@ class LAMMPS;
 namespace dryconv {
 
 // Adds our fix styles (stress/servo, contact/torques) and compute styles (coordination) to
-// LIGGGHTS's tables, so that input scripts use them exactly like built-in styles. Debian's libliggghts is used unchanged.
+// LIGGGHTS's tables, so that input scripts use them exactly like built-in styles. Debian's
+// libliggghts is used unchanged.
 void register_styles(LAMMPS_NS::LAMMPS *lmp);
 
 // LIGGGHTS 3.8.0's Domain::Domain() sets prd_lamda to 0 and prd_half_lamda to 0 where they must
@@ -18,6 +19,6 @@ void register_styles(LAMMPS_NS::LAMMPS *lmp);
 // Must be called after every construction of Domain (our driver never issues `clear`).
 void fix_triclinic_lamda_box(LAMMPS_NS::LAMMPS *lmp);
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

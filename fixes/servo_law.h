@@ -6,8 +6,8 @@
 namespace dryconv {
 
 struct CellHeight {
-  double height;  // H, cell size along y (the gradient direction)
-  double rate;    // dH/dt
+  double height; // H, cell size along y (the gradient direction)
+  double rate;   // dH/dt
 };
 
 // One step of the height servo of Rognon & Einav, PRL 105, 218301 (2010), note [13]:
@@ -36,8 +36,13 @@ inline CellHeight servo_drift(CellHeight cell, double dt)
 // w = v - u is what is accumulated; the mean of w (a uniform drift) is removed afterwards.
 enum MomentSlot {
   MOMENT_MASS,
-  MOMENT_WX, MOMENT_WY, MOMENT_WZ,
-  MOMENT_WXWX, MOMENT_WYWY, MOMENT_WZWZ, MOMENT_WXWY,
+  MOMENT_WX,
+  MOMENT_WY,
+  MOMENT_WZ,
+  MOMENT_WXWX,
+  MOMENT_WYWY,
+  MOMENT_WZWZ,
+  MOMENT_WXWY,
   MOMENT_COUNT
 };
 
@@ -55,9 +60,9 @@ inline void add_velocity_moments(double moments[MOMENT_COUNT], double mass, doub
 }
 
 struct FluctuationStress {
-  double yy;          // (1/V) sum m v~_y v~_y, compressive-positive like the virial pressure
-  double xy;          // (1/V) sum m v~_x v~_y (LAMMPS pressure-tensor sign)
-  double kinetic;     // 1/2 sum m |v~|^2
+  double yy;      // (1/V) sum m v~_y v~_y, compressive-positive like the virial pressure
+  double xy;      // (1/V) sum m v~_x v~_y (LAMMPS pressure-tensor sign)
+  double kinetic; // 1/2 sum m |v~|^2
 };
 
 // Kinetic stress of the velocity fluctuations v~ = w - <w>_m (standard definition of the
@@ -77,6 +82,6 @@ inline FluctuationStress fluctuation_stress(const double moments[MOMENT_COUNT], 
   return out;
 }
 
-}  // namespace dryconv
+} // namespace dryconv
 
 #endif

@@ -8,8 +8,14 @@ import math
 from dryconv.core import params as P
 from dryconv.core.errors import CaseError
 from dryconv.core.naming import check_name
-from dryconv.core.options import (CHECKPOINT_STRAIN, FLUX_STRAIN, HEAT_METHOD, HEAT_METHODS,
-                                  TRANSIENT_STRAIN, Options)
+from dryconv.core.options import (
+    CHECKPOINT_STRAIN,
+    FLUX_STRAIN,
+    HEAT_METHOD,
+    HEAT_METHODS,
+    TRANSIENT_STRAIN,
+    Options,
+)
 from dryconv.core.paths import CASES
 from dryconv.run import launcher as L
 
@@ -49,58 +55,113 @@ def yes_no(name, text):
 
 
 def parser():
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv case", description=DESCRIPTION,
-                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    ap.add_argument("--I", required=True,
-                    help="inertial number, (0, 0.5] (at most 0.3 when KAPPA > 3e-3)")
-    ap.add_argument("--tau", default="", help="thermal number(s), space separated; "
-                    "none: mechanics only")
-    ap.add_argument("--preset", default="quick", help="defaults of N and STRAIN: "
-                    + ", ".join(f"{k} (N={v['grains']}, STRAIN={v['strain']:g})"
-                                for k, v in P.PRESETS.items()))
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv case",
+        description=DESCRIPTION,
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    ap.add_argument(
+        "--I", required=True, help="inertial number, (0, 0.5] (at most 0.3 when KAPPA > 3e-3)"
+    )
+    ap.add_argument(
+        "--tau", default="", help="thermal number(s), space separated; " "none: mechanics only"
+    )
+    ap.add_argument(
+        "--preset",
+        default="quick",
+        help="defaults of N and STRAIN: "
+        + ", ".join(f"{k} (N={v['grains']}, STRAIN={v['strain']:g})" for k, v in P.PRESETS.items()),
+    )
     ap.add_argument("--N", default="", help="number of grains (empty: the preset's)")
-    ap.add_argument("--strain", default="", help="measured shear strain, after the warm-up "
-                    "(empty: the preset's)")
+    ap.add_argument(
+        "--strain",
+        default="",
+        help="measured shear strain, after the warm-up " "(empty: the preset's)",
+    )
     ap.add_argument("--np", default="1", help="MPI ranks")
-    ap.add_argument("--launcher", default="", help="how several ranks start: mpirun, "
-                    "'srun --mpi=pmix' or a command with {np} (empty: $DRYCONV_LAUNCHER, else "
-                    "mpirun); not a case parameter")
+    ap.add_argument(
+        "--launcher",
+        default="",
+        help="how several ranks start: mpirun, "
+        "'srun --mpi=pmix' or a command with {np} (empty: $DRYCONV_LAUNCHER, else "
+        "mpirun); not a case parameter",
+    )
     ap.add_argument("--kappa", default="1e-3", help="sigma_yy / E, (0, 0.01]")
     ap.add_argument("--seed", default="1", help="seed of the initial packing")
-    ap.add_argument("--servo-mass", default=str(P.SERVO_MASS),
-                    help="servo mass M per unit area, in m/d^2")
-    ap.add_argument("--torques", default="rolling_twisting",
-                    help="contact torques: " + ", ".join(P.TORQUES))
-    ap.add_argument("--aspect", default=str(P.ASPECT), help="H / L of the dense cell (L = Lx = "
-                    "Lz); 2: twice as high as wide (the paper's note [13])")
+    ap.add_argument(
+        "--servo-mass", default=str(P.SERVO_MASS), help="servo mass M per unit area, in m/d^2"
+    )
+    ap.add_argument(
+        "--torques", default="rolling_twisting", help="contact torques: " + ", ".join(P.TORQUES)
+    )
+    ap.add_argument(
+        "--aspect",
+        default=str(P.ASPECT),
+        help="H / L of the dense cell (L = Lx = "
+        "Lz); 2: twice as high as wide (the paper's note [13])",
+    )
     ap.add_argument("--restitution", default=str(P.RESTITUTION), help="normal restitution")
-    ap.add_argument("--rolling-friction", default=str(P.FRICTION),
-                    help="mu_r: the rolling torque's cap is mu_r a F_n")
-    ap.add_argument("--polydispersity", default=str(P.POLYDISPERSITY),
-                    help="diameters uniform in d (1 +/- p)")
+    ap.add_argument(
+        "--rolling-friction",
+        default=str(P.FRICTION),
+        help="mu_r: the rolling torque's cap is mu_r a F_n",
+    )
+    ap.add_argument(
+        "--polydispersity", default=str(P.POLYDISPERSITY), help="diameters uniform in d (1 +/- p)"
+    )
     ap.add_argument("--steps-per-contact", default="50", help="Hertz contact time / time step")
     ap.add_argument("--heat-every", default=str(P.HEAT_EVERY), help="steps between conductions")
-    ap.add_argument("--heat-method", default=HEAT_METHOD,
-                    help="stages of the stiff heat fields: " + " or ".join(HEAT_METHODS) +
-                    " (fixes/heat_conduction_law.h)")
+    ap.add_argument(
+        "--heat-method",
+        default=HEAT_METHOD,
+        help="stages of the stiff heat fields: "
+        + " or ".join(HEAT_METHODS)
+        + " (fixes/heat_conduction_law.h)",
+    )
     ap.add_argument("--skin", default=str(P.SKIN), help="neighbour skin, in d")
-    ap.add_argument("--warmup-strain", default=str(P.WARMUP_STRAIN),
-                    help="strain sheared before the measured STRAIN (shared by the cases)")
+    ap.add_argument(
+        "--warmup-strain",
+        default=str(P.WARMUP_STRAIN),
+        help="strain sheared before the measured STRAIN (shared by the cases)",
+    )
     ap.add_argument("--vtk-strain", default="1", help="strain between VTK dumps")
-    ap.add_argument("--flux-strain", default=str(FLUX_STRAIN),
-                    help="strain between the flux snapshots that are averaged")
-    ap.add_argument("--transient-strain", default=str(TRANSIENT_STRAIN),
-                    help="strain between the rows of the transients table")
-    ap.add_argument("--checkpoint-strain", default=str(CHECKPOINT_STRAIN),
-                    help="strain between restart checkpoints")
-    ap.add_argument("--energy-budget", nargs="?", const="yes", default="no",
-                    help="yes: book the energy budget (fix energy/budget, +76 %% time): "
-                    "energy_budget.<part>.dat, closure in summary.json")
+    ap.add_argument(
+        "--flux-strain",
+        default=str(FLUX_STRAIN),
+        help="strain between the flux snapshots that are averaged",
+    )
+    ap.add_argument(
+        "--transient-strain",
+        default=str(TRANSIENT_STRAIN),
+        help="strain between the rows of the transients table",
+    )
+    ap.add_argument(
+        "--checkpoint-strain",
+        default=str(CHECKPOINT_STRAIN),
+        help="strain between restart checkpoints",
+    )
+    ap.add_argument(
+        "--energy-budget",
+        nargs="?",
+        const="yes",
+        default="no",
+        help="yes: book the energy budget (fix energy/budget, +76 %% time): "
+        "energy_budget.<part>.dat, closure in summary.json",
+    )
     ap.add_argument("--cases-dir", default=CASES, help="where case folders go")
-    ap.add_argument("--name", default="", help="folder name (empty: from the parameters); one "
-                    "folder under the cases folder, not a reserved one (prepared)")
-    ap.add_argument("--force", nargs="?", const="yes", default="no",
-                    help="yes: run a case estimated above a few core-hours (make case FORCE=yes)")
+    ap.add_argument(
+        "--name",
+        default="",
+        help="folder name (empty: from the parameters); one "
+        "folder under the cases folder, not a reserved one (prepared)",
+    )
+    ap.add_argument(
+        "--force",
+        nargs="?",
+        const="yes",
+        default="no",
+        help="yes: run a case estimated above a few core-hours (make case FORCE=yes)",
+    )
     return ap
 
 
@@ -123,28 +184,39 @@ def parse_line(argv):
     a.strain = a.strain or f"{preset['strain']:g}"
     taus = [number("tau", t) for t in a.tau.split()]
     case = P.CaseParameters(
-        inertial_number=number("I", a.I), kappa=number("KAPPA", a.kappa),
-        grains=number("N", a.N, integer=True), seed=number("SEED", a.seed, integer=True),
-        strain=number("STRAIN", a.strain), servo_mass=number("M", a.servo_mass), torques=a.torques,
+        inertial_number=number("I", a.I),
+        kappa=number("KAPPA", a.kappa),
+        grains=number("N", a.N, integer=True),
+        seed=number("SEED", a.seed, integer=True),
+        strain=number("STRAIN", a.strain),
+        servo_mass=number("M", a.servo_mass),
+        torques=a.torques,
         polydispersity=number("POLYDISPERSITY", a.polydispersity),
-        steps_per_contact=number("STEPS_PER_CONTACT", a.steps_per_contact), tau=taus,
-        aspect=number("ASPECT", a.aspect), restitution=number("RESTITUTION", a.restitution),
-        rolling_friction=number("ROLLING_FRICTION", a.rolling_friction))
+        steps_per_contact=number("STEPS_PER_CONTACT", a.steps_per_contact),
+        tau=taus,
+        aspect=number("ASPECT", a.aspect),
+        restitution=number("RESTITUTION", a.restitution),
+        rolling_friction=number("ROLLING_FRICTION", a.rolling_friction),
+    )
     ranks = number("NP", a.np, integer=True)
     if ranks < 1:
         raise CaseError(f"NP={a.np!r} must be >= 1")
-    opts = Options(ranks=ranks, vtk_strain=positive("VTK_STRAIN", a.vtk_strain),
-                   heat_every=positive("HEAT_EVERY", a.heat_every, integer=True),
-                   checkpoint_strain=positive("CHECKPOINT_STRAIN", a.checkpoint_strain),
-                   transient_strain=positive("TRANSIENT_STRAIN", a.transient_strain),
-                   flux_strain=positive("FLUX_STRAIN", a.flux_strain),
-                   skin=positive("SKIN", a.skin),
-                   warmup_strain=number("WARMUP_STRAIN", a.warmup_strain),
-                   energy_budget=yes_no("ENERGY_BUDGET", a.energy_budget),
-                   heat_method=a.heat_method)
+    opts = Options(
+        ranks=ranks,
+        vtk_strain=positive("VTK_STRAIN", a.vtk_strain),
+        heat_every=positive("HEAT_EVERY", a.heat_every, integer=True),
+        checkpoint_strain=positive("CHECKPOINT_STRAIN", a.checkpoint_strain),
+        transient_strain=positive("TRANSIENT_STRAIN", a.transient_strain),
+        flux_strain=positive("FLUX_STRAIN", a.flux_strain),
+        skin=positive("SKIN", a.skin),
+        warmup_strain=number("WARMUP_STRAIN", a.warmup_strain),
+        energy_budget=yes_no("ENERGY_BUDGET", a.energy_budget),
+        heat_method=a.heat_method,
+    )
     if opts.heat_method not in HEAT_METHODS:
-        raise CaseError(f"HEAT_METHOD={a.heat_method!r} is not known: use "
-                        + " or ".join(HEAT_METHODS))
+        raise CaseError(
+            f"HEAT_METHOD={a.heat_method!r} is not known: use " + " or ".join(HEAT_METHODS)
+        )
     if opts.warmup_strain < 0:
         raise CaseError(f"WARMUP_STRAIN={a.warmup_strain!r} must be >= 0")
     wrong = check_name(a.name)
@@ -152,5 +224,5 @@ def parse_line(argv):
         raise CaseError(wrong)
     opts.force = yes_no("FORCE", a.force)
     launcher = a.launcher or L.current()
-    L.launcher_words(launcher, 2)   # refused here, before any work, when it is not known
+    L.launcher_words(launcher, 2)  # refused here, before any work, when it is not known
     return CaseLine(case, opts, a.cases_dir, a.name, launcher)

@@ -30,12 +30,16 @@ def main(argv):
         case, opts, cases_dir, name, how = parse_line(argv)
         # the runner's command lines start ranks under it (kept out of the case's parameters)
         os.environ[launcher.ENVIRONMENT] = how
-        from dryconv.case.runner import Interrupted, run_case   # numpy and LIGGGHTS from here
+        from dryconv.case.runner import Interrupted, run_case  # numpy and LIGGGHTS from here
+
         try:
             run_case(case, opts, cases_dir, name)
         except Interrupted as err:
-            print(f"{'terminated' if isinstance(err.__context__, Terminated) else 'interrupted'}"
-                  f"{str(err)[len('interrupted'):]}", file=sys.stderr)
+            print(
+                f"{'terminated' if isinstance(err.__context__, Terminated) else 'interrupted'}"
+                f"{str(err)[len('interrupted'):]}",
+                file=sys.stderr,
+            )
             return 143 if isinstance(err.__context__, Terminated) else 130
         return 0
     except (CaseError, P.ParameterError) as err:
@@ -43,8 +47,11 @@ def main(argv):
         return 2
     except OSError as err:
         where = f" ({err.filename})" if err.filename else ""
-        print(f"error: {err.strerror or err}{where}; finished parts are kept and the same "
-              "command resumes once the cause is fixed", file=sys.stderr)
+        print(
+            f"error: {err.strerror or err}{where}; finished parts are kept and the same "
+            "command resumes once the cause is fixed",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         print("interrupted before the case started; nothing was changed", file=sys.stderr)

@@ -21,10 +21,17 @@ from dryconv.figures import paraview_export
 from dryconv.summary.case import summarize_case
 
 # What each part writes that the finish joins, by the joined name.
-JOINED = {"timeseries.dat": "timeseries.{}.dat", "profile.dat": "profile.{}.dat",
-          "stdout.txt": "stdout.part{}.txt", "log.liggghts": "log.part{}"}
-JOINED_HEAT = {"fluxes.dat": "fluxes.{}.dat", "transients.dat": "transients.{}.dat",
-               "budget.dat": "budget.{}.dat"}
+JOINED = {
+    "timeseries.dat": "timeseries.{}.dat",
+    "profile.dat": "profile.{}.dat",
+    "stdout.txt": "stdout.part{}.txt",
+    "log.liggghts": "log.part{}",
+}
+JOINED_HEAT = {
+    "fluxes.dat": "fluxes.{}.dat",
+    "transients.dat": "transients.{}.dat",
+    "budget.dat": "budget.{}.dat",
+}
 JOINED_MECHANICS = {"diffusion.dat": "diffusion.{}.dat"}
 
 
@@ -51,7 +58,7 @@ def join_parts(work, pattern, out, parts):
     for k in range(1, parts + 1):
         with open(os.path.join(work, pattern.format(k))) as f:
             part = f.readlines()
-        lines += part if k == 1 else [l for l in part if not l.startswith("#")]
+        lines += part if k == 1 else [ln for ln in part if not ln.startswith("#")]
     files.write_text(os.path.join(work, out), "".join(lines))
 
 
@@ -59,11 +66,15 @@ def verify_parts(work, case, parts):
     for k in range(1, parts + 1):
         record = marker(work, k)
         names = [p.format(k) for p in joined_files(case).values()] + [f"part{parts}.restart"] * (
-            k == parts)
+            k == parts
+        )
         for name in names:
-            files.verify(os.path.join(work, name), record and record.get(name),
-                         f"remove {work}/part{k}.done to run part {k} again, or the folder to "
-                         "run the case again from its warm-up")
+            files.verify(
+                os.path.join(work, name),
+                record and record.get(name),
+                f"remove {work}/part{k}.done to run part {k} again, or the folder to "
+                "run the case again from its warm-up",
+            )
 
 
 def remove_part_files(work, case, parts):
@@ -72,8 +83,9 @@ def remove_part_files(work, case, parts):
             path = os.path.join(work, pattern.format(k))
             if os.path.exists(path):
                 os.remove(path)
-    for path in glob.glob(os.path.join(work, "part*.restart")) + \
-            glob.glob(os.path.join(work, "part*.done")):
+    for path in glob.glob(os.path.join(work, "part*.restart")) + glob.glob(
+        os.path.join(work, "part*.done")
+    ):
         os.remove(path)
 
 
@@ -82,6 +94,7 @@ def draw_page(case_dir):
     reported but never costs the finished case."""
     try:
         from dryconv.figures.case_page import draw_case_page
+
         draw_case_page(case_dir)
     except Exception as err:  # noqa: BLE001 - the case itself is done and kept
         print(f"warning: {case_dir}/case.png was not drawn: {err}", file=sys.stderr)

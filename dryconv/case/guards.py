@@ -31,13 +31,13 @@ MAX_STAGES = 10_000
 # radius, kappa^(1/3). Twice that covers the grains whose contacts conduct most.
 RATE_AT_KAPPA_1E3 = 35.0 * 0.01 / (2.0 * 10 * 0.007255)
 RATE_MARGIN = 2.0
-CHEBYSHEV_GROWTH = 0.66   # beta_s = 0.66 s^2 (heat_conduction_law.h)
+CHEBYSHEV_GROWTH = 0.66  # beta_s = 0.66 s^2 (heat_conduction_law.h)
 # Disk: bytes per grain of a restart (plus per heat field), a VTK dump pair, sheared.data.
 RESTART_PER_GRAIN, RESTART_PER_FIELD, DUMP_PER_GRAIN, DATA_PER_GRAIN = 600, 16, 650, 300
-TABLE_BYTES_PER_STRAIN = 30_000      # timeseries and profiles, per unit strain
+TABLE_BYTES_PER_STRAIN = 30_000  # timeseries and profiles, per unit strain
 HEAT_TABLE_BYTES_PER_STRAIN = 30_000  # fluxes and transients, per field and unit strain
 LOG_BYTES_PER_PART = 30_000
-PAGE_BYTES = 300_000                  # case.png
+PAGE_BYTES = 300_000  # case.png
 DISK_MARGIN = 1.25
 
 
@@ -67,16 +67,22 @@ def check_stages(case, opts):
         s = stages(opts.heat_method, stiffness(case, opts, tau))
         if s > MAX_STAGES:
             smallest = tau * stiffness(case, opts, tau) / cap
-            raise CaseError(f"tau={tau:g} needs about {s:.3g} {opts.heat_method} stages per heat "
-                            f"update, beyond the cap of {MAX_STAGES}: the smallest tau that runs "
-                            f"at this I, KAPPA and HEAT_METHOD is about {smallest:.2g}")
+            raise CaseError(
+                f"tau={tau:g} needs about {s:.3g} {opts.heat_method} stages per heat "
+                f"update, beyond the cap of {MAX_STAGES}: the smallest tau that runs "
+                f"at this I, KAPPA and HEAT_METHOD is about {smallest:.2g}"
+            )
 
 
 def check_step_counts(case, opts, sched, warmup):
     """Every count LIGGGHTS reads as an int must fit one: name I and KAPPA with what runs."""
-    counts = {"a part": sched.part, "the compression": warmup.compress,
-              "the warm-up": warmup.warmup, "the VTK interval": sched.vtk,
-              "the flux interval": sched.flux}
+    counts = {
+        "a part": sched.part,
+        "the compression": warmup.compress,
+        "the warm-up": warmup.warmup,
+        "the VTK interval": sched.vtk,
+        "the flux interval": sched.flux,
+    }
     what, largest = max(counts.items(), key=lambda kv: kv[1])
     if largest <= INT_MAX:
         return
@@ -89,16 +95,19 @@ def check_step_counts(case, opts, sched, warmup):
     raise CaseError(
         f"I={case.inertial_number:g} and KAPPA={case.kappa:g} need {largest:.3g} steps in "
         f"{what}, beyond LIGGGHTS's {INT_MAX} per run: "
-        + (", or ".join(ways) if ways else "I and KAPPA must be larger"))
+        + (", or ".join(ways) if ways else "I and KAPPA must be larger")
+    )
 
 
 def check_snapshots(case, sched):
     """A heat case needs one flux snapshot at least (its averages are over snapshots)."""
     if case.tau and sched.production < sched.flux:
         windows = -(-sched.flux // sched.window)
-        raise CaseError(f"STRAIN={case.strain:g} is shorter than one flux snapshot "
-                        f"({sched.flux / sched.per_strain:.4g} strain): STRAIN must be at least "
-                        f"{windows * sched.window / sched.per_strain:.4g}")
+        raise CaseError(
+            f"STRAIN={case.strain:g} is shorter than one flux snapshot "
+            f"({sched.flux / sched.per_strain:.4g} strain): STRAIN must be at least "
+            f"{windows * sched.window / sched.per_strain:.4g}"
+        )
 
 
 def check_memory(case):
@@ -110,9 +119,11 @@ def check_memory(case):
     except (OSError, ValueError, IndexError):
         return
     if have and need > have:
-        raise CaseError(f"N={case.grains} needs about {need / 2**30:.3g} GiB of memory, "
-                        f"more than the {have / 2**30:.3g} GiB this machine has free: N must be "
-                        f"<= {have // BYTES_PER_GRAIN}")
+        raise CaseError(
+            f"N={case.grains} needs about {need / 2**30:.3g} GiB of memory, "
+            f"more than the {have / 2**30:.3g} GiB this machine has free: N must be "
+            f"<= {have // BYTES_PER_GRAIN}"
+        )
 
 
 def disk_needed(case, opts, sched, prepared_exists):
@@ -122,8 +133,14 @@ def disk_needed(case, opts, sched, prepared_exists):
     strain = sched.production / sched.per_strain
     dumps = math.floor(strain / opts.vtk_strain) + 1
     tables = strain * (TABLE_BYTES_PER_STRAIN + HEAT_TABLE_BYTES_PER_STRAIN * len(case.tau))
-    need = (3 * restart + case.grains * DATA_PER_GRAIN + dumps * case.grains * DUMP_PER_GRAIN
-            + 2 * tables + 2 * sched.parts * LOG_BYTES_PER_PART + PAGE_BYTES)
+    need = (
+        3 * restart
+        + case.grains * DATA_PER_GRAIN
+        + dumps * case.grains * DUMP_PER_GRAIN
+        + 2 * tables
+        + 2 * sched.parts * LOG_BYTES_PER_PART
+        + PAGE_BYTES
+    )
     if not prepared_exists:
         need += restart + case.grains * 80 + 2 * LOG_BYTES_PER_PART
     return int(DISK_MARGIN * need)
@@ -137,9 +154,11 @@ def check_disk(cases_dir, need):
         where = os.path.dirname(where) or "."
     have = free_bytes(where)
     if need > have:
-        raise CaseError(f"the case needs about {need / 1e6:.3g} MB of disk in {cases_dir}, "
-                        f"which has {have / 1e6:.3g} MB free: free some space or give another "
-                        "CASES_DIR")
+        raise CaseError(
+            f"the case needs about {need / 1e6:.3g} MB of disk in {cases_dir}, "
+            f"which has {have / 1e6:.3g} MB free: free some space or give another "
+            "CASES_DIR"
+        )
 
 
 def estimate(case, opts, sched, warmup, prepared_exists):
@@ -160,12 +179,16 @@ def check_case(case, opts, cases_dir, prepared_exists, force):
     steps, hours = estimate(case, opts, sched, warmup, prepared_exists)
     line = f"estimate: {steps:.3g} steps of {case.grains} grains, about {hours:.2g} core-hours"
     if hours > FORCE_CORE_HOURS and not force:
-        raise CaseError(f"{line}, above {FORCE_CORE_HOURS:g}: run it with FORCE=yes (make case) "
-                        "or --force if that is meant")
+        raise CaseError(
+            f"{line}, above {FORCE_CORE_HOURS:g}: run it with FORCE=yes (make case) "
+            "or --force if that is meant"
+        )
     check_disk(cases_dir, disk_needed(case, opts, sched, prepared_exists))
     ran = sched.production / sched.per_strain
     strain = ""
     if abs(ran - case.strain) > 1e-9 * case.strain:
-        strain = (f"STRAIN={case.strain:g} runs {ran:.4g}: whole profile windows of "
-                  f"{sched.window / sched.per_strain:.4g} strain")
+        strain = (
+            f"STRAIN={case.strain:g} runs {ran:.4g}: whole profile windows of "
+            f"{sched.window / sched.per_strain:.4g} strain"
+        )
     return sched, line, strain

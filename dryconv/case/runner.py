@@ -25,12 +25,17 @@ from dryconv.core import files
 from dryconv.core.errors import CaseError
 from dryconv.core.faultpoints import reach
 from dryconv.core.locking import exclusive
-from dryconv.core.naming import MARKER, PREPARED, case_name, differing_parameters, \
-    mechanics_name, same_parameters
+from dryconv.core.naming import (
+    MARKER,
+    PREPARED,
+    case_name,
+    differing_parameters,
+    mechanics_name,
+    same_parameters,
+)
 from dryconv.core.schema import SCHEMA_VERSION
 from dryconv.inputs.liggghts_input import part_input, write_prepare
-from dryconv.run.liggghts import Progress, command, last_thermo_strain, run_liggghts, \
-    stall_limit
+from dryconv.run.liggghts import Progress, command, last_thermo_strain, run_liggghts, stall_limit
 
 # A part whose file system has less than this free when it ends may have lost writes that
 # LIGGGHTS does not check (fwrite into a full disk): it is not trusted, and runs again.
@@ -40,10 +45,20 @@ LOCKS = ".locks"
 # Parameters that a partial case may change on resume: ranks do not change a restart.
 HARMLESS = ("np",)
 # The make variables of the parameters, for messages (the others are --options).
-MAKE_NAMES = {"inertial_number": "I", "kappa": "KAPPA", "grains": "N", "seed": "SEED",
-              "strain": "STRAIN", "servo_mass": "M", "torques": "TORQUES", "tau": "tau",
-              "np": "NP", "vtk_strain": "VTK_STRAIN", "energy_budget": "ENERGY_BUDGET",
-              "heat_method": "HEAT_METHOD"}
+MAKE_NAMES = {
+    "inertial_number": "I",
+    "kappa": "KAPPA",
+    "grains": "N",
+    "seed": "SEED",
+    "strain": "STRAIN",
+    "servo_mass": "M",
+    "torques": "TORQUES",
+    "tau": "tau",
+    "np": "NP",
+    "vtk_strain": "VTK_STRAIN",
+    "energy_budget": "ENERGY_BUDGET",
+    "heat_method": "HEAT_METHOD",
+}
 
 
 class Interrupted(CaseError):
@@ -52,30 +67,38 @@ class Interrupted(CaseError):
 
 def make_folder(path):
     os.makedirs(path)
-    files.write_text(os.path.join(path, MARKER), "Made by dryconv (dryconv/case/runner.py): "
-                     "it may remove this folder when it is not a finished case.\n")
+    files.write_text(
+        os.path.join(path, MARKER),
+        "Made by dryconv (dryconv/case/runner.py): "
+        "it may remove this folder when it is not a finished case.\n",
+    )
 
 
 def ours(path):
     """Whether `path` is a folder the runner made (its marker, or the record of an older one)."""
-    return os.path.exists(os.path.join(path, MARKER)) or \
-        os.path.exists(os.path.join(path, "params.json"))
+    return os.path.exists(os.path.join(path, MARKER)) or os.path.exists(
+        os.path.join(path, "params.json")
+    )
 
 
 def remove_ours(path):
     if os.path.exists(path):
         if not ours(path):
-            raise CaseError(f"{path} exists and was not made by dryconv; it is kept: move it "
-                            "away or give this case another NAME")
+            raise CaseError(
+                f"{path} exists and was not made by dryconv; it is kept: move it "
+                "away or give this case another NAME"
+            )
         shutil.rmtree(path)
 
 
 def check_disk_after(path, what):
     free = files.free_bytes(path)
     if free < FULL_DISK_BYTES:
-        raise CaseError(f"the disk of {path} is full ({free} bytes free) after {what}: its files "
-                        "may be cut short, so it is not kept as done; free some space and run "
-                        f"the same command (it runs {what} again)")
+        raise CaseError(
+            f"the disk of {path} is full ({free} bytes free) after {what}: its files "
+            "may be cut short, so it is not kept as done; free some space and run "
+            f"the same command (it runs {what} again)"
+        )
 
 
 def predicted_row_s(case, opts, thermo_steps):
@@ -91,25 +114,39 @@ def prepared_state(case, opts, cases_dir, progress, sched):
         info = os.path.join(base, "prepared.json")
         if os.path.exists(info):
             record = files.read_json(info, f"remove {base} to make the warm-up again")
-            files.verify(os.path.join(base, "prepared.restart"), record.get("restart"),
-                         f"remove {base} to make the warm-up again")
+            files.verify(
+                os.path.join(base, "prepared.restart"),
+                record.get("restart"),
+                f"remove {base} to make the warm-up again",
+            )
             return base, record
         work = base + ".partial"
         remove_ours(work)
         make_folder(work)
         warmup, grain_volume = write_prepare(work, case, opts)
         progress.stage("warm-up", 0.0, 0.0, opts.warmup_strain)
-        wall = run_liggghts(work, command(opts.ranks, "in.prepare", "log.prepare"), progress,
-                            "stdout.prepare.txt",
-                            stall_limit(predicted_row_s(case, opts, sched.thermo)))
+        wall = run_liggghts(
+            work,
+            command(opts.ranks, "in.prepare", "log.prepare"),
+            progress,
+            "stdout.prepare.txt",
+            stall_limit(predicted_row_s(case, opts, sched.thermo)),
+        )
         check_disk_after(work, "the warm-up")
         restart = os.path.join(work, "prepared.restart")
         files.verify(restart, None, f"remove {work} to make the warm-up again")
-        record = {"mechanics": case.as_dict(), "np": opts.ranks, "skin": opts.skin,
-                  "grain_volume": grain_volume, "compress_steps": warmup.compress,
-                  "warmup_steps": warmup.warmup, "start_step": warmup.compress + warmup.warmup,
-                  "start_strain": last_thermo_strain(os.path.join(work, "stdout.prepare.txt")),
-                  "wall_s": wall, "restart": files.fingerprint(restart)}
+        record = {
+            "mechanics": case.as_dict(),
+            "np": opts.ranks,
+            "skin": opts.skin,
+            "grain_volume": grain_volume,
+            "compress_steps": warmup.compress,
+            "warmup_steps": warmup.warmup,
+            "start_step": warmup.compress + warmup.warmup,
+            "start_strain": last_thermo_strain(os.path.join(work, "stdout.prepare.txt")),
+            "wall_s": wall,
+            "restart": files.fingerprint(restart),
+        }
         files.write_json(info.replace(base, work), record)
         os.rename(work, base)
         return base, record
@@ -126,8 +163,13 @@ def clean_part(work, k, first_step):
 
 
 def part_files(case, opts, k, last):
-    names = [f"part{k}.restart", f"timeseries.{k}.dat", f"profile.{k}.dat",
-             f"stdout.part{k}.txt", f"log.part{k}"]
+    names = [
+        f"part{k}.restart",
+        f"timeseries.{k}.dat",
+        f"profile.{k}.dat",
+        f"stdout.part{k}.txt",
+        f"log.part{k}",
+    ]
     if case.tau:
         names += [f"fluxes.{k}.dat", f"transients.{k}.dat", f"budget.{k}.dat"]
     else:
@@ -152,10 +194,13 @@ def check_part(work, case, sched, k):
     with open(path) as f:
         rows = sum(1 for line in f if line.strip() and not line.startswith("#"))
     if rows != sched.part_steps(k) // sched.base:
-        raise CaseError(f"{path} holds {rows} rows where {sched.part_steps(k) // sched.base} "
-                        f"were written (a write was lost); the same command runs part {k} again")
-    files.verify(os.path.join(work, f"part{k}.restart"), None,
-                 f"the same command runs part {k} again")
+        raise CaseError(
+            f"{path} holds {rows} rows where {sched.part_steps(k) // sched.base} "
+            f"were written (a write was lost); the same command runs part {k} again"
+        )
+    files.verify(
+        os.path.join(work, f"part{k}.restart"), None, f"the same command runs part {k} again"
+    )
 
 
 def run_production(work, case, opts, sched, record, progress):
@@ -165,39 +210,56 @@ def run_production(work, case, opts, sched, record, progress):
         if os.path.exists(os.path.join(work, f"part{k}.done")):
             continue
         first_step = record["start_step"] + (k - 1) * sched.part
-        again = (f"remove {work}/part{k - 1}.done to run part {k - 1} again"
-                 if k > 1 and os.path.exists(os.path.join(work, f"part{k - 2}.restart"))
-                 else f"remove the folder {work} to run the case again from its warm-up")
+        again = (
+            f"remove {work}/part{k - 1}.done to run part {k - 1} again"
+            if k > 1 and os.path.exists(os.path.join(work, f"part{k - 2}.restart"))
+            else f"remove the folder {work} to run the case again from its warm-up"
+        )
         if not os.path.exists(os.path.join(work, f"part{k - 1}.restart")):
-            raise CaseError(f"the checkpoint part{k - 1}.restart that part {k} starts from is "
-                            f"missing in {work}; parts 1-{k - 1} are kept there. Remove that "
-                            "folder to run the case again from its warm-up"
-                            + (f" (or {again})." if again.startswith("remove " + work) else "."))
-        files.verify(os.path.join(work, f"part{k - 1}.restart"), restart_record(work, k, record),
-                     f"part {k} starts from it; parts 1-{k - 1} are kept: {again}")
+            raise CaseError(
+                f"the checkpoint part{k - 1}.restart that part {k} starts from is "
+                f"missing in {work}; parts 1-{k - 1} are kept there. Remove that "
+                "folder to run the case again from its warm-up"
+                + (f" (or {again})." if again.startswith("remove " + work) else ".")
+            )
+        files.verify(
+            os.path.join(work, f"part{k - 1}.restart"),
+            restart_record(work, k, record),
+            f"part {k} starts from it; parts 1-{k - 1} are kept: {again}",
+        )
         clean_part(work, k, first_step)
-        files.write_text(os.path.join(work, f"in.part{k}"),
-                         part_input(case, opts, sched, k, record["grain_volume"]))
+        files.write_text(
+            os.path.join(work, f"in.part{k}"),
+            part_input(case, opts, sched, k, record["grain_volume"]),
+        )
         done = (k - 1) * sched.part / sched.production * case.strain
-        progress.stage(f"part {k}/{sched.parts}", record["start_strain"] + done, done,
-                       case.strain)
+        progress.stage(f"part {k}/{sched.parts}", record["start_strain"] + done, done, case.strain)
         try:
-            wall += run_liggghts(work, command(opts.ranks, f"in.part{k}", f"log.part{k}"),
-                                 progress, f"stdout.part{k}.txt",
-                                 stall_limit(predicted_row_s(case, opts, sched.thermo)))
+            wall += run_liggghts(
+                work,
+                command(opts.ranks, f"in.part{k}", f"log.part{k}"),
+                progress,
+                f"stdout.part{k}.txt",
+                stall_limit(predicted_row_s(case, opts, sched.thermo)),
+            )
             check_part(work, case, sched, k)
         except CaseError as err:
             kept = f"parts 1-{k - 1} are kept there; " if k > 1 else ""
-            raise CaseError(f"{err}\nPart {k} of {sched.parts} failed; {kept}the same command "
-                            f"resumes from part {k} once the cause is fixed.") from None
+            raise CaseError(
+                f"{err}\nPart {k} of {sched.parts} failed; {kept}the same command "
+                f"resumes from part {k} once the cause is fixed."
+            ) from None
         reach(f"part{k}:ran")
-        made = {name: files.fingerprint(os.path.join(work, name))
-                for name in part_files(case, opts, k, k == sched.parts)}
-        files.write_json(os.path.join(work, f"part{k}.done"),
-                         {"part": k, "np": opts.ranks, "files": made})
+        made = {
+            name: files.fingerprint(os.path.join(work, name))
+            for name in part_files(case, opts, k, k == sched.parts)
+        }
+        files.write_json(
+            os.path.join(work, f"part{k}.done"), {"part": k, "np": opts.ranks, "files": made}
+        )
         reach(f"part{k}:done")
         if k >= 2 and os.path.exists(os.path.join(work, f"part{k - 2}.restart")):
-            os.remove(os.path.join(work, f"part{k - 2}.restart"))   # keep the last two
+            os.remove(os.path.join(work, f"part{k - 2}.restart"))  # keep the last two
     return wall
 
 
@@ -208,24 +270,30 @@ def resumable(work, record):
         return None
     path = os.path.join(work, "params.json")
     if not os.path.exists(path):
-        remove_ours(work)   # made, but killed before its first record: nothing to keep
+        remove_ours(work)  # made, but killed before its first record: nothing to keep
         return None
     old = files.read_json(path, f"remove {work} to run the case again from its warm-up")
     other = {k: v for k, v in differing_parameters(old, record).items() if k not in HARMLESS}
     if other:
-        said = ", ".join(f"{MAKE_NAMES.get(k, k)}={o!r} there, {n!r} now"
-                         for k, (o, n) in other.items())
-        back = " ".join(f"{MAKE_NAMES.get(k, '--' + k.replace('_', '-'))}={o}"
-                        for k, (o, _) in other.items())
-        raise CaseError(f"{work} holds part of this case run with other parameters ({said}): "
-                        f"to resume it, run the same command with {back}; to start over, "
-                        "remove that folder")
+        said = ", ".join(
+            f"{MAKE_NAMES.get(k, k)}={o!r} there, {n!r} now" for k, (o, n) in other.items()
+        )
+        back = " ".join(
+            f"{MAKE_NAMES.get(k, '--' + k.replace('_', '-'))}={o}" for k, (o, _) in other.items()
+        )
+        raise CaseError(
+            f"{work} holds part of this case run with other parameters ({said}): "
+            f"to resume it, run the same command with {back}; to start over, "
+            "remove that folder"
+        )
     return old
 
 
 def first_part_to_run(work, parts):
-    return next((k for k in range(1, parts + 1)
-                 if not os.path.exists(os.path.join(work, f"part{k}.done"))), None)
+    return next(
+        (k for k in range(1, parts + 1) if not os.path.exists(os.path.join(work, f"part{k}.done"))),
+        None,
+    )
 
 
 def run_case(case, opts, cases_dir, name=""):
@@ -233,14 +301,13 @@ def run_case(case, opts, cases_dir, name=""):
     name = name or case_name(case, opts)
     final = os.path.join(cases_dir, name)
     work = final + ".partial"
-    command(opts.ranks, "in.prepare")   # a missing build is reported before any writing
+    command(opts.ranks, "in.prepare")  # a missing build is reported before any writing
     record = dict(case.as_dict(), **opts.as_dict())
     if finished(final, name, record):
         return final
     base = os.path.join(cases_dir, PREPARED, f"{mechanics_name(case, opts)}_np{opts.ranks}")
     prepared_exists = os.path.exists(work) or os.path.exists(os.path.join(base, "prepared.json"))
-    sched, estimate, strain = guards.check_case(case, opts, cases_dir, prepared_exists,
-                                                opts.force)
+    sched, estimate, strain = guards.check_case(case, opts, cases_dir, prepared_exists, opts.force)
     os.makedirs(os.path.join(cases_dir, LOCKS), exist_ok=True)
     with exclusive(os.path.join(cases_dir, LOCKS, name + ".lock"), f"case {name}"):
         if finished(final, name, record):
@@ -249,8 +316,13 @@ def run_case(case, opts, cases_dir, name=""):
             return run_locked(case, opts, cases_dir, name, record, sched, estimate, strain)
         except KeyboardInterrupt:
             k = first_part_to_run(work, sched.parts) if os.path.exists(work) else None
-            where = (f"from part {k}" if k else "the finish" if os.path.exists(work)
-                     else "from its warm-up")
+            where = (
+                f"from part {k}"
+                if k
+                else "the finish"
+                if os.path.exists(work)
+                else "from its warm-up"
+            )
             raise Interrupted(f"interrupted; the same command resumes {where} ({work})") from None
 
 
@@ -261,31 +333,43 @@ def finished(final, name, record):
     if same_parameters(old, record):
         print(f"[{name}] already finished: {final}/summary.json")
         return True
-    other = ", ".join(f"{k} {old!r} there, {new!r} now" for k, (old, new) in
-                      differing_parameters(old, record).items())
-    raise CaseError(f"{final} holds a finished case with other parameters ({other}); "
-                    "it is kept. Move it away, or give this run another SEED or NAME.")
+    other = ", ".join(
+        f"{k} {old!r} there, {new!r} now"
+        for k, (old, new) in differing_parameters(old, record).items()
+    )
+    raise CaseError(
+        f"{final} holds a finished case with other parameters ({other}); "
+        "it is kept. Move it away, or give this run another SEED or NAME."
+    )
 
 
 def results_line(summary):
     """The case's results in one line: the mechanics, and per tau (or their ranges, for more
     than three) the best estimates of q_cond, q_conv (Eq. (3) on the transients) and Nu."""
-    text = (f"mu = {summary['mu']:.4f} +/- {summary['mu_err']:.4f}, nu = {summary['nu']:.4f} "
-            f"+/- {summary['nu_err']:.4f}, profile R^2 = {summary['profile_r2']:.4f}")
+    text = (
+        f"mu = {summary['mu']:.4f} +/- {summary['mu_err']:.4f}, nu = {summary['nu']:.4f} "
+        f"+/- {summary['nu_err']:.4f}, profile R^2 = {summary['profile_r2']:.4f}"
+    )
     heat = summary.get("heat") or []
     if not heat:
         return text
-    keys = (("q_cond", "q_cond_transients"), ("q_conv", "q_conv_eq3_transients"),
-            ("Nu", "Nu_transients"))
+    keys = (
+        ("q_cond", "q_cond_transients"),
+        ("q_conv", "q_conv_eq3_transients"),
+        ("Nu", "Nu_transients"),
+    )
     if len(heat) <= 3:
-        parts = [f"tau = {h['tau']:g}: " + ", ".join(f"{label} {h[key]:.3g}" for label, key in keys)
-                 for h in heat]
+        parts = [
+            f"tau = {h['tau']:g}: " + ", ".join(f"{label} {h[key]:.3g}" for label, key in keys)
+            for h in heat
+        ]
         text += "; " + "; ".join(parts)
     else:
-        ranges = [f"{label} {min(h[key] for h in heat):.3g} ... {max(h[key] for h in heat):.3g}"
-                  for label, key in keys]
-        text += (f"; over tau = {heat[0]['tau']:g} ... {heat[-1]['tau']:g}: "
-                 + ", ".join(ranges))
+        ranges = [
+            f"{label} {min(h[key] for h in heat):.3g} ... {max(h[key] for h in heat):.3g}"
+            for label, key in keys
+        ]
+        text += f"; over tau = {heat[0]['tau']:g} ... {heat[-1]['tau']:g}: " + ", ".join(ranges)
     if summary.get("diffusion"):
         d = summary["diffusion"]
         text += f"; D_yy = {d['D_yy']:.3g} +/- {d['D_yy_err']:.2g} d^2 gammadot"
@@ -298,43 +382,62 @@ def run_locked(case, opts, cases_dir, name, record, sched, estimate, strain):
     progress = Progress(name)
     started = time.time()
     old = resumable(work, record)
-    remove_ours(final)   # a leftover without summary.json; a user's folder is refused
+    remove_ours(final)  # a leftover without summary.json; a user's folder is refused
     print(f"[{name}] {estimate}" + (f"; {strain}" if strain else ""), flush=True)
     if old is None:
         prepared, start = prepared_state(case, opts, cases_dir, progress, sched)
         make_folder(work)
         os.makedirs(os.path.join(work, "post"))
-        shutil.copyfile(os.path.join(prepared, "prepared.restart"),
-                        os.path.join(work, "part0.restart"))
-        for copied in ("in.prepare", "timeseries.prepare.dat", "stdout.prepare.txt",
-                       "log.prepare"):
+        shutil.copyfile(
+            os.path.join(prepared, "prepared.restart"), os.path.join(work, "part0.restart")
+        )
+        for copied in ("in.prepare", "timeseries.prepare.dat", "stdout.prepare.txt", "log.prepare"):
             shutil.copyfile(os.path.join(prepared, copied), os.path.join(work, copied))
-        record.update(prepared=os.path.relpath(prepared, cases_dir),
-                      start_step=start["start_step"], start_strain=start["start_strain"],
-                      grain_volume=start["grain_volume"], part0_restart=start.get("restart"))
+        record.update(
+            prepared=os.path.relpath(prepared, cases_dir),
+            start_step=start["start_step"],
+            start_strain=start["start_strain"],
+            grain_volume=start["grain_volume"],
+            part0_restart=start.get("restart"),
+        )
     else:
         for key in ("prepared", "start_step", "start_strain", "part0_restart"):
             record[key] = old.get(key)
-        record["grain_volume"] = old.get("grain_volume") or files.read_json(
-            os.path.join(cases_dir, old["prepared"], "prepared.json"),
-            "remove it and the case's .partial folder")["grain_volume"]
-    record.update(parts=sched.parts, production_steps=sched.production,
-                  strain_run=sched.production / sched.per_strain, schema_version=SCHEMA_VERSION)
+        record["grain_volume"] = (
+            old.get("grain_volume")
+            or files.read_json(
+                os.path.join(cases_dir, old["prepared"], "prepared.json"),
+                "remove it and the case's .partial folder",
+            )["grain_volume"]
+        )
+    record.update(
+        parts=sched.parts,
+        production_steps=sched.production,
+        strain_run=sched.production / sched.per_strain,
+        schema_version=SCHEMA_VERSION,
+    )
     files.write_json(os.path.join(work, "params.json"), record)
-    done = sum(os.path.exists(os.path.join(work, f"part{k}.done"))
-               for k in range(1, sched.parts + 1))
-    print(f"[{name}] {case.grains} grains, I = {case.inertial_number:g}, "
-          f"kappa = {case.kappa:g}, strain {case.strain:g} after {opts.warmup_strain:g} of "
-          f"warm-up ({sched.production} steps of {case.timestep:.4g} t_i in {sched.parts} "
-          f"part(s){f', {done} done' if done else ''}) on {opts.ranks} rank(s) in {work}",
-          flush=True)
+    done = sum(
+        os.path.exists(os.path.join(work, f"part{k}.done")) for k in range(1, sched.parts + 1)
+    )
+    print(
+        f"[{name}] {case.grains} grains, I = {case.inertial_number:g}, "
+        f"kappa = {case.kappa:g}, strain {case.strain:g} after {opts.warmup_strain:g} of "
+        f"warm-up ({sched.production} steps of {case.timestep:.4g} t_i in {sched.parts} "
+        f"part(s){f', {done} done' if done else ''}) on {opts.ranks} rank(s) in {work}",
+        flush=True,
+    )
     wall = 0.0
     if not os.path.exists(os.path.join(work, "summary.json")):
         wall = run_production(work, case, opts, sched, record, progress)
     summary = finish_case(work, final, case, opts, record, sched.parts, wall, started)
-    print(f"[{name}] done: {results_line(summary)}; wall time of this command "
-          f"{time.time() - started:.0f} s -> {final}/summary.json")
+    print(
+        f"[{name}] done: {results_line(summary)}; wall time of this command "
+        f"{time.time() - started:.0f} s -> {final}/summary.json"
+    )
     if not summary["steady"]:
-        print(f"[{name}] warning: less than 1 strain of steady state was found; "
-              "run a larger STRAIN for trustworthy averages.")
+        print(
+            f"[{name}] warning: less than 1 strain of steady state was found; "
+            "run a larger STRAIN for trustworthy averages."
+        )
     return final

@@ -92,11 +92,14 @@ def verify(path, recorded, remedy):
         return
     size = os.path.getsize(path)
     if size != recorded["size"]:
-        raise CaseError(f"{path} is damaged: {size} bytes where {recorded['size']} were written;"
-                        f" {remedy}")
+        raise CaseError(
+            f"{path} is damaged: {size} bytes where {recorded['size']} were written;" f" {remedy}"
+        )
     if sha256(path) != recorded["sha256"]:
-        raise CaseError(f"{path} is damaged: its sha256 differs from the one recorded when it "
-                        f"was written; {remedy}")
+        raise CaseError(
+            f"{path} is damaged: its sha256 differs from the one recorded when it "
+            f"was written; {remedy}"
+        )
 
 
 def free_bytes(path):

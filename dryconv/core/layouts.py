@@ -17,11 +17,12 @@ def styles():
     binary = driver()
     if binary not in _STYLES:
         try:
-            out = subprocess.run([binary, "-layouts"], capture_output=True, text=True,
-                                 timeout=60)
+            out = subprocess.run([binary, "-layouts"], capture_output=True, text=True, timeout=60)
         except OSError:
-            raise CaseError(f"the driver {binary} is not built: run `make build` (or `make "
-                            "case`, which builds it)") from None
+            raise CaseError(
+                f"the driver {binary} is not built: run `make build` (or `make "
+                "case`, which builds it)"
+            ) from None
         if out.returncode != 0:
             raise CaseError(f"{binary} -layouts failed: {out.stderr.strip()[:200]}")
         _STYLES[binary] = json.loads(out.stdout)["styles"]
@@ -85,5 +86,6 @@ def diffusion_table_names():
 def budget_table_names(taus):
     """budget.dat: part, step, the total heat of each field, the heat per unit capacity that
     advection added in this part."""
-    return (["part", "step"] + [per_tau_name("heat", tau) for tau in taus]
-            + ["advected_per_capacity"])
+    return (
+        ["part", "step"] + [per_tau_name("heat", tau) for tau in taus] + ["advected_per_capacity"]
+    )

@@ -25,7 +25,7 @@ class Busy(CaseError):
 
 
 def holder(path):
-    """"PID p on host h since t" from a lock file's text, or "another command"."""
+    """ "PID p on host h since t" from a lock file's text, or "another command"."""
     try:
         with open(path) as f:
             pid, host, since = f.read().split()[:3]
@@ -47,11 +47,15 @@ def exclusive(path, what, wait=False, waiting=None):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as err:
             if err.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
-                raise CaseError(f"cannot lock {path} ({err.strerror}): this file system does "
-                                "not support flock; see docs/reliability-notes.md") from None
+                raise CaseError(
+                    f"cannot lock {path} ({err.strerror}): this file system does "
+                    "not support flock; see docs/reliability-notes.md"
+                ) from None
             if not wait:
-                raise Busy(f"{what} is being run by {holder(path)} (lock {path}); wait for it "
-                           "or stop it, then run the same command again") from None
+                raise Busy(
+                    f"{what} is being run by {holder(path)} (lock {path}); wait for it "
+                    "or stop it, then run the same command again"
+                ) from None
             if waiting:
                 print(waiting.format(holder=holder(path)), flush=True)
             fcntl.flock(fd, fcntl.LOCK_EX)
@@ -60,4 +64,4 @@ def exclusive(path, what, wait=False, waiting=None):
         os.pwrite(fd, f"{os.getpid()} {socket.gethostname()} {stamp}\n".encode(), 0)
         yield
     finally:
-        os.close(fd)   # releases the lock
+        os.close(fd)  # releases the lock

@@ -7,7 +7,7 @@ from dryconv.core import params as P
 from dryconv.core.options import HEAT_METHOD, Options
 from dryconv.core.schema import older_defaults
 
-PREPARED = "prepared"   # the shared warm-ups' folder under a cases folder
+PREPARED = "prepared"  # the shared warm-ups' folder under a cases folder
 # More thermal numbers than this are named by their range and count (tau0.01-1e5x15): a name
 # stays readable; two lists of the same range and count are told apart by params.json.
 NAMED_TAUS = 3
@@ -38,8 +38,10 @@ def check_name(name):
     if "/" in name or "\\" in name or name in (".", "..") or name.startswith(".."):
         return f"NAME={name!r} must be a single folder name (no '/', no '..')"
     if name in RESERVED or any(name.endswith(s) for s in SUFFIXES):
-        return (f"NAME={name!r} must not be one of the runner's own names "
-                f"({', '.join(RESERVED)}, or end in {', '.join(SUFFIXES)})")
+        return (
+            f"NAME={name!r} must not be one of the runner's own names "
+            f"({', '.join(RESERVED)}, or end in {', '.join(SUFFIXES)})"
+        )
     if name.startswith("-") or name.startswith(".") or any(ord(c) < 32 for c in name):
         return f"NAME={name!r} must not start with '-' or '.' nor hold control characters"
     return None
@@ -63,9 +65,11 @@ def mechanics_name(case, opts):
     if case.rolling_friction != P.FRICTION:
         extra += f"_mur{case.rolling_friction:g}"
     if opts.energy_budget:
-        extra += "_budget"   # fix energy/budget adds contact-history slots from the warm-up on
-    return (f"I{case.inertial_number:g}_kappa{case.kappa:g}_N{case.grains}"
-            f"_M{case.servo_mass:g}_{case.torques}{extra}_seed{case.seed}")
+        extra += "_budget"  # fix energy/budget adds contact-history slots from the warm-up on
+    return (
+        f"I{case.inertial_number:g}_kappa{case.kappa:g}_N{case.grains}"
+        f"_M{case.servo_mass:g}_{case.torques}{extra}_seed{case.seed}"
+    )
 
 
 def case_name(case, opts=None):
@@ -89,8 +93,11 @@ def differing_parameters(a, b):
     CaseParameters and of Options (not the derived values). A key that a record lacks counts as
     what the cases of its schema ran (dryconv/core/schema.py), else as today's default, so that
     a new option does not make every finished case "other"."""
-    defaults = {f.name: f.default for f in dataclasses.fields(P.CaseParameters)
-                if f.default is not dataclasses.MISSING}
+    defaults = {
+        f.name: f.default
+        for f in dataclasses.fields(P.CaseParameters)
+        if f.default is not dataclasses.MISSING
+    }
     defaults.update(Options().as_dict())
     keys = defaults.keys() | {f.name for f in dataclasses.fields(P.CaseParameters)}
 

@@ -9,10 +9,10 @@ from dryconv.core import params as P
 # the series interval, and a part of the run a multiple of the profile window, so that no
 # average straddles two parts.
 SERIES_STRAIN = 0.01
-PROFILE_SAMPLES = 10    # one mean v_x(y) profile per 10 series intervals (0.1 strain)
+PROFILE_SAMPLES = 10  # one mean v_x(y) profile per 10 series intervals (0.1 strain)
 PROFILE_BIN = 0.05
-THERMO_SERIES = 5       # a thermo line every 5 series intervals
-FLUX_STRAIN = 0.1       # the paper: a snapshot every 0.1 strain, for the averages
+THERMO_SERIES = 5  # a thermo line every 5 series intervals
+FLUX_STRAIN = 0.1  # the paper: a snapshot every 0.1 strain, for the averages
 # Transients (Fig. 3): the spikes of STD(v~) last a few tenths of strain, so a row every 0.01
 # strain resolves each by tens of points.
 TRANSIENT_STRAIN = 0.01
@@ -29,13 +29,22 @@ COMPRESS_SETTLE_TIME = 20.0
 class Options:
     """What a case runs besides its physics: ranks, output and checkpoint intervals."""
 
-    def __init__(self, ranks=1, vtk_strain=1.0, heat_every=P.HEAT_EVERY,
-                 checkpoint_strain=CHECKPOINT_STRAIN, transient_strain=TRANSIENT_STRAIN,
-                 flux_strain=FLUX_STRAIN, skin=P.SKIN,
-                 warmup_strain=P.WARMUP_STRAIN, energy_budget=False, heat_method=HEAT_METHOD,
-                 force=False):
+    def __init__(
+        self,
+        ranks=1,
+        vtk_strain=1.0,
+        heat_every=P.HEAT_EVERY,
+        checkpoint_strain=CHECKPOINT_STRAIN,
+        transient_strain=TRANSIENT_STRAIN,
+        flux_strain=FLUX_STRAIN,
+        skin=P.SKIN,
+        warmup_strain=P.WARMUP_STRAIN,
+        energy_budget=False,
+        heat_method=HEAT_METHOD,
+        force=False,
+    ):
         self.ranks, self.vtk_strain, self.heat_every = ranks, vtk_strain, heat_every
-        self.force = force   # run a case estimated above a few core-hours (not a parameter)
+        self.force = force  # run a case estimated above a few core-hours (not a parameter)
         self.heat_method = heat_method
         self.warmup_strain = warmup_strain
         self.energy_budget = energy_budget
@@ -43,11 +52,18 @@ class Options:
         self.flux_strain, self.skin = flux_strain, skin
 
     def as_dict(self):
-        return {"np": self.ranks, "vtk_strain": self.vtk_strain, "heat_every": self.heat_every,
-                "checkpoint_strain": self.checkpoint_strain,
-                "transient_strain": self.transient_strain, "flux_strain": self.flux_strain,
-                "skin": self.skin, "warmup_strain": self.warmup_strain,
-                "energy_budget": self.energy_budget, "heat_method": self.heat_method}
+        return {
+            "np": self.ranks,
+            "vtk_strain": self.vtk_strain,
+            "heat_every": self.heat_every,
+            "checkpoint_strain": self.checkpoint_strain,
+            "transient_strain": self.transient_strain,
+            "flux_strain": self.flux_strain,
+            "skin": self.skin,
+            "warmup_strain": self.warmup_strain,
+            "energy_budget": self.energy_budget,
+            "heat_method": self.heat_method,
+        }
 
 
 class Schedule:
@@ -59,7 +75,7 @@ class Schedule:
         self.per_strain = 1.0 / (case.shear_rate * case.timestep)
         self.base = P.SERVO_EVERY * max(1, round(SERIES_STRAIN * self.per_strain / P.SERVO_EVERY))
         self.base_strain = self.base / self.per_strain
-        self.window = self.base * PROFILE_SAMPLES           # profiles; parts are multiples
+        self.window = self.base * PROFILE_SAMPLES  # profiles; parts are multiples
         self.thermo = self.base * THERMO_SERIES
         self.flux = self.every(opts.flux_strain)
         self.transient = self.every(opts.transient_strain)

@@ -129,36 +129,55 @@ class CaseParameters:
     polydispersity: float = POLYDISPERSITY
     torques: str = "rolling_twisting"
     tau: list = field(default_factory=list)
-    aspect: float = ASPECT                     # H / Lx of the dense cell (Lx = Lz)
-    restitution: float = RESTITUTION           # normal restitution of the contacts
-    rolling_friction: float = FRICTION         # mu_r of the rolling torque's cap mu_r a F_n
+    aspect: float = ASPECT  # H / Lx of the dense cell (Lx = Lz)
+    restitution: float = RESTITUTION  # normal restitution of the contacts
+    rolling_friction: float = FRICTION  # mu_r of the rolling torque's cap mu_r a F_n
 
     def __post_init__(self):
-        for name in ("inertial_number", "kappa", "strain", "servo_mass", "steps_per_contact",
-                     "polydispersity", "aspect", "restitution", "rolling_friction"):
+        for name in (
+            "inertial_number",
+            "kappa",
+            "strain",
+            "servo_mass",
+            "steps_per_contact",
+            "polydispersity",
+            "aspect",
+            "restitution",
+            "rolling_friction",
+        ):
             _check_number(name, getattr(self, name))
         if not 0.0 < self.inertial_number <= MAX_INERTIAL_NUMBER:
-            raise ParameterError(f"I must be in (0, {MAX_INERTIAL_NUMBER:g}] (the paper: 3e-3 ... "
-                                 f"1e-1; the servo cannot hold the cell above), "
-                                 f"got {self.inertial_number:g}")
+            raise ParameterError(
+                f"I must be in (0, {MAX_INERTIAL_NUMBER:g}] (the paper: 3e-3 ... "
+                f"1e-1; the servo cannot hold the cell above), "
+                f"got {self.inertial_number:g}"
+            )
         if not 0.0 < self.kappa <= MAX_KAPPA:
-            raise ParameterError(f"KAPPA must be in (0, {MAX_KAPPA:g}] (the paper: 1e-3; softer "
-                                 f"grains overlap by half a diameter), got {self.kappa:g}")
+            raise ParameterError(
+                f"KAPPA must be in (0, {MAX_KAPPA:g}] (the paper: 1e-3; softer "
+                f"grains overlap by half a diameter), got {self.kappa:g}"
+            )
         if self.kappa > MAX_KAPPA_FAST and self.inertial_number > MAX_INERTIAL_NUMBER_SOFT:
-            raise ParameterError(f"I must be <= {MAX_INERTIAL_NUMBER_SOFT:g} when KAPPA > "
-                                 f"{MAX_KAPPA_FAST:g} (the grains overlap by half a diameter), "
-                                 f"got I = {self.inertial_number:g} at KAPPA = {self.kappa:g}")
+            raise ParameterError(
+                f"I must be <= {MAX_INERTIAL_NUMBER_SOFT:g} when KAPPA > "
+                f"{MAX_KAPPA_FAST:g} (the grains overlap by half a diameter), "
+                f"got I = {self.inertial_number:g} at KAPPA = {self.kappa:g}"
+            )
         if not isinstance(self.grains, int) or self.grains < MIN_GRAINS:
-            raise ParameterError(f"N must be an integer >= {MIN_GRAINS} (the cell must be several "
-                                 f"grains wide), got {self.grains!r}")
+            raise ParameterError(
+                f"N must be an integer >= {MIN_GRAINS} (the cell must be several "
+                f"grains wide), got {self.grains!r}"
+            )
         if not isinstance(self.seed, int) or self.seed < 1:
             raise ParameterError(f"SEED must be a positive integer, got {self.seed!r}")
         if not self.strain > 0.0:
             raise ParameterError(f"STRAIN must be > 0, got {self.strain:g}")
         if not MIN_SERVO_MASS <= self.servo_mass <= MAX_SERVO_MASS:
-            raise ParameterError(f"M (servo mass) must be in [{MIN_SERVO_MASS:g}, "
-                                 f"{MAX_SERVO_MASS:g}] m/d^2 (outside, the servo rings or "
-                                 f"diverges), got {self.servo_mass:g}")
+            raise ParameterError(
+                f"M (servo mass) must be in [{MIN_SERVO_MASS:g}, "
+                f"{MAX_SERVO_MASS:g}] m/d^2 (outside, the servo rings or "
+                f"diverges), got {self.servo_mass:g}"
+            )
         if not self.steps_per_contact >= 10.0:
             raise ParameterError(f"steps_per_contact must be >= 10, got {self.steps_per_contact:g}")
         if not 0.0 <= self.polydispersity < 0.5:
@@ -170,8 +189,9 @@ class CaseParameters:
         if not self.rolling_friction >= 0.0:
             raise ParameterError(f"ROLLING_FRICTION must be >= 0, got {self.rolling_friction:g}")
         if self.torques not in TORQUES:
-            raise ParameterError(f"TORQUES must be one of {', '.join(TORQUES)}, "
-                                 f"got {self.torques!r}")
+            raise ParameterError(
+                f"TORQUES must be one of {', '.join(TORQUES)}, " f"got {self.torques!r}"
+            )
         for t in self.tau:
             _check_number("tau", t)
             if not t > 0.0:
@@ -203,7 +223,7 @@ class CaseParameters:
         """Lx = Lz of a cell whose dense height is `aspect` Lx at the guessed solid fraction
         (aspect 1: a cube)."""
         if self.aspect == 1.0:
-            return (self.grain_volume / NU_GUESS) ** (1.0 / 3.0)   # the cube, bit for bit
+            return (self.grain_volume / NU_GUESS) ** (1.0 / 3.0)  # the cube, bit for bit
         return (self.grain_volume / (NU_GUESS * self.aspect)) ** (1.0 / 3.0)
 
     @property
@@ -212,7 +232,14 @@ class CaseParameters:
 
     def as_dict(self):
         out = asdict(self)
-        for name in ("paper_modulus", "youngs_modulus", "shear_rate", "timestep", "grain_volume",
-                     "cell_width", "shear_steps"):
+        for name in (
+            "paper_modulus",
+            "youngs_modulus",
+            "shear_rate",
+            "timestep",
+            "grain_volume",
+            "cell_width",
+            "shear_steps",
+        ):
             out[name] = getattr(self, name)
         return out

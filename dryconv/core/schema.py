@@ -39,22 +39,40 @@ UNITS = {
 # The unit of every column of the tables a case writes, by name; per-tau columns (NAME_tauT)
 # take the unit of NAME.
 COLUMN_UNITS = {
-    "step": "time steps", "part": "part of the run (1, 2, ...)",
+    "step": "time steps",
+    "part": "part of the run (1, 2, ...)",
     "strain": "shear strain since the start of shear",
-    "height": "d", "nu": "solid fraction (1)", "sigma_yy": "sigma_target",
-    "sigma_xy": "sigma_target", "mu": "1 (sigma_xy / sigma_yy)", "z": "contacts per grain",
+    "height": "d",
+    "nu": "solid fraction (1)",
+    "sigma_yy": "sigma_target",
+    "sigma_xy": "sigma_target",
+    "mu": "1 (sigma_xy / sigma_yy)",
+    "z": "contacts per grain",
     "ke_fluct": "m d^2 / t_i^2 (sum over grains)",
-    "q_cond": "q_s = k_s gradT", "q_conv": "q_s (Eq. 1)", "q_conv_eq3": "q_s (Eq. 3)",
-    "std_theta": "gradT d", "std_vy": "d / t_i", "heat": "m c gradT d (sum over grains)",
-    "advected_per_capacity": "m gradT d (sum over grains)", "max_stages": "stages",
-    "dy_mean": "d", "dy2_mean": "d^2", "dy_variance": "d^2", "dy2_mean_number": "d^2",
-    "dy_vy_covariance": "d^2 / t_i", "q_eq3_per_tau": "q_s tau (Eq. 3 without conduction)",
-    "bin": "bin index", "y": "d", "count": "grains in the bin", "vx": "d / t_i",
+    "q_cond": "q_s = k_s gradT",
+    "q_conv": "q_s (Eq. 1)",
+    "q_conv_eq3": "q_s (Eq. 3)",
+    "std_theta": "gradT d",
+    "std_vy": "d / t_i",
+    "heat": "m c gradT d (sum over grains)",
+    "advected_per_capacity": "m gradT d (sum over grains)",
+    "max_stages": "stages",
+    "dy_mean": "d",
+    "dy2_mean": "d^2",
+    "dy_variance": "d^2",
+    "dy2_mean_number": "d^2",
+    "dy_vy_covariance": "d^2 / t_i",
+    "q_eq3_per_tau": "q_s tau (Eq. 3 without conduction)",
+    "bin": "bin index",
+    "y": "d",
+    "count": "grains in the bin",
+    "vx": "d / t_i",
 }
 # energy_budget.<part>.dat (fixes/fix_energy_budget.h): energies (m d^2 / t_i^2, totals over
 # the cell, cumulative from the part's setup unless "now") but for these
-COLUMN_UNITS.update(force_err="1 (relative)", spring_err="1 (relative)",
-                    torques="flag (1, 0 or -1)")
+COLUMN_UNITS.update(
+    force_err="1 (relative)", spring_err="1 (relative)", torques="flag (1, 0 or -1)"
+)
 ENERGY_UNIT = "m d^2 / t_i^2"
 PER_TAU = re.compile(r"^(.+)_tau[0-9][0-9pem]*$")
 
@@ -73,7 +91,7 @@ def table_units_lines(names, what=""):
     lines = [f"# {what}"] if what else []
     cells = [f"{name} [{column_unit(name)}]" for name in names]
     for k in range(0, len(cells), 4):
-        lines.append(("# units: " if k == 0 else "#        ") + ", ".join(cells[k:k + 4]))
+        lines.append(("# units: " if k == 0 else "#        ") + ", ".join(cells[k : k + 4]))
     return lines
 
 

@@ -42,7 +42,7 @@ MARKERS = {3e-3: "D", 1e-2: "^", 3e-2: "o", 1e-1: "s"}
 SNAPSHOTS = ("q_cond", "q_conv", "q_conv_eq3")
 TRANSIENTS = ("q_cond_transients", "q_conv_eq3_transients", "q_conv_transients")
 FLUXES = SNAPSHOTS + TRANSIENTS
-EQ1 = "q_conv"   # Eq. (1) on the snapshots: the paper's protocol
+EQ1 = "q_conv"  # Eq. (1) on the snapshots: the paper's protocol
 
 
 def best_keys(entry):
@@ -75,7 +75,8 @@ def merge_replicas(replicas):
     for key in FLUXES:
         if all(key in h for h in replicas):
             merged[key], merged[key + "_err"], _ = replica_mean(
-                [h[key] for h in replicas], [h[key + "_err"] for h in replicas])
+                [h[key] for h in replicas], [h[key + "_err"] for h in replicas]
+            )
     return merged
 
 
@@ -83,7 +84,9 @@ def best_of(entries):
     """Arrays of the best estimate over entries: (q_cond, q_cond_err, q_conv, q_conv_err,
     whether all came from the transients)."""
     keys = [best_keys(h) for h in entries]
-    get = lambda n, suffix="": np.array([h[k[n] + suffix] for h, k in zip(entries, keys)])  # noqa: E731
+    get = lambda n, suffix="": np.array(
+        [h[k[n] + suffix] for h, k in zip(entries, keys)]
+    )  # noqa: E731
     transients = all(k[1].endswith("_transients") for k in keys)
     return get(0), get(0, "_err"), get(1), get(1, "_err"), transients
 
@@ -97,31 +100,57 @@ def plot(by_i, path):
         tau = np.array([h["tau"] for h in entries])
         taus_all += list(tau)
         cond, cond_err, conv, conv_err, transients = best_of(entries)
-        top.errorbar(tau, cond, yerr=cond_err, ls="none", marker=marker, mfc="white",
-                     color=color, capsize=2)
+        top.errorbar(
+            tau, cond, yerr=cond_err, ls="none", marker=marker, mfc="white", color=color, capsize=2
+        )
         seeds = max(h["replicas"] for h in entries)
-        label = (f"I = {i:g}, N = {grains}" + (f", {seeds} seeds" if seeds > 1 else "")
-                 + ("" if transients else " (no transients: snapshots' Eq. 3)"))
-        top.errorbar(tau, conv, yerr=conv_err, ls="none", marker=marker, color=color,
-                     capsize=2, label=label)
+        label = (
+            f"I = {i:g}, N = {grains}"
+            + (f", {seeds} seeds" if seeds > 1 else "")
+            + ("" if transients else " (no transients: snapshots' Eq. 3)")
+        )
+        top.errorbar(
+            tau, conv, yerr=conv_err, ls="none", marker=marker, color=color, capsize=2, label=label
+        )
         eq1 = np.array([h[EQ1] for h in entries])
         positive = eq1 > 0
-        top.errorbar(tau[positive], eq1[positive],
-                     yerr=np.array([h[EQ1 + "_err"] for h in entries])[positive], ls="--",
-                     lw=0.7, marker="x", ms=4, color=color, alpha=0.6, capsize=1.5)
+        top.errorbar(
+            tau[positive],
+            eq1[positive],
+            yerr=np.array([h[EQ1 + "_err"] for h in entries])[positive],
+            ls="--",
+            lw=0.7,
+            marker="x",
+            ms=4,
+            color=color,
+            alpha=0.6,
+            capsize=1.5,
+        )
         total = conv + cond
         ratio_err = np.hypot(conv_err * cond, cond_err * conv) / total**2
-        bottom.errorbar(tau, conv / total, yerr=ratio_err, marker=marker, color=color,
-                        capsize=2, label=f"I = {i:g}")
+        bottom.errorbar(
+            tau,
+            conv / total,
+            yerr=ratio_err,
+            marker=marker,
+            color=color,
+            capsize=2,
+            label=f"I = {i:g}",
+        )
     grid = np.logspace(np.log10(min(taus_all)), np.log10(max(taus_all)), 20)
     top.plot(grid, 0.1 * np.ones_like(grid), "k--", lw=0.8, label="paper: q_cond = 0.1 q_s")
     top.plot(grid, 1e-2 * grid, "k:", lw=0.8, label="paper: q_conv = 1e-2 q_s tau")
     # what the symbols are, in grey, after the colours
     top.plot([], [], "o", color="0.4", label="filled: q_conv, Eq. (3), transients (0.01 strain)")
-    top.plot([], [], "o", color="0.4", mfc="white",
-             label="open: q_cond, transients (0.01 strain)")
-    top.plot([], [], "x--", color="0.4", lw=0.7,
-             label="x, dashed: q_conv, Eq. (1), snapshots (0.1 strain; paper's protocol)")
+    top.plot([], [], "o", color="0.4", mfc="white", label="open: q_cond, transients (0.01 strain)")
+    top.plot(
+        [],
+        [],
+        "x--",
+        color="0.4",
+        lw=0.7,
+        label="x, dashed: q_conv, Eq. (1), snapshots (0.1 strain; paper's protocol)",
+    )
     top.set_xscale("log")
     top.set_yscale("log")
     top.set_ylabel("flux / q_s")
@@ -146,15 +175,18 @@ def crossing(tau, y, level):
     return None
 
 
-LARGE_TAU = 100.0   # where q_conv is linear in tau (the paper's "q_conv = 1e-2 q_s tau")
+LARGE_TAU = 100.0  # where q_conv is linear in tau (the paper's "q_conv = 1e-2 q_s tau")
 
 
 def trends(by_i):
     """Markdown table of the paper's statements, one row per (I, N), from the best estimates
     (Eq. (3) on the transients where the cases have them)."""
-    rows = ["| I | seeds | q_cond / q_s | q_conv / (q_s tau), tau >= 100 | Nu / tau, tau >= 100 | "
-            "q_conv = q_cond at tau = | q_conv > q_s above tau = | Eq. (1) snapshots = best "
-            "within 2 errors |", "|---|---|---|---|---|---|---|---|"]
+    rows = [
+        "| I | seeds | q_cond / q_s | q_conv / (q_s tau), tau >= 100 | Nu / tau, tau >= 100 | "
+        "q_conv = q_cond at tau = | q_conv > q_s above tau = | Eq. (1) snapshots = best "
+        "within 2 errors |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for (i, grains), entries in sorted(by_i.items()):
         tau = np.array([h["tau"] for h in entries])
         cond, _, conv, conv_err, _ = best_of(entries)
@@ -168,34 +200,46 @@ def trends(by_i):
         over = crossing(tau, conv / cond, 1.0)
         above = crossing(tau, conv, 1.0)
         fmt = lambda v: "-" if v is None else f"{v:.0f}"  # noqa: E731
-        rows.append(f"| {i:g} | {max(h['replicas'] for h in entries)} | "
-                    f"{cond.min():.3f}-{cond.max():.3f} | "
-                    f"{slope.mean():.2e} +/- {slope_err.mean():.1e} | {nu.mean():.3f} | "
-                    f"{fmt(over)} | {fmt(above)} | {agree.sum()} of {len(tau)} |")
+        rows.append(
+            f"| {i:g} | {max(h['replicas'] for h in entries)} | "
+            f"{cond.min():.3f}-{cond.max():.3f} | "
+            f"{slope.mean():.2e} +/- {slope_err.mean():.1e} | {nu.mean():.3f} | "
+            f"{fmt(over)} | {fmt(above)} | {agree.sum()} of {len(tau)} |"
+        )
     return "\n".join(rows) + "\n"
 
 
 def main(argv):
-    dirs = figure_arguments(argv, "fig2",
-                            lambda out: [os.path.join(out, "fig2.png"),
-                                         os.path.join(out, "fig2_trends.md")],
-                            os.path.abspath(__file__))
+    dirs = figure_arguments(
+        argv,
+        "fig2",
+        lambda out: [os.path.join(out, "fig2.png"), os.path.join(out, "fig2_trends.md")],
+        os.path.abspath(__file__),
+    )
     if dirs is None:
         return 0
     cases_dir, out_dir = dirs
     path = os.path.join(out_dir, "fig2.png")
     by_i = load(cases_dir)
     if not by_i:
-        print(f"fig2_fluxes: no finished case with thermal numbers under {cases_dir}; run "
-              "`make case tau=...` first", file=sys.stderr)
+        print(
+            f"fig2_fluxes: no finished case with thermal numbers under {cases_dir}; run "
+            "`make case tau=...` first",
+            file=sys.stderr,
+        )
         return 1
     os.makedirs(out_dir, exist_ok=True)
     plot(by_i, path)
     with open(os.path.join(out_dir, "fig2_trends.md"), "w") as f:
-        f.write("Measured from the cases of Fig. 2 (dryconv/figures/fig2_fluxes.py trends(); "
-                "several seeds merged by stats.replica_mean), from the best estimates: Eq. (3) "
-                "and q_cond on the transients (the snapshots' Eq. (3) for cases without). "
-                "q_conv / (q_s tau): the mean over tau >= 100 with the mean error.\n\n" + trends(by_i))
-    print(f"fig2_fluxes: wrote {path} and fig2_trends.md ({sum(len(v) for v in by_i.values())} points, "
-          f"I = {', '.join(f'{i:g}' for i, _ in sorted(by_i))})")
+        f.write(
+            "Measured from the cases of Fig. 2 (dryconv/figures/fig2_fluxes.py trends(); "
+            "several seeds merged by stats.replica_mean), from the best estimates: Eq. (3) "
+            "and q_cond on the transients (the snapshots' Eq. (3) for cases without). "
+            "q_conv / (q_s tau): the mean over tau >= 100 with the mean error.\n\n" + trends(by_i)
+        )
+    print(
+        f"fig2_fluxes: wrote {path} and fig2_trends.md "
+        f"({sum(len(v) for v in by_i.values())} points, "
+        f"I = {', '.join(f'{i:g}' for i, _ in sorted(by_i))})"
+    )
     return 0

@@ -1,7 +1,8 @@
 """Figure 3 of Rognon & Einav, PRL 105, 218301 (2010): transients of dry granular convection.
 
 For one case at I = 1e-2 (by default the finished heat case there with the most thermal
-numbers, preferring one with transients.dat) it writes postprocess/figures/fig3.png: three panels (a)-(c), one per thermal number
+numbers, preferring one with transients.dat) it writes postprocess/figures/fig3.png: three
+panels (a)-(c), one per thermal number
 (default: the case's tau nearest 1, 100 and 1e4), each against the shear strain since heat
 started (params.json "start_strain"):
   left axis (log):     q_conv (Eq. 1; Eq. 3 as the thin light line) and q_cond in units of
@@ -14,10 +15,10 @@ The rows come from transients.dat (every 0.01 strain). Cases run before it exist
 fluxes.dat/fluxes.tsv (every 0.1 strain): they are drawn from those, and the title says so.
 
 The picture is redrawn only when stale: older than the case's data, params.json, summary.json,
-this script or dryconv/read/tables.py, or drawn for another case or other tau (the PNG records which);
---force redraws.
+this script or dryconv/read/tables.py, or drawn for another case or other tau (the PNG records
+which); --force redraws.
 
-Usage: /usr/bin/python3 postprocess/fig3_transients.py [--case DIR] [--tau T1 T2 T3]
+Usage: python3 -m dryconv fig3 [--case DIR] [--tau T1 T2 T3]
            [--cases-dir DIR ...] [--out DIR] [--force]
 """
 
@@ -45,12 +46,18 @@ from dryconv.read.cases import case_folders  # noqa: E402
 PAPER_I = 1e-2
 PAPER_TAUS = (1.0, 100.0, 1e4)
 SOURCES = [os.path.abspath(__file__), os.path.abspath(tables.__file__)]
-KEY = "dryconv-inputs"     # PNG text chunk: what the picture was drawn from
-COLORS = {"q_conv": "C3", "q_conv_eq3": "#f4a582", "q_cond": "C0", "std_theta": "C2",
-          "std_vy": "0.6"}
+KEY = "dryconv-inputs"  # PNG text chunk: what the picture was drawn from
+COLORS = {
+    "q_conv": "C3",
+    "q_conv_eq3": "#f4a582",
+    "q_cond": "C0",
+    "std_theta": "C2",
+    "std_vy": "0.6",
+}
 
 
 # --- finding and reading cases -----------------------------------------------------------------
+
 
 def read_json(case_dir, name):
     with open(os.path.join(case_dir, name)) as f:
@@ -75,12 +82,20 @@ def load(case_dir):
         names, data = tables.read_fluxes(case_dir, taus)
     strain = data[:, names.index("strain")]
     start = heat_start_strain(params)
-    if start is None:   # heat began one row interval before its first row
+    if start is None:  # heat began one row interval before its first row
         start = strain[0] - (strain[1] - strain[0] if len(strain) > 1 else 0.0)
     col = {n: data[:, k] for k, n in enumerate(names)}
-    return {"dir": case_dir, "name": os.path.basename(os.path.normpath(case_dir)),
-            "params": params, "summary": summary, "taus": taus, "col": col,
-            "x": strain - start, "start": start, "source": os.path.basename(path)}
+    return {
+        "dir": case_dir,
+        "name": os.path.basename(os.path.normpath(case_dir)),
+        "params": params,
+        "summary": summary,
+        "taus": taus,
+        "col": col,
+        "x": strain - start,
+        "start": start,
+        "source": os.path.basename(path),
+    }
 
 
 def field(case, name, tau):
@@ -89,8 +104,8 @@ def field(case, name, tau):
 
 def short_name(summary, taus):
     """A case in a few words for a title: I, N, seed and its tau (first-last x count)."""
-    tau = (f"{taus[0]:g}" if len(taus) == 1 else f"{min(taus):g}-{max(taus):g} x{len(taus)}")
-    return (f"I{summary['I']:g} N{summary['N']} seed{summary.get('seed', 1)} tau {tau}")
+    tau = f"{taus[0]:g}" if len(taus) == 1 else f"{min(taus):g}-{max(taus):g} x{len(taus)}"
+    return f"I{summary['I']:g} N{summary['N']} seed{summary.get('seed', 1)} tau {tau}"
 
 
 def heat_entry(case, tau):
@@ -110,8 +125,14 @@ def paper_case(cases_dirs):
         if not s.get("heat") or not math.isclose(s["I"], PAPER_I, rel_tol=1e-6):
             continue
         span = s["strain_avg"][1]
-        key = (len(s["heat"]), os.path.exists(os.path.join(folder, "transients.dat")), s["N"],
-               -s.get("seed", 1), span, folder)
+        key = (
+            len(s["heat"]),
+            os.path.exists(os.path.join(folder, "transients.dat")),
+            s["N"],
+            -s.get("seed", 1),
+            span,
+            folder,
+        )
         if best_key is None or key > best_key:
             best, best_key = folder, key
     return best
@@ -126,8 +147,10 @@ def chosen_taus(available, wanted=None):
         for t in wanted:
             match = [a for a in available if math.isclose(a, t, rel_tol=1e-6)]
             if not match:
-                raise ValueError(f"tau = {t:g} is not one of the case's "
-                                 f"({', '.join(f'{a:g}' for a in available)})")
+                raise ValueError(
+                    f"tau = {t:g} is not one of the case's "
+                    f"({', '.join(f'{a:g}' for a in available)})"
+                )
             out.append(match[0])
         return out
     left, out = list(available), []
@@ -141,6 +164,7 @@ def chosen_taus(available, wanted=None):
 
 
 # --- staleness ---------------------------------------------------------------------------------
+
 
 def up_to_date(png, inputs, key=""):
     """The picture exists, is newer than every input, and was drawn from `key`."""
@@ -160,6 +184,7 @@ def save(fig, png, key):
 
 # --- the picture -------------------------------------------------------------------------------
 
+
 def plot_signed_log(ax, x, y, color, label, lw=1.2):
     """y on a log axis as |y|: solid between two positive rows, dotted where either is negative
     (a log axis has no negative side, and convection does reverse for a while now and then)."""
@@ -167,11 +192,16 @@ def plot_signed_log(ax, x, y, color, label, lw=1.2):
     pts = np.column_stack([x, np.where(a > 0, a, np.nan)])
     segments = np.stack([pts[:-1], pts[1:]], axis=1)
     negative = (y[:-1] < 0) | (y[1:] < 0)
-    for mask, style, width, text in ((~negative, "-", lw, label),
-                                     (negative, ":", 0.9 * lw, f"$-${label} (where < 0)")):
+    for mask, style, width, text in (
+        (~negative, "-", lw, label),
+        (negative, ":", 0.9 * lw, f"$-${label} (where < 0)"),
+    ):
         if mask.any():
-            ax.add_collection(LineCollection(segments[mask], colors=color, linestyles=style,
-                                             linewidths=width, label=text))
+            ax.add_collection(
+                LineCollection(
+                    segments[mask], colors=color, linestyles=style, linewidths=width, label=text
+                )
+            )
     ax.autoscale_view()
 
 
@@ -192,42 +222,68 @@ def draw_panel(ax, case, tau, letter):
     q_conv, q_cond = field(case, "q_conv", tau), field(case, "q_cond", tau)
     std_theta, std_vy = field(case, "std_theta", tau), case["col"]["std_vy"]
     right = ax.twinx()
-    right.fill_between(x, 0, std_vy, color=COLORS["std_vy"], alpha=0.35, lw=0,
-                       label=r"STD($\tilde v_y$) (right)")
+    right.fill_between(
+        x, 0, std_vy, color=COLORS["std_vy"], alpha=0.35, lw=0, label=r"STD($\tilde v_y$) (right)"
+    )
     right.set_ylim(0, 1.15 * std_vy.max())
     right.set_ylabel(r"STD($\tilde v_y$)  [d / t$_i$]", color="0.35")
     right.tick_params(axis="y", colors="0.35")
-    ax.set_zorder(right.get_zorder() + 1)   # the curves above the grey fill
+    ax.set_zorder(right.get_zorder() + 1)  # the curves above the grey fill
     ax.patch.set_visible(False)
 
     plot_signed_log(ax, x, q_conv, COLORS["q_conv"], r"$q_{conv}$")
     # Eq. (3) leaves out Eq. (1)'s G y v~_y term: y and v~_y are independent on average only,
     # so a snapshot's sum is not 0 (the difference between the two red curves)
-    plot_signed_log(ax, x, field(case, "q_conv_eq3", tau), COLORS["q_conv_eq3"],
-                    r"$q_{conv}$ Eq. (3)", lw=0.8)
+    plot_signed_log(
+        ax, x, field(case, "q_conv_eq3", tau), COLORS["q_conv_eq3"], r"$q_{conv}$ Eq. (3)", lw=0.8
+    )
     ax.plot(x, q_cond, "-", color=COLORS["q_cond"], lw=1.2, label=r"$q_{cond}$")
-    ax.plot(x, std_theta, "-", color=COLORS["std_theta"], lw=1.2,
-            label=r"STD($\tilde T$)  [$\nabla T_0$ d]")
+    ax.plot(
+        x,
+        std_theta,
+        "-",
+        color=COLORS["std_theta"],
+        lw=1.2,
+        label=r"STD($\tilde T$)  [$\nabla T_0$ d]",
+    )
     h = heat_entry(case, tau)
     # the average of summary.json: the best estimate (Eq. 3 on the transients) where it has it
-    key, window = (("q_conv_eq3_transients", "strain_avg_transients")
-                   if h is not None and "q_conv_eq3_transients" in h else ("q_conv", "strain_avg"))
+    key, window = (
+        ("q_conv_eq3_transients", "strain_avg_transients")
+        if h is not None and "q_conv_eq3_transients" in h
+        else ("q_conv", "strain_avg")
+    )
     if h is not None and h[key] > 0:
         lo, hi = (s - case["start"] for s in h[window])
-        ax.hlines(h[key], lo, hi, colors=COLORS["q_conv"], linestyles="--", lw=0.9,
-                  label=r"$\langle q_{conv}\rangle$ = " + f"{h[key]:.3g}")
+        ax.hlines(
+            h[key],
+            lo,
+            hi,
+            colors=COLORS["q_conv"],
+            linestyles="--",
+            lw=0.9,
+            label=r"$\langle q_{conv}\rangle$ = " + f"{h[key]:.3g}",
+        )
     ax.set_yscale("log")
     ax.set_ylim(*log_limits(q_conv, q_cond, std_theta))
     ax.set_ylabel(r"flux / $q_s$,  STD($\tilde T$)")
-    ax.text(0.01, 0.95, f"({letter})  " + r"$\tau$" + f" = {tau:g}", transform=ax.transAxes,
-            va="top", fontsize=11, fontweight="bold",
-            bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.5))
+    ax.text(
+        0.01,
+        0.95,
+        f"({letter})  " + r"$\tau$" + f" = {tau:g}",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=11,
+        fontweight="bold",
+        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.5),
+    )
     return right
 
 
 def plot(case, taus, png, key):
-    fig, axes = plt.subplots(len(taus), 1, figsize=(8, 2.9 * len(taus) + 0.8), sharex=True,
-                             dpi=120, squeeze=False)
+    fig, axes = plt.subplots(
+        len(taus), 1, figsize=(8, 2.9 * len(taus) + 0.8), sharex=True, dpi=120, squeeze=False
+    )
     axes = axes[:, 0]
     right = None
     for n, (ax, tau) in enumerate(zip(axes, taus)):
@@ -241,19 +297,34 @@ def plot(case, taus, png, key):
         h, lab = a.get_legend_handles_labels()
         handles += h
         labels += lab
-    keep = [(h, l) for h, l in zip(handles, labels)
-            if not l.startswith(r"$\langle") and "Eq. (3) (where" not in l]
-    axes[0].legend(*zip(*keep), loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3,
-                   fontsize=8, frameon=False)
+    keep = [
+        (h, l)
+        for h, l in zip(handles, labels)
+        if not l.startswith(r"$\langle") and "Eq. (3) (where" not in l
+    ]
+    axes[0].legend(
+        *zip(*keep),
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncol=3,
+        fontsize=8,
+        frameon=False,
+    )
     s = case["summary"]
     every = np.median(np.diff(case["x"])) if len(case["x"]) > 1 else float("nan")
-    title = (f"Fig. 3: transients at I = {s['I']:g}  (N = {s['N']}, kappa = {s['kappa']:g}, "
-             f"torques {s.get('torques', 'none')})\n{short_name(s, case['taus'])}")
+    title = (
+        f"Fig. 3: transients at I = {s['I']:g}  (N = {s['N']}, kappa = {s['kappa']:g}, "
+        f"torques {s.get('torques', 'none')})\n{short_name(s, case['taus'])}"
+    )
     if case["source"] != "transients.dat":
-        title += (f"\nno transients.dat in this case: snapshots every {every:.2g} strain "
-                  "from fluxes.dat (= fluxes.tsv), spikes under-resolved")
+        title += (
+            f"\nno transients.dat in this case: snapshots every {every:.2g} strain "
+            "from fluxes.dat (= fluxes.tsv), spikes under-resolved"
+        )
     else:
-        title += f"\nfrom transients.dat, a row every {every:.2g} strain; dashed: the average of Eq. (3)"
+        title += (
+            f"\nfrom transients.dat, a row every {every:.2g} strain; dashed: the average of Eq. (3)"
+        )
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     save(fig, png, key)
@@ -261,26 +332,35 @@ def plot(case, taus, png, key):
 
 # --- command line ------------------------------------------------------------------------------
 
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv fig3",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv fig3", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("--case", help="case folder (default: the I = 1e-2 heat case with most tau)")
     ap.add_argument("--tau", type=float, nargs="+", help="thermal numbers of the panels")
-    ap.add_argument("--cases-dir", nargs="+", default=[CASES],
-                    help="folder(s) holding the case folders, searched without --case")
+    ap.add_argument(
+        "--cases-dir",
+        nargs="+",
+        default=[CASES],
+        help="folder(s) holding the case folders, searched without --case",
+    )
     ap.add_argument("--out", default=FIGURES, help="where fig3.png goes")
     ap.add_argument("--force", action="store_true", help="redraw an up-to-date picture too")
     args = ap.parse_args(argv)
     case_dir = args.case or paper_case(args.cases_dir)
     if case_dir is None:
-        print(f"fig3_transients: no finished heat case at I = {PAPER_I:g} under "
-              f"{', '.join(args.cases_dir)}; run `make case I=1e-2 tau=\"1 100 1e4\"` or "
-              "give --case",
-              file=sys.stderr)
+        print(
+            f"fig3_transients: no finished heat case at I = {PAPER_I:g} under "
+            f"{', '.join(args.cases_dir)}; run `make case I=1e-2 tau=\"1 100 1e4\"` or "
+            "give --case",
+            file=sys.stderr,
+        )
         return 1
     if not os.path.exists(os.path.join(case_dir, "summary.json")):
-        print(f"fig3_transients: {case_dir} is not a finished case (no summary.json)",
-              file=sys.stderr)
+        print(
+            f"fig3_transients: {case_dir} is not a finished case (no summary.json)", file=sys.stderr
+        )
         return 1
     params = read_json(case_dir, "params.json")
     if not params.get("tau"):
@@ -293,14 +373,19 @@ def main(argv=None):
         return 2
     os.makedirs(args.out, exist_ok=True)
     png = os.path.join(args.out, "fig3.png")
-    inputs = [data_file(case_dir), os.path.join(case_dir, "params.json"),
-              os.path.join(case_dir, "summary.json")] + SOURCES
+    inputs = [
+        data_file(case_dir),
+        os.path.join(case_dir, "params.json"),
+        os.path.join(case_dir, "summary.json"),
+    ] + SOURCES
     key = f"{os.path.abspath(case_dir)} tau={','.join(f'{t:g}' for t in taus)}"
     if not args.force and up_to_date(png, inputs, key):
         print(f"fig3_transients: {png} is up to date, skipped")
         return 0
     case = load(case_dir)
     plot(case, taus, png, key)
-    print(f"fig3_transients: wrote {png} ({case['name']}, tau {', '.join(f'{t:g}' for t in taus)}"
-          f", {len(case['x'])} rows of {case['source']})")
+    print(
+        f"fig3_transients: wrote {png} ({case['name']}, tau {', '.join(f'{t:g}' for t in taus)}"
+        f", {len(case['x'])} rows of {case['source']})"
+    )
     return 0

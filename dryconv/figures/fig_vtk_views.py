@@ -18,7 +18,7 @@ Default cases: every finished case under cases/ with thermal numbers. A case who
 newer than its dumps, params.json, this script and vtk_legacy.py is skipped, so that
 `make figures` redraws only what is stale; --force redraws.
 
-Usage: /usr/bin/python3 postprocess/fig_vtk_views.py [CASE_DIR ...] [--step STEP] [--out DIR]
+Usage: python3 -m dryconv vtk-views [CASE_DIR ...] [--step STEP] [--out DIR]
            [--tau TAU ...] [--slab THICKNESS_IN_D] [--force]
 """
 
@@ -42,14 +42,15 @@ from dryconv.read.dumps import column, dump_files, dump_steps, theta_column  # n
 from dryconv.read.cases import case_folders  # noqa: E402
 from dryconv.read.tables import read_timeseries  # noqa: E402
 
-SLAB = 2.5            # slab thickness in mean diameters: thin enough to see single chains
-LONG = 1.5            # a contact longer than this (in d) after folding is a bug: dropped
-FORCE_WIDTH = 0.07    # line width, in d, of a contact carrying the mean normal force
-ARROW_RMS = 0.8       # arrow length, in d, of the rms velocity fluctuation
+SLAB = 2.5  # slab thickness in mean diameters: thin enough to see single chains
+LONG = 1.5  # a contact longer than this (in d) after folding is a bug: dropped
+FORCE_WIDTH = 0.07  # line width, in d, of a contact carrying the mean normal force
+ARROW_RMS = 0.8  # arrow length, in d, of the rms velocity fluctuation
 SOURCES = [os.path.abspath(__file__), vtk_legacy.__file__, dumps.__file__]
 
 
 # --- reading a case ----------------------------------------------------------------------------
+
 
 def heat_cases(cases_dir):
     """Finished case folders (paths.case_folders) that ran heat."""
@@ -72,19 +73,22 @@ def load(case_dir, step=None):
     pos = grains.points
     radius = column(cols, "radius")
     d = 2.0 * radius.mean()
-    v = {"vfx": column(cols, "v_vfx", "vfx"), "vx": column(cols, "vx"),
-         "vy": column(cols, "vy")}
+    v = {"vfx": column(cols, "v_vfx", "vfx"), "vx": column(cols, "vx"), "vy": column(cols, "vy")}
 
     contacts = vtk_legacy.read(files["contacts"]) if os.path.exists(files["contacts"]) else None
     segments = fn = None
     if contacts is not None:
-        ends = np.array([c for c in contacts.cells["LINES"]])   # (n, 2) point indices
+        ends = np.array([c for c in contacts.cells["LINES"]])  # (n, 2) point indices
         p1, p2 = contacts.points[ends[:, 0]], contacts.points[ends[:, 1]]
         sep = box.minimum_image(p2 - p1)
         fn = np.linalg.norm(column(contacts.cell_data, "force_normal"), axis=1)
-        segments = {"p1": p1, "p2": p2, "sep": sep,
-                    "folded": np.linalg.norm(sep - (p2 - p1), axis=1) > 1e-6,
-                    "long": np.linalg.norm(sep, axis=1) > LONG * d}
+        segments = {
+            "p1": p1,
+            "p2": p2,
+            "sep": sep,
+            "folded": np.linalg.norm(sep - (p2 - p1), axis=1) > 1e-6,
+            "long": np.linalg.norm(sep, axis=1) > LONG * d,
+        }
 
     taus = [float(t) for t in params.get("tau") or []]
     theta = {}
@@ -92,10 +96,23 @@ def load(case_dir, step=None):
         for k, tau in enumerate(taus, start=1):
             theta[tau] = theta_column(cols, k, len(taus))
     gradient = params.get("run", {}).get("gradient", 1.0)
-    return {"case": os.path.basename(os.path.normpath(case_dir)), "params": params,
-            "step": step, "strain": strain_at(case_dir, step), "files": files,
-            "pos": pos, "radius": radius, "d": d, "box": box, "v": v, "fn": fn,
-            "contacts": segments, "taus": taus, "theta": theta, "gradient": gradient}
+    return {
+        "case": os.path.basename(os.path.normpath(case_dir)),
+        "params": params,
+        "step": step,
+        "strain": strain_at(case_dir, step),
+        "files": files,
+        "pos": pos,
+        "radius": radius,
+        "d": d,
+        "box": box,
+        "v": v,
+        "fn": fn,
+        "contacts": segments,
+        "taus": taus,
+        "theta": theta,
+        "gradient": gradient,
+    }
 
 
 def strain_at(case_dir, step):
@@ -138,6 +155,7 @@ def chosen_taus(taus, wanted=None):
 
 # --- drawing -----------------------------------------------------------------------------------
 
+
 def frame(ax, box, title, loc="center"):
     """Axes of the cell seen along z; the tilted cell outline; returns the clipping patch."""
     outline = box.outline()
@@ -175,9 +193,13 @@ def draw_network(ax, data, in_slab, thickness):
     segs.append(np.stack([c["p2"][again], c["p2"][again] - c["sep"][again]], axis=1))
     fns.append(data["fn"][again])
     segs, fns = np.concatenate(segs)[:, :, :2], np.concatenate(fns)
-    cell = frame(ax, box, f"(b) contact network: {keep.sum()} of {len(keep)} contacts\n"
-                 r"line width $\propto$ normal force $f_n$ (mean $\langle f_n\rangle$ = "
-                 f"{data['fn'].mean():.3g})")
+    cell = frame(
+        ax,
+        box,
+        f"(b) contact network: {keep.sum()} of {len(keep)} contacts\n"
+        r"line width $\propto$ normal force $f_n$ (mean $\langle f_n\rangle$ = "
+        f"{data['fn'].mean():.3g})",
+    )
     scale = points_per_unit(ax) * FORCE_WIDTH * d / data["fn"].mean()
     lines = LineCollection(segs, linewidths=scale * fns, colors="k", capstyle="round")
     ax.add_collection(lines)
@@ -188,50 +210,90 @@ def draw_arrows(ax, data, mask, color="k", key=True, width=0.0025):
     v = data["v"]
     shear = data["params"]["shear_rate"]
     vx, vy = v["vfx"][mask], v["vy"][mask]
-    rms = np.sqrt(np.mean(v["vfx"] ** 2 + v["vy"] ** 2))   # of all grains: one scale per case
-    scale = rms / (ARROW_RMS * data["d"])                    # velocity per unit length
-    q = ax.quiver(data["pos"][mask, 0], data["pos"][mask, 1], vx, vy, angles="xy",
-                  scale_units="xy", scale=scale, color=color, width=width, headwidth=3,
-                  headlength=3.5, headaxislength=3, zorder=3)
+    rms = np.sqrt(np.mean(v["vfx"] ** 2 + v["vy"] ** 2))  # of all grains: one scale per case
+    scale = rms / (ARROW_RMS * data["d"])  # velocity per unit length
+    q = ax.quiver(
+        data["pos"][mask, 0],
+        data["pos"][mask, 1],
+        vx,
+        vy,
+        angles="xy",
+        scale_units="xy",
+        scale=scale,
+        color=color,
+        width=width,
+        headwidth=3,
+        headlength=3.5,
+        headaxislength=3,
+        zorder=3,
+    )
     if key:
         ref = float(f"{rms / (shear * data['d']):.1g}")  # a round value in gammadot d
-        ax.quiverkey(q, 0.86, 1.03, ref * shear * data["d"],
-                     rf"{ref:g} $\dot\gamma d$", labelpos="E", fontproperties={"size": 8})
+        ax.quiverkey(
+            q,
+            0.86,
+            1.03,
+            ref * shear * data["d"],
+            rf"{ref:g} $\dot\gamma d$",
+            labelpos="E",
+            fontproperties={"size": 8},
+        )
     return rms
 
 
 def draw_velocity(ax, data, in_slab):
     shear = data["params"]["shear_rate"]
     rms = draw_arrows(ax, data, in_slab)
-    frame(ax, data["box"], r"(c) velocity fluctuations $\tilde v = (v_x-\dot\gamma(y-y_c),\ v_y)$"
-          f" of the {in_slab.sum()} grains in the slab\n"
-          rf"arrow length $\propto |\tilde v|$; rms $|\tilde v|$ = {rms / (shear * data['d']):.2g}"
-          r" $\dot\gamma d$ (all grains)", loc="left")
+    frame(
+        ax,
+        data["box"],
+        r"(c) velocity fluctuations $\tilde v = (v_x-\dot\gamma(y-y_c),\ v_y)$"
+        f" of the {in_slab.sum()} grains in the slab\n"
+        rf"arrow length $\propto |\tilde v|$; rms $|\tilde v|$ = {rms / (shear * data['d']):.2g}"
+        r" $\dot\gamma d$ (all grains)",
+        loc="left",
+    )
 
 
 def draw_cooler(ax, fig, data, in_slab, tau):
     cold = cooler(data, tau)
     theta = data["theta"][tau]
-    limit = 2.5 * theta.std()   # the colour range of each panel: its own fluctuations
-    frame(ax, data["box"], rf"$\tau$ = {tau:g}: grains with $T < \langle T\rangle$ "
-          f"({cold.mean():.0%} of all)")
+    limit = 2.5 * theta.std()  # the colour range of each panel: its own fluctuations
+    frame(
+        ax,
+        data["box"],
+        rf"$\tau$ = {tau:g}: grains with $T < \langle T\rangle$ " f"({cold.mean():.0%} of all)",
+    )
     discs = in_slab & cold
     r = data["radius"][discs]
     # the slab's grains from the back to the front, so that the nearer hide the farther
     order = np.argsort(data["pos"][discs, 2])
-    coll = EllipseCollection(2 * r[order], 2 * r[order], 0.0, units="xy",
-                             offsets=data["pos"][discs][order, :2], offset_transform=ax.transData,
-                             cmap="coolwarm", edgecolors="0.25", linewidths=0.3)
+    coll = EllipseCollection(
+        2 * r[order],
+        2 * r[order],
+        0.0,
+        units="xy",
+        offsets=data["pos"][discs][order, :2],
+        offset_transform=ax.transData,
+        cmap="coolwarm",
+        edgecolors="0.25",
+        linewidths=0.3,
+    )
     coll.set_array(theta[discs][order])
     coll.set_clim(-limit, limit)
     ax.add_collection(coll)
     # above the isotherm the paper draws the velocity field as in Fig. 1(c)
     draw_arrows(ax, data, in_slab & ~cold, color="0.45", key=False, width=0.004)
     box = data["box"]
-    y_flat = data["gradient"] * data["pos"][:, 1] + theta   # T
-    y_flat = y_flat.mean() / data["gradient"]               # where G y = <T>
-    ax.plot([box.lo[0] + box.xy * (y_flat - box.lo[1]) / box.ly + s * box.lx
-             for s in (0, 1)], [y_flat, y_flat], "k--", lw=0.7, zorder=4)
+    y_flat = data["gradient"] * data["pos"][:, 1] + theta  # T
+    y_flat = y_flat.mean() / data["gradient"]  # where G y = <T>
+    ax.plot(
+        [box.lo[0] + box.xy * (y_flat - box.lo[1]) / box.ly + s * box.lx for s in (0, 1)],
+        [y_flat, y_flat],
+        "k--",
+        lw=0.7,
+        zorder=4,
+    )
     bar = fig.colorbar(coll, cax=ax.inset_axes([1.03, 0.05, 0.04, 0.9]))
     bar.ax.set_title(r"$\theta$ ($Gd$)", fontsize=8)
     bar.ax.tick_params(labelsize=7)
@@ -246,30 +308,41 @@ def plot(data, path, taus, thickness=SLAB):
     heights = [5.4 / aspect] + ([3.2 / aspect] if taus else [])
     fig = plt.figure(figsize=(13, sum(heights) * 1.2 + 1.8), dpi=110)
     # the layout is fixed before anything is drawn: the contact widths are set in points from it
-    grid = fig.add_gridspec(len(heights), 2 * ncool, height_ratios=heights, left=0.05,
-                            right=0.95, bottom=0.5 / fig.get_figheight(),
-                            top=1 - 1.3 / fig.get_figheight(), hspace=0.25,
-                            wspace=0.6 if taus else 0.2)
+    grid = fig.add_gridspec(
+        len(heights),
+        2 * ncool,
+        height_ratios=heights,
+        left=0.05,
+        right=0.95,
+        bottom=0.5 / fig.get_figheight(),
+        top=1 - 1.3 / fig.get_figheight(),
+        hspace=0.25,
+        wspace=0.6 if taus else 0.2,
+    )
     top = ncool
     if data["contacts"] is not None:
         draw_network(fig.add_subplot(grid[0, :top]), data, in_slab, thickness)
     draw_velocity(fig.add_subplot(grid[0, top:]), data, in_slab)
     for n, tau in enumerate(taus):
-        ax = fig.add_subplot(grid[1, 2 * n:2 * n + 2])
+        ax = fig.add_subplot(grid[1, 2 * n : 2 * n + 2])
         draw_cooler(ax, fig, data, in_slab, tau)
-        if n:   # the same y as the first panel's: room for the colour bar on its left
+        if n:  # the same y as the first panel's: room for the colour bar on its left
             ax.set_ylabel("")
             ax.tick_params(labelleft=False)
     p = data["params"]
     strain = f", shear strain {data['strain']:.2f}" if data["strain"] is not None else ""
-    lines = [data["case"],
-             f"step {data['step']}{strain}; I = {p.get('inertial_number')}, N = {len(data['pos'])}"
-             f"; seen along z (shear along x, gradient along y), grains of the slab "
-             f"|z - z_mid| < {thickness / 2:g} d, d = {data['d']:.3g} the mean diameter",
-             "after Rognon & Einav, PRL 105, 218301 (2010): top, Figs. 1(b) and 1(c)"]
+    lines = [
+        data["case"],
+        f"step {data['step']}{strain}; I = {p.get('inertial_number')}, N = {len(data['pos'])}"
+        f"; seen along z (shear along x, gradient along y), grains of the slab "
+        f"|z - z_mid| < {thickness / 2:g} d, d = {data['d']:.3g} the mean diameter",
+        "after Rognon & Einav, PRL 105, 218301 (2010): top, Figs. 1(b) and 1(c)",
+    ]
     if taus:
-        lines[-1] += (", bottom, Fig. 4(a): discs = grains cooler than the mean temperature "
-                      "(T = G y + theta),")
+        lines[-1] += (
+            ", bottom, Fig. 4(a): discs = grains cooler than the mean temperature "
+            "(T = G y + theta),"
+        )
         lines.append("coloured by theta; dashed: G y = <T>; grey arrows: v~ of the others")
     fig.suptitle("\n".join(lines), fontsize=9)
     fig.savefig(path, dpi=fig.dpi)
@@ -278,17 +351,20 @@ def plot(data, path, taus, thickness=SLAB):
 
 # --- command line ------------------------------------------------------------------------------
 
+
 def up_to_date(png, case_dir, step):
     inputs = list(dump_files(case_dir, step).values())
     return newer_than([png], inputs + [os.path.join(case_dir, "params.json")] + SOURCES)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv vtk-views",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv vtk-views", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("cases", nargs="*", help="case folders (default: finished heat cases)")
-    ap.add_argument("--cases-dir", default=CASES, help="folder of the case folders, drawn "
-                    "without CASE_DIR")
+    ap.add_argument(
+        "--cases-dir", default=CASES, help="folder of the case folders, drawn " "without CASE_DIR"
+    )
     ap.add_argument("--step", type=int, help="dump step (default: the last)")
     ap.add_argument("--out", default=FIGURES, help="where the PNGs go")
     ap.add_argument("--tau", type=float, nargs="+", help="thermal numbers of the bottom panels")
@@ -297,8 +373,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     cases = args.cases or list(heat_cases(args.cases_dir))
     if not cases:
-        print(f"fig_vtk_views: no finished case with thermal numbers under {args.cases_dir}",
-              file=sys.stderr)
+        print(
+            f"fig_vtk_views: no finished case with thermal numbers under {args.cases_dir}",
+            file=sys.stderr,
+        )
         return 1
     os.makedirs(args.out, exist_ok=True)
     failed = 0
@@ -306,8 +384,11 @@ def main(argv=None):
         name = os.path.basename(os.path.normpath(case_dir))
         steps = dump_steps(case_dir)
         if not steps or (args.step is not None and args.step not in steps):
-            print(f"fig_vtk_views: {name}: no grains dump"
-                  + (f" at step {args.step}" if args.step is not None else ""), file=sys.stderr)
+            print(
+                f"fig_vtk_views: {name}: no grains dump"
+                + (f" at step {args.step}" if args.step is not None else ""),
+                file=sys.stderr,
+            )
             failed += 1
             continue
         step = steps[-1] if args.step is None else args.step
@@ -319,6 +400,8 @@ def main(argv=None):
         data = load(case_dir, step)
         taus = chosen_taus(data["taus"], args.tau) if data["theta"] else []
         plot(data, png, taus, args.slab)
-        print(f"fig_vtk_views: wrote {png} (step {step}, {len(data['pos'])} grains, "
-              f"{0 if data['fn'] is None else len(data['fn'])} contacts, tau {taus})")
+        print(
+            f"fig_vtk_views: wrote {png} (step {step}, {len(data['pos'])} grains, "
+            f"{0 if data['fn'] is None else len(data['fn'])} contacts, tau {taus})"
+        )
     return 1 if failed else 0

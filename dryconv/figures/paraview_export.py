@@ -44,7 +44,7 @@ FOLDER = "paraview"
 KINDS = ("grains", "contacts", "cell")
 # A contact's end is its grain's centre, or (a ghost) its image in the cell of the force
 # computation: one step's tilt change (gammadot dt H, ~0.004 d here) before the dump's
-MATCH_TOLERANCE = 0.1    # in d: far below the distance between two centres
+MATCH_TOLERANCE = 0.1  # in d: far below the distance between two centres
 
 
 def tau_tag(tau):
@@ -90,10 +90,15 @@ def grain_arrays(grains, params, box):
         vfx = column(cols, "v_vfx", "vfx")
     except KeyError:
         vfx = vx - params["shear_rate"] * (pos[:, 1] - y_c)
-    arrays = {"id": column(cols, "id").astype(int), "type": column(cols, "type").astype(int),
-              "radius": radius, "diameter": 2.0 * radius, "mass": column(cols, "mass"),
-              "velocity": np.column_stack([vx, vy, vz]),
-              "velocity_fluctuation": np.column_stack([vfx, vy, vz])}
+    arrays = {
+        "id": column(cols, "id").astype(int),
+        "type": column(cols, "type").astype(int),
+        "radius": radius,
+        "diameter": 2.0 * radius,
+        "mass": column(cols, "mass"),
+        "velocity": np.column_stack([vx, vy, vz]),
+        "velocity_fluctuation": np.column_stack([vfx, vy, vz]),
+    }
     taus = [float(t) for t in params.get("tau") or []]
     gradient = params.get("run", {}).get("gradient", 1.0)
     if taus and any(k.startswith("f_heat_theta") for k in cols):
@@ -113,8 +118,10 @@ def grain_index(contact_points, grain_points, box, diameter):
     for n in np.flatnonzero(index < 0):
         dist = np.linalg.norm(box.minimum_image(grain_points - contact_points[n]), axis=1)
         if dist.min() > MATCH_TOLERANCE * diameter:
-            raise ValueError(f"contact end {contact_points[n]} is no grain's centre "
-                             f"(nearest at {dist.min():.3g})")
+            raise ValueError(
+                f"contact end {contact_points[n]} is no grain's centre "
+                f"(nearest at {dist.min():.3g})"
+            )
         index[n] = int(np.argmin(dist))
     return index
 
@@ -134,18 +141,24 @@ def contact_lines(contacts, grain_points, ids, box, diameter, step_strain):
     force = contacts.cell_data.get("force", fn_vec)
     fn = np.linalg.norm(fn_vec, axis=1)
     mean = fn.mean() if len(fn) else 1.0
-    arrays = {"id1": ids[i], "id2": ids[j], "normal_force": fn,
-              "normal_force_rel": fn / mean if mean > 0 else fn,
-              "force_normal": fn_vec, "force_tangential": force - fn_vec,
-              "crosses_boundary": (np.linalg.norm(sep - raw, axis=1) > 1e-9).astype(int)}
+    arrays = {
+        "id1": ids[i],
+        "id2": ids[j],
+        "normal_force": fn,
+        "normal_force_rel": fn / mean if mean > 0 else fn,
+        "force_normal": fn_vec,
+        "force_tangential": force - fn_vec,
+        "crosses_boundary": (np.linalg.norm(sep - raw, axis=1) > 1e-9).astype(int),
+    }
     return points, arrays
 
 
 def cell_edges(box):
     """The 8 corners of the tilted cell and its 12 edges."""
     base = np.array([[0, 0], [box.lx, 0], [box.lx + box.xy, box.ly], [box.xy, box.ly]])
-    corners = np.array([[box.lo[0] + x, box.lo[1] + y, box.lo[2] + z]
-                        for z in (0.0, box.lz) for x, y in base])
+    corners = np.array(
+        [[box.lo[0] + x, box.lo[1] + y, box.lo[2] + z] for z in (0.0, box.lz) for x, y in base]
+    )
     edges = [(k, (k + 1) % 4) for k in range(4)]
     edges += [(a + 4, b + 4) for a, b in edges] + [(k, k + 4) for k in range(4)]
     return corners, edges
@@ -162,29 +175,60 @@ def export_step(case_dir, out, step, strain, params):
     names = {}
     names["grains"] = f"grains_{step}.vtk"
     n = len(grains.points)
-    vtk_legacy.write_polydata(os.path.join(out, names["grains"]), grains.points,
-                              {"VERTICES": [[k] for k in range(n)]}, arrays, None, field,
-                              title + ": grains")
+    vtk_legacy.write_polydata(
+        os.path.join(out, names["grains"]),
+        grains.points,
+        {"VERTICES": [[k] for k in range(n)]},
+        arrays,
+        None,
+        field,
+        title + ": grains",
+    )
     if os.path.exists(files["contacts"]):
-        points, cell_arrays = contact_lines(vtk_legacy.read(files["contacts"]), grains.points,
-                                            arrays["id"], box, arrays["diameter"].mean(),
-                                            params["shear_rate"] * params["timestep"])
+        points, cell_arrays = contact_lines(
+            vtk_legacy.read(files["contacts"]),
+            grains.points,
+            arrays["id"],
+            box,
+            arrays["diameter"].mean(),
+            params["shear_rate"] * params["timestep"],
+        )
         names["contacts"] = f"contacts_{step}.vtk"
-        vtk_legacy.write_polydata(os.path.join(out, names["contacts"]), points,
-                                  {"LINES": [[2 * k, 2 * k + 1] for k in range(len(points) // 2)]},
-                                  None, cell_arrays, field, title + ": contacts")
+        vtk_legacy.write_polydata(
+            os.path.join(out, names["contacts"]),
+            points,
+            {"LINES": [[2 * k, 2 * k + 1] for k in range(len(points) // 2)]},
+            None,
+            cell_arrays,
+            field,
+            title + ": contacts",
+        )
     corners, edges = cell_edges(box)
     names["cell"] = f"cell_{step}.vtk"
-    vtk_legacy.write_polydata(os.path.join(out, names["cell"]), corners, {"LINES": edges},
-                              None, None, field, title + ": cell")
+    vtk_legacy.write_polydata(
+        os.path.join(out, names["cell"]),
+        corners,
+        {"LINES": edges},
+        None,
+        None,
+        field,
+        title + ": cell",
+    )
     return names
 
 
 def write_series(path, entries):
     """A .vtk.series file: [(file name, time), ...] in time order."""
-    text = json.dumps({"file-series-version": "1.0",
-                       "files": [{"name": name, "time": time} for name, time in entries]},
-                      indent=1) + "\n"
+    text = (
+        json.dumps(
+            {
+                "file-series-version": "1.0",
+                "files": [{"name": name, "time": time} for name, time in entries],
+            },
+            indent=1,
+        )
+        + "\n"
+    )
     tmp = f"{path}.tmp"
     with open(tmp, "w") as f:
         f.write(text)
@@ -235,8 +279,9 @@ def export_or_warn(case_dir):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv paraview-export",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv paraview-export", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("cases", nargs="+", help="finished case folders")
     args = ap.parse_args(argv)
     failed = 0
@@ -247,6 +292,8 @@ def main(argv=None):
             print(f"paraview-export: {case_dir}: {err}", file=sys.stderr)
             failed += 1
             continue
-        print(f"paraview-export: wrote {out} ({len(dump_steps(case_dir))} steps; open "
-              f"{os.path.join(out, 'grains.vtk.series')} in ParaView)")
+        print(
+            f"paraview-export: wrote {out} ({len(dump_steps(case_dir))} steps; open "
+            f"{os.path.join(out, 'grains.vtk.series')} in ParaView)"
+        )
     return 1 if failed else 0

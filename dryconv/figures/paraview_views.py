@@ -18,9 +18,9 @@ import sys
 
 from dryconv.core.paths import ROOT
 
-FOLDER = "paraview"   # paraview_export.FOLDER: that module (numpy) is imported when it runs
+FOLDER = "paraview"  # paraview_export.FOLDER: that module (numpy) is imported when it runs
 
-SCRIPT = os.path.join(ROOT, "dryconv", "figures", "pvbatch_views.py")   # run by pvbatch
+SCRIPT = os.path.join(ROOT, "dryconv", "figures", "pvbatch_views.py")  # run by pvbatch
 XVFB = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24"]
 # pvbatch that finds no X server (a display number another Xvfb took meanwhile) aborts with
 # this message before drawing anything: then it is tried again, on another display number
@@ -32,19 +32,32 @@ def pvbatch_command(case_dir, out, extra=()):
     """The command line that renders the pictures (None, and why, without the tools)."""
     missing = [tool for tool in ("pvbatch", "xvfb-run") if shutil.which(tool) is None]
     if missing:
-        return None, (f"{' and '.join(missing)} not found: install Debian's paraview and xvfb "
-                      "(bash tools/install_deps.sh paraview, as root)")
-    return [*XVFB, "pvbatch", SCRIPT, os.path.abspath(case_dir), "--out",
-            os.path.abspath(out), *extra], ""
+        return None, (
+            f"{' and '.join(missing)} not found: install Debian's paraview and xvfb "
+            "(bash tools/install_deps.sh paraview, as root)"
+        )
+    return [
+        *XVFB,
+        "pvbatch",
+        SCRIPT,
+        os.path.abspath(case_dir),
+        "--out",
+        os.path.abspath(out),
+        *extra,
+    ], ""
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv paraview",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv paraview", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("case", help="a finished case folder")
     ap.add_argument("--out", help="folder of the pictures (default: <case>/paraview/figures)")
-    ap.add_argument("--tau", help="the two thermal numbers of Fig. 4(a) as one word, e.g. "
-                    "'1 100' (the default; the nearest the case has)")
+    ap.add_argument(
+        "--tau",
+        help="the two thermal numbers of Fig. 4(a) as one word, e.g. "
+        "'1 100' (the default; the nearest the case has)",
+    )
     ap.add_argument("--strain", help="shear strain of the dump (default: the last)")
     ap.add_argument("--slab", help="slab thickness in mean diameters (default 2.5)")
     ap.add_argument("--prefix", help="file name prefix (default: the case folder's name)")
@@ -63,6 +76,7 @@ def main(argv=None):
         print(f"paraview: {why}", file=sys.stderr)
         return 2
     from dryconv.figures import paraview_export
+
     try:
         paraview_export.export(args.case)
     except (OSError, ValueError, KeyError) as err:
@@ -83,6 +97,8 @@ def render(command):
         if proc.returncode == 0 or NO_DISPLAY not in proc.stderr or attempt == ATTEMPTS - 1:
             sys.stderr.write(proc.stderr)
             return proc.returncode
-        print(f"paraview: no X server on that display ({NO_DISPLAY}): trying another one",
-              file=sys.stderr)
+        print(
+            f"paraview: no X server on that display ({NO_DISPLAY}): trying another one",
+            file=sys.stderr,
+        )
     return 1

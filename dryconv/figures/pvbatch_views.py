@@ -23,16 +23,33 @@ import os
 import sys
 
 from paraview import servermanager
-from paraview.simple import (AssignViewToLayout, Calculator, CellDatatoPointData, ColorBy,
-                             CreateLayout, CreateView, ExtractSurface, GetColorTransferFunction,
-                             GetParaViewVersion, GetScalarBar, Glyph, OpenDataFile, Render,
-                             SaveScreenshot, SaveState, Show, Text, Threshold, Tube)
+from paraview.simple import (
+    AssignViewToLayout,
+    Calculator,
+    CellDatatoPointData,
+    ColorBy,
+    CreateLayout,
+    CreateView,
+    ExtractSurface,
+    GetColorTransferFunction,
+    GetParaViewVersion,
+    GetScalarBar,
+    Glyph,
+    OpenDataFile,
+    Render,
+    SaveScreenshot,
+    SaveState,
+    Show,
+    Text,
+    Threshold,
+    Tube,
+)
 
-SLAB = 2.5            # slab thickness in mean diameters, as dryconv/figures/fig_vtk_views.py
-FORCE_RADIUS = 0.04   # tube radius, in d, of a contact carrying the mean normal force
-ARROW_RMS = 0.8       # arrow length, in d, of the rms velocity fluctuation
-WIDTH = 1600          # picture width in pixels; the height follows the cell's shape
-COOLER_WIDTH = 1200   # the same for Fig. 4(a), two views side by side
+SLAB = 2.5  # slab thickness in mean diameters, as dryconv/figures/fig_vtk_views.py
+FORCE_RADIUS = 0.04  # tube radius, in d, of a contact carrying the mean normal force
+ARROW_RMS = 0.8  # arrow length, in d, of the rms velocity fluctuation
+WIDTH = 1600  # picture width in pixels; the height follows the cell's shape
+COOLER_WIDTH = 1200  # the same for Fig. 4(a), two views side by side
 BLACK, GREY = [0.0, 0.0, 0.0], [0.55, 0.55, 0.55]
 
 
@@ -117,8 +134,11 @@ def slab(source, z_mid, half):
 
 def arrows(grains, scale):
     """Glyph arrows of (v~x, v~y), every point ('All Points': the default draws a subset)."""
-    planar = Calculator(Input=grains, ResultArrayName="v_fluct_xy",
-                        Function="velocity_fluctuation_X*iHat+velocity_fluctuation_Y*jHat")
+    planar = Calculator(
+        Input=grains,
+        ResultArrayName="v_fluct_xy",
+        Function="velocity_fluctuation_X*iHat+velocity_fluctuation_Y*jHat",
+    )
     glyph = Glyph(Input=planar, GlyphType="Arrow")
     glyph.OrientationArray = ["POINTS", "v_fluct_xy"]
     glyph.ScaleArray = ["POINTS", "v_fluct_xy"]
@@ -130,8 +150,14 @@ def arrows(grains, scale):
 
 
 def render_all(args):
-    print("paraview views: ParaView %s.%s.%s" % (GetParaViewVersion().major,
-          GetParaViewVersion().minor, servermanager.vtkSMProxyManager.GetVersionPatch()))
+    print(
+        "paraview views: ParaView %s.%s.%s"
+        % (
+            GetParaViewVersion().major,
+            GetParaViewVersion().minor,
+            servermanager.vtkSMProxyManager.GetVersionPatch(),
+        )
+    )
     folder = os.path.join(args.case, "paraview")
     name = args.prefix or os.path.basename(os.path.normpath(args.case))
     grains_path, times = series(folder, "grains")
@@ -148,8 +174,10 @@ def render_all(args):
     fluct = array_values(grains, "velocity_fluctuation")
     rms = math.sqrt(sum(v[0] ** 2 + v[1] ** 2 for v in fluct) / len(fluct))
     z_mid, half = 0.5 * (bounds[4] + bounds[5]), 0.5 * args.slab * d
-    where = f"shear strain {time:.2f}; slab of {args.slab:g} d around z_mid; " \
-            "shear along x, gradient along y"
+    where = (
+        f"shear strain {time:.2f}; slab of {args.slab:g} d around z_mid; "
+        "shear along x, gradient along y"
+    )
     layouts = []
 
     # Fig. 1(b): the contact network, tubes by normal force
@@ -159,16 +187,20 @@ def render_all(args):
     # grid, Tube wants polygonal data
     net = ExtractSurface(Input=slab(CellDatatoPointData(Input=contacts), z_mid, half))
     # 'By Absolute Scalar' makes the radius the scalar itself
-    radius = Calculator(Input=net, ResultArrayName="tube_radius",
-                        Function=f"{FORCE_RADIUS * d:.6g}*normal_force_rel")
+    radius = Calculator(
+        Input=net,
+        ResultArrayName="tube_radius",
+        Function=f"{FORCE_RADIUS * d:.6g}*normal_force_rel",
+    )
     tubes = Tube(Input=radius)
     tubes.Scalars = ["POINTS", "tube_radius"]
     tubes.VaryRadius = "By Absolute Scalar"
     tubes.NumberofSides = 10
     solid(Show(tubes, view), BLACK)
     show_cell(cell, view)
-    title(view, f"Fig. 1(b): contact network, tube radius {FORCE_RADIUS:g} d x f_n / <f_n>\n"
-          + where)
+    title(
+        view, f"Fig. 1(b): contact network, tube radius {FORCE_RADIUS:g} d x f_n / <f_n>\n" + where
+    )
     layouts.append((layout, [view], f"{name}_fig1b_contacts.png", size))
 
     # Fig. 1(c): arrows of the velocity fluctuation
@@ -177,14 +209,16 @@ def render_all(args):
     in_slab = slab(grains, z_mid, half)
     solid(Show(arrows(in_slab, ARROW_RMS * d / rms), view), BLACK)
     show_cell(cell, view)
-    title(view, "Fig. 1(c): velocity fluctuation (v_x - gammadot (y - y_c), v_y), arrow "
-          f"{ARROW_RMS:g} d = rms {rms:.3g}\n" + where)
+    title(
+        view,
+        "Fig. 1(c): velocity fluctuation (v_x - gammadot (y - y_c), v_y), arrow "
+        f"{ARROW_RMS:g} d = rms {rms:.3g}\n" + where,
+    )
     layouts.append((layout, [view], f"{name}_fig1c_velocity.png", size))
 
     # Fig. 4(a): the grains cooler than the mean, two thermal numbers side by side
     if args.tau_tags:
-        layouts.append(cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms,
-                                     time))
+        layouts.append(cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms, time))
     save(args, name, layouts, time, bounds)
 
 
@@ -202,7 +236,7 @@ def cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms, time)
         cold = threshold(in_slab, f"T_minus_mean_tau{tag}", "Below Lower Threshold")
         spheres = Glyph(Input=cold, GlyphType="Sphere")
         spheres.ScaleArray = ["POINTS", "diameter"]
-        spheres.ScaleFactor = 1.0            # the sphere glyph's diameter is 1
+        spheres.ScaleFactor = 1.0  # the sphere glyph's diameter is 1
         spheres.OrientationArray = ["POINTS", "No orientation array"]
         spheres.GlyphMode = "All Points"
         spheres.GlyphType.ThetaResolution = spheres.GlyphType.PhiResolution = 10
@@ -228,8 +262,11 @@ def cooler_layout(args, name, grains, in_slab, cell, bounds, size, d, rms, time)
         warm = threshold(in_slab, f"T_minus_mean_tau{tag}", "Above Upper Threshold")
         solid(Show(arrows(warm, ARROW_RMS * d / rms), view), GREY)
         show_cell(cell, view)
-        title(view, f"Fig. 4(a): tau = {tag.replace('p', '.')}, grains with T < <T>,\n"
-              f"coloured by theta; grey: v~ of the others; strain {time:.2f}")
+        title(
+            view,
+            f"Fig. 4(a): tau = {tag.replace('p', '.')}, grains with T < <T>,\n"
+            f"coloured by theta; grey: v~ of the others; strain {time:.2f}",
+        )
     return layout, views, f"{name}_fig4a_cooler.png", size
 
 
@@ -254,13 +291,17 @@ def tau_tags(folder, wanted):
     with open(os.path.join(folder, "grains.vtk.series")) as f:
         first = json.load(f)["files"][-1]["name"]
     with open(os.path.join(folder, first)) as f:
-        tags = [line.split()[1][len("theta_tau"):] for line in f
-                if line.startswith("SCALARS theta_tau")]
+        tags = [
+            line.split()[1][len("theta_tau") :]
+            for line in f
+            if line.startswith("SCALARS theta_tau")
+        ]
     if not tags:
         return []
 
-    def value(tag):   # the inverse of dryconv's tau_tag: 0p01 -> 0.01, 1e06 -> 1e6
+    def value(tag):  # the inverse of dryconv's tau_tag: 0p01 -> 0.01, 1e06 -> 1e6
         return float(tag.replace("p", ".").replace("m", "-"))
+
     return [min(tags, key=lambda t: abs(math.log(value(t) / w))) for w in wanted]
 
 
@@ -268,16 +309,24 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("case", help="the case folder (with paraview/ in it)")
     ap.add_argument("--out", required=True, help="folder of the PNGs and the state file")
-    ap.add_argument("--tau", type=float, nargs=2, default=[1.0, 100.0],
-                    help="the two thermal numbers of Fig. 4(a) (the nearest the case has)")
+    ap.add_argument(
+        "--tau",
+        type=float,
+        nargs=2,
+        default=[1.0, 100.0],
+        help="the two thermal numbers of Fig. 4(a) (the nearest the case has)",
+    )
     ap.add_argument("--strain", type=float, help="shear strain (default: the last dump)")
     ap.add_argument("--slab", type=float, default=SLAB, help="slab thickness in d")
     ap.add_argument("--prefix", help="file name prefix (default: the case folder's name)")
     args = ap.parse_args(argv)
     args.tau_tags = tau_tags(os.path.join(args.case, "paraview"), args.tau)
     if not args.tau_tags:
-        print(f"paraview views: {args.case}: no theta_tau arrays (a case without heat): "
-              "no Fig. 4(a)", file=sys.stderr)
+        print(
+            f"paraview views: {args.case}: no theta_tau arrays (a case without heat): "
+            "no Fig. 4(a)",
+            file=sys.stderr,
+        )
     render_all(args)
     return 0
 

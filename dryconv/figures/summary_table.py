@@ -22,7 +22,7 @@ The tables are rewritten only when stale: older than a summary.json or params.js
 case folder being added or removed (the folder's own time), or than this script; --force
 rewrites them.
 
-Usage: /usr/bin/python3 postprocess/summary_table.py [--cases-dir DIR ...] [--out DIR] [--force]
+Usage: python3 -m dryconv summary-table [--cases-dir DIR ...] [--out DIR] [--force]
 """
 
 import argparse
@@ -40,31 +40,72 @@ from dryconv.read.cases import case_folders
 NAN = float("nan")
 # (CSV name, summary key or function of (summary, heat entry)); heat entry None without heat
 COLUMNS = [
-    ("case", None), ("I", "I"), ("kappa", "kappa"), ("N", "N"), ("torques", "torques"),
-    ("servo_mass", "servo_mass"), ("seed", "seed"), ("tau", "tau"),
-    ("mu", "mu"), ("mu_err", "mu_err"), ("nu", "nu"), ("nu_err", "nu_err"),
-    ("z", "z"), ("z_err", "z_err"), ("steady", "steady"),
-    ("mech_strain_from", None), ("mech_strain_to", None),
+    ("case", None),
+    ("I", "I"),
+    ("kappa", "kappa"),
+    ("N", "N"),
+    ("torques", "torques"),
+    ("servo_mass", "servo_mass"),
+    ("seed", "seed"),
+    ("tau", "tau"),
+    ("mu", "mu"),
+    ("mu_err", "mu_err"),
+    ("nu", "nu"),
+    ("nu_err", "nu_err"),
+    ("z", "z"),
+    ("z_err", "z_err"),
+    ("steady", "steady"),
+    ("mech_strain_from", None),
+    ("mech_strain_to", None),
     ("q_cond_transients_qs", "q_cond_transients"),
     ("q_cond_transients_err_qs", "q_cond_transients_err"),
     ("q_conv_eq3_transients_qs", "q_conv_eq3_transients"),
     ("q_conv_eq3_transients_err_qs", "q_conv_eq3_transients_err"),
-    ("Nu_transients", "Nu_transients"), ("Nu_transients_err", "Nu_transients_err"),
-    ("q_cond_qs", "q_cond"), ("q_cond_err_qs", "q_cond_err"),
-    ("q_conv_qs", "q_conv"), ("q_conv_err_qs", "q_conv_err"),
-    ("q_conv_eq3_qs", "q_conv_eq3"), ("q_conv_eq3_err_qs", "q_conv_eq3_err"),
-    ("Nu", "Nu"), ("Nu_err", "Nu_err"),
-    ("conv_fraction", None), ("conv_fraction_err", None),
+    ("Nu_transients", "Nu_transients"),
+    ("Nu_transients_err", "Nu_transients_err"),
+    ("q_cond_qs", "q_cond"),
+    ("q_cond_err_qs", "q_cond_err"),
+    ("q_conv_qs", "q_conv"),
+    ("q_conv_err_qs", "q_conv_err"),
+    ("q_conv_eq3_qs", "q_conv_eq3"),
+    ("q_conv_eq3_err_qs", "q_conv_eq3_err"),
+    ("Nu", "Nu"),
+    ("Nu_err", "Nu_err"),
+    ("conv_fraction", None),
+    ("conv_fraction_err", None),
     ("std_theta_gradTd", "std_theta"),
-    ("heat_start_strain", None), ("heat_strain_from", None), ("heat_strain_to", None),
-    ("snapshots", "snapshots"), ("rows_transients", "rows_transients"),
-    ("D_yy", None), ("D_yy_err", None), ("identity", None), ("identity_err", None),
-    ("wall_s", "wall_s"), ("total_wall_s", "total_wall_s"),
+    ("heat_start_strain", None),
+    ("heat_strain_from", None),
+    ("heat_strain_to", None),
+    ("snapshots", "snapshots"),
+    ("rows_transients", "rows_transients"),
+    ("D_yy", None),
+    ("D_yy_err", None),
+    ("identity", None),
+    ("identity_err", None),
+    ("wall_s", "wall_s"),
+    ("total_wall_s", "total_wall_s"),
 ]
-HEAT_KEYS = {"tau", "q_cond", "q_cond_err", "q_conv", "q_conv_err", "q_conv_eq3",
-             "q_conv_eq3_err", "Nu", "Nu_err", "std_theta", "snapshots", "q_cond_transients",
-             "q_cond_transients_err", "q_conv_eq3_transients", "q_conv_eq3_transients_err",
-             "Nu_transients", "Nu_transients_err", "rows_transients"}
+HEAT_KEYS = {
+    "tau",
+    "q_cond",
+    "q_cond_err",
+    "q_conv",
+    "q_conv_err",
+    "q_conv_eq3",
+    "q_conv_eq3_err",
+    "Nu",
+    "Nu_err",
+    "std_theta",
+    "snapshots",
+    "q_cond_transients",
+    "q_cond_transients_err",
+    "q_conv_eq3_transients",
+    "q_conv_eq3_transients_err",
+    "Nu_transients",
+    "Nu_transients_err",
+    "rows_transients",
+}
 
 
 def label(folder):
@@ -80,13 +121,16 @@ def rows_of(folder):
         s = json.load(f)
     with open(os.path.join(folder, "params.json")) as f:
         p = json.load(f)
-    base = {"case": label(folder), "mech_strain_from": s["strain_avg"][0],
-            "mech_strain_to": s["strain_avg"][1]}
+    base = {
+        "case": label(folder),
+        "mech_strain_from": s["strain_avg"][0],
+        "mech_strain_to": s["strain_avg"][1],
+    }
     for name, key in COLUMNS:
         if key and key not in HEAT_KEYS:
             base.setdefault(name, s.get(key, NAN))
-    base["torques"] = s.get("torques", "none")   # summaries written before torques existed
-    diffusion = s.get("diffusion", {})            # schema >= 3, heat cases
+    base["torques"] = s.get("torques", "none")  # summaries written before torques existed
+    diffusion = s.get("diffusion", {})  # schema >= 3, heat cases
     for key in ("D_yy", "D_yy_err", "identity", "identity_err"):
         base[key] = diffusion.get(key, NAN)
     heats = s.get("heat") or [None]
@@ -97,17 +141,24 @@ def rows_of(folder):
             if key in HEAT_KEYS:
                 row[name] = h.get(key, NAN) if h is not None else NAN
         if h is not None:
-            cond, conv = best_keys(h)   # the best estimate: Eq. (3) on the transients
+            cond, conv = best_keys(h)  # the best estimate: Eq. (3) on the transients
             total = h[conv] + h[cond]
             row["conv_fraction"] = h[conv] / total if total else NAN
-            row["conv_fraction_err"] = (math.hypot(h[conv + "_err"] * h[cond],
-                                                   h[cond + "_err"] * h[conv]) / total**2
-                                        if total else NAN)
+            row["conv_fraction_err"] = (
+                math.hypot(h[conv + "_err"] * h[cond], h[cond + "_err"] * h[conv]) / total**2
+                if total
+                else NAN
+            )
             row["heat_start_strain"] = heat_start_strain(p)
             row["heat_strain_from"], row["heat_strain_to"] = h["strain_avg"]
         else:
-            for name in ("conv_fraction", "conv_fraction_err", "heat_start_strain",
-                         "heat_strain_from", "heat_strain_to"):
+            for name in (
+                "conv_fraction",
+                "conv_fraction_err",
+                "heat_start_strain",
+                "heat_strain_from",
+                "heat_strain_to",
+            ):
                 row[name] = NAN
         rows.append(row)
     return rows
@@ -116,22 +167,31 @@ def rows_of(folder):
 def load(cases_dirs):
     rows, inputs = [], []
     for cases_dir in cases_dirs:
-        inputs.append(cases_dir)   # its time changes when a case folder appears or goes
+        inputs.append(cases_dir)  # its time changes when a case folder appears or goes
         for folder in case_folders(cases_dir):
             rows += rows_of(folder)
             inputs += [os.path.join(folder, "summary.json"), os.path.join(folder, "params.json")]
-    rows.sort(key=lambda r: (r["N"], str(r["torques"]), r["kappa"], r["I"], r["case"],
-                             r["tau"] if isinstance(r["tau"], float) else -1.0))
+    rows.sort(
+        key=lambda r: (
+            r["N"],
+            str(r["torques"]),
+            r["kappa"],
+            r["I"],
+            r["case"],
+            r["tau"] if isinstance(r["tau"], float) else -1.0,
+        )
+    )
     return rows, inputs
 
 
 # --- writing -----------------------------------------------------------------------------------
 
+
 def csv_value(v):
     if isinstance(v, bool):
         return str(int(v))
     if isinstance(v, float):
-        return repr(v)   # the shortest text that reads back as the same double
+        return repr(v)  # the shortest text that reads back as the same double
     if v is None:
         return "nan"
     return str(v)
@@ -151,36 +211,75 @@ def num(v, fmt="{:.4g}"):
 
 
 def markdown(rows, key):
-    head = ["case", "I", "kappa", "N", "torques", "tau", "mu", "nu", "z",
-            "q_cond / q_s (transients)", "q_conv / q_s (Eq. 3, transients)", "Nu (transients)",
-            "q_conv / q_s (Eq. 1, snapshots)", "q_conv / q_tot", "D_yy / (d^2 gammadot)",
-            "strain window: mech.; heat (snapshots)", "snapshots", "wall s"]
-    lines = [f"<!-- {key} -->",
-             "Every finished case point (postprocess/summary_table.py); +/- standard errors "
-             "(block averages); fluxes in q_s = k_s gradT; strains from the start of shear.",
-             "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    head = [
+        "case",
+        "I",
+        "kappa",
+        "N",
+        "torques",
+        "tau",
+        "mu",
+        "nu",
+        "z",
+        "q_cond / q_s (transients)",
+        "q_conv / q_s (Eq. 3, transients)",
+        "Nu (transients)",
+        "q_conv / q_s (Eq. 1, snapshots)",
+        "q_conv / q_tot",
+        "D_yy / (d^2 gammadot)",
+        "strain window: mech.; heat (snapshots)",
+        "snapshots",
+        "wall s",
+    ]
+    lines = [
+        f"<!-- {key} -->",
+        "Every finished case point (dryconv/figures/summary_table.py); +/- standard errors "
+        "(block averages); fluxes in q_s = k_s gradT; strains from the start of shear.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
     for r in rows:
         heat = not (isinstance(r["tau"], float) and math.isnan(r["tau"]))
         window = f"{r['mech_strain_from']:.2f}-{r['mech_strain_to']:.2f}"
         if heat:
             window += f"; {r['heat_strain_from']:.2f}-{r['heat_strain_to']:.2f}"
         flag = "" if r["steady"] else " (not steady)"
-        lines.append("| " + " | ".join([
-            r["case"], f"{r['I']:g}", f"{r['kappa']:g}", str(r["N"]), str(r["torques"]),
-            num(r["tau"], "{:g}"), pm(r, "mu", "mu_err") + flag, pm(r, "nu", "nu_err"),
-            pm(r, "z", "z_err"), pm(r, "q_cond_transients_qs", "q_cond_transients_err_qs"),
-            pm(r, "q_conv_eq3_transients_qs", "q_conv_eq3_transients_err_qs"),
-            pm(r, "Nu_transients", "Nu_transients_err"), pm(r, "q_conv_qs", "q_conv_err_qs"),
-            pm(r, "conv_fraction", "conv_fraction_err", "{:.3g}"),
-            pm(r, "D_yy", "D_yy_err", "{:.3g}") if heat else "-", window, num(r["snapshots"], "{:d}") if heat else "-",
-            num(r["wall_s"], "{:.0f}")]) + " |")
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    r["case"],
+                    f"{r['I']:g}",
+                    f"{r['kappa']:g}",
+                    str(r["N"]),
+                    str(r["torques"]),
+                    num(r["tau"], "{:g}"),
+                    pm(r, "mu", "mu_err") + flag,
+                    pm(r, "nu", "nu_err"),
+                    pm(r, "z", "z_err"),
+                    pm(r, "q_cond_transients_qs", "q_cond_transients_err_qs"),
+                    pm(r, "q_conv_eq3_transients_qs", "q_conv_eq3_transients_err_qs"),
+                    pm(r, "Nu_transients", "Nu_transients_err"),
+                    pm(r, "q_conv_qs", "q_conv_err_qs"),
+                    pm(r, "conv_fraction", "conv_fraction_err", "{:.3g}"),
+                    pm(r, "D_yy", "D_yy_err", "{:.3g}") if heat else "-",
+                    window,
+                    num(r["snapshots"], "{:d}") if heat else "-",
+                    num(r["wall_s"], "{:.0f}"),
+                ]
+            )
+            + " |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def csv(rows):
     names = [name for name, _ in COLUMNS]
-    return "\n".join([",".join(names)] +
-                     [",".join(csv_value(r[n]) for n in names) for r in rows]) + "\n"
+    return (
+        "\n".join([",".join(names)] + [",".join(csv_value(r[n]) for n in names) for r in rows])
+        + "\n"
+    )
 
 
 def up_to_date(outputs, inputs, key):
@@ -191,10 +290,12 @@ def up_to_date(outputs, inputs, key):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv summary-table",
-                                 description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cases-dir", nargs="+", default=[CASES],
-                    help="folder(s) holding the case folders")
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv summary-table", description=__doc__.split("\n\n")[0]
+    )
+    ap.add_argument(
+        "--cases-dir", nargs="+", default=[CASES], help="folder(s) holding the case folders"
+    )
     ap.add_argument("--out", default=FIGURES, help="where summary.md and summary.csv go")
     ap.add_argument("--force", action="store_true", help="rewrite up-to-date tables too")
     args = ap.parse_args(argv)
@@ -202,8 +303,7 @@ def main(argv=None):
     csv_path = os.path.join(args.out, "summary.csv")
     rows, inputs = load(args.cases_dir)
     if not rows:
-        print(f"summary_table: no finished case under {', '.join(args.cases_dir)}",
-              file=sys.stderr)
+        print(f"summary_table: no finished case under {', '.join(args.cases_dir)}", file=sys.stderr)
         return 1
     key = "summary_table: cases from " + " ".join(os.path.abspath(d) for d in args.cases_dir)
     if not args.force and up_to_date([md_path, csv_path], inputs, key):

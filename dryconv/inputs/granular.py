@@ -27,5 +27,12 @@ fix             integrate all nve/sphere
 
 def granular_setup(data, youngs, dt, skin=P.SKIN):
     """Input text that reads `data` and sets up the grains, contacts and time integration."""
-    return SETUP.format(data=data, youngs=youngs, dt=dt, skin=skin, poisson=P.POISSON,
-                        restitution=P.RESTITUTION, friction=P.FRICTION)
+    return SETUP.format(
+        data=data,
+        youngs=youngs,
+        dt=dt,
+        skin=skin,
+        poisson=P.POISSON,
+        restitution=P.RESTITUTION,
+        friction=P.FRICTION,
+    )

@@ -7,8 +7,13 @@ import os
 
 from dryconv.core import layouts
 from dryconv.core import params as P
-from dryconv.core.options import (COMPRESS_DAMP, PROFILE_BIN, PROFILE_SAMPLES, Schedule,
-                                  WarmupSchedule)
+from dryconv.core.options import (
+    COMPRESS_DAMP,
+    PROFILE_BIN,
+    PROFILE_SAMPLES,
+    Schedule,
+    WarmupSchedule,
+)
 from dryconv.core.paths import TEMPLATES
 from dryconv.inputs import energy_budget_input, packing
 
@@ -45,15 +50,22 @@ def variables(case, opts, sched, part, grain_volume):
     if case.tau:
         # k_s = 1, c = tau, gradient 1: tau = sqrt(m sigma / d) c / k_s is the capacity, and
         # fluxes come out in units of q_s = k_s G directly
-        out.update(gradient=1.0, conductivity=P.CONDUCTIVITY,
-                   capacities=" ".join(f"{t:.12g}" for t in case.tau),
-                   flux_every=sched.flux,
-                   heat_every=opts.heat_every, heat_method=opts.heat_method)
+        out.update(
+            gradient=1.0,
+            conductivity=P.CONDUCTIVITY,
+            capacities=" ".join(f"{t:.12g}" for t in case.tau),
+            flux_every=sched.flux,
+            heat_every=opts.heat_every,
+            heat_method=opts.heat_method,
+        )
     return out
 
 
 def variable_lines(values):
-    lines = ["# Written by dryconv/inputs/liggghts_input.py: every value below is derived in dryconv/core/params.py."]
+    lines = [
+        "# Written by dryconv/inputs/liggghts_input.py: every value below is derived in "
+        "dryconv/core/params.py."
+    ]
     for key, value in values.items():
         if isinstance(value, str):
             lines.append(f'variable        {key} string "{value}"')
@@ -98,18 +110,23 @@ def title(names):
 def displacement_lines():
     """The variables of fix displacement/y's outputs and their row in a fix print."""
     names = layouts.vector_names("displacement/y")
-    variables = "".join(f"variable        {name} equal "
-                        f"f_displacement[{layouts.index('displacement/y', name)}]\n"
-                        for name in names)
+    variables = "".join(
+        f"variable        {name} equal "
+        f"f_displacement[{layouts.index('displacement/y', name)}]\n"
+        for name in names
+    )
     return variables, " ".join(f"${{{name}}}" for name in names)
 
 
 def diffusion_block():
     """diffusion.in (the self-diffusion of a mechanics-only case) with its row and title."""
     variables, row = displacement_lines()
-    return (template("diffusion.in").replace("@DISPLACEMENT_VARIABLES@\n", variables)
-            .replace("@DISPLACEMENT_ROW@", row)
-            .replace("@DIFFUSION_TITLE@", title(layouts.diffusion_table_names())))
+    return (
+        template("diffusion.in")
+        .replace("@DISPLACEMENT_VARIABLES@\n", variables)
+        .replace("@DISPLACEMENT_ROW@", row)
+        .replace("@DIFFUSION_TITLE@", title(layouts.diffusion_table_names()))
+    )
 
 
 def heat_block(case):
@@ -118,39 +135,56 @@ def heat_block(case):
     its file: numpy.genfromtxt(names=True) reads it, and the runner's join keeps it once."""
     n = len(case.tau)
     count = len(layouts.vector_names("heat/fluxes", n))
-    flux_vars = "".join(f"variable        flux_{k} equal c_fluxes[{k}]\n"
-                        for k in range(1, count + 1))
+    flux_vars = "".join(
+        f"variable        flux_{k} equal c_fluxes[{k}]\n" for k in range(1, count + 1)
+    )
     row = "${step} ${strain} " + " ".join(f"${{flux_{k}}}" for k in range(1, count + 1))
     disp_vars, disp_row = displacement_lines()
     transient_row = row + " " + disp_row
-    budget_vars = "".join(f"variable        heat_{k + 1} equal "
-                          f"f_heat[{layouts.index(HEAT, 'heat', k, n)}]\n" for k in range(n))
-    budget_vars += ("variable        advected equal "
-                    f"f_heat[{layouts.index(HEAT, 'advected', fields=n)}]\n")
+    budget_vars = "".join(
+        f"variable        heat_{k + 1} equal " f"f_heat[{layouts.index(HEAT, 'heat', k, n)}]\n"
+        for k in range(n)
+    )
+    budget_vars += (
+        "variable        advected equal " f"f_heat[{layouts.index(HEAT, 'advected', fields=n)}]\n"
+    )
     budget_row = " ".join(f"${{heat_{k}}}" for k in range(1, n + 1)) + " ${advected}"
-    return (template("heat.in").replace("@FLUX_VARIABLES@\n", flux_vars)
-            .replace("@DISPLACEMENT_VARIABLES@\n", disp_vars)
-            .replace("@FLUX_ROW@", row).replace("@TRANSIENT_ROW@", transient_row)
-            .replace("@BUDGET_VARIABLES@\n", budget_vars).replace("@BUDGET_ROW@", budget_row)
-            .replace("@FLUX_TITLE@", title(layouts.flux_table_names(case.tau)))
-            .replace("@TRANSIENT_TITLE@", title(layouts.transient_table_names(case.tau)))
-            .replace("@BUDGET_TITLE@", title(layouts.budget_table_names(case.tau))))
+    return (
+        template("heat.in")
+        .replace("@FLUX_VARIABLES@\n", flux_vars)
+        .replace("@DISPLACEMENT_VARIABLES@\n", disp_vars)
+        .replace("@FLUX_ROW@", row)
+        .replace("@TRANSIENT_ROW@", transient_row)
+        .replace("@BUDGET_VARIABLES@\n", budget_vars)
+        .replace("@BUDGET_ROW@", budget_row)
+        .replace("@FLUX_TITLE@", title(layouts.flux_table_names(case.tau)))
+        .replace("@TRANSIENT_TITLE@", title(layouts.transient_table_names(case.tau)))
+        .replace("@BUDGET_TITLE@", title(layouts.budget_table_names(case.tau)))
+    )
 
 
 def prepare_input(case, opts, sched, warmup, grain_volume):
     """Compression of the packing and the shear warm-up, ending in prepared.restart."""
-    values = dict(variables(case, opts, sched, "prepare", grain_volume), compress_damp=COMPRESS_DAMP,
-                  compress_steps=warmup.compress, warmup_steps=warmup.warmup)
-    start_flow = ("# start from the mean flow, centred on the cell, that the images impose\n"
-                  "variable        u_half equal 0.5*${shear_rate}*ly\n"
-                  "variable        y_bottom equal ylo\n"
-                  "variable        y_top equal yhi\n"
-                  "velocity        all ramp vx -${u_half} ${u_half} y ${y_bottom} ${y_top} "
-                  "sum yes units box\n")
-    text = (template("setup.in").replace("@READ@", "read_data       packing.data")
-            + template("compress.in")
-            + template("shear.in").replace("@START_FLOW@\n", start_flow)
-            + "run             ${warmup_steps}\nwrite_restart   prepared.restart\n")
+    values = dict(
+        variables(case, opts, sched, "prepare", grain_volume),
+        compress_damp=COMPRESS_DAMP,
+        compress_steps=warmup.compress,
+        warmup_steps=warmup.warmup,
+    )
+    start_flow = (
+        "# start from the mean flow, centred on the cell, that the images impose\n"
+        "variable        u_half equal 0.5*${shear_rate}*ly\n"
+        "variable        y_bottom equal ylo\n"
+        "variable        y_top equal yhi\n"
+        "velocity        all ramp vx -${u_half} ${u_half} y ${y_bottom} ${y_top} "
+        "sum yes units box\n"
+    )
+    text = (
+        template("setup.in").replace("@READ@", "read_data       packing.data")
+        + template("compress.in")
+        + template("shear.in").replace("@START_FLOW@\n", start_flow)
+        + "run             ${warmup_steps}\nwrite_restart   prepared.restart\n"
+    )
     return variable_lines(values) + text
 
 
@@ -160,14 +194,19 @@ def part_input(case, opts, sched, k, grain_volume):
     values["part_steps"] = sched.part_steps(k)
     text = template("setup.in").replace("@READ@", f"read_restart    part{k - 1}.restart")
     text += heat_block(case) if case.tau else diffusion_block()
-    text += (template("shear.in").replace("@START_FLOW@\n", "")
-             + dump_template("dumps.in", case)
-             + (energy_budget_input.template_lines("energy", "${series_every}", k)[1]
-                if opts.energy_budget else "")
-             + "run             ${part_steps}\n"
-             + dump_template("dumps_end.in", case)
-             + f"write_restart   part{k}.restart   # for our driver only (it holds our fixes' "
-               "state)\n")
+    text += (
+        template("shear.in").replace("@START_FLOW@\n", "")
+        + dump_template("dumps.in", case)
+        + (
+            energy_budget_input.template_lines("energy", "${series_every}", k)[1]
+            if opts.energy_budget
+            else ""
+        )
+        + "run             ${part_steps}\n"
+        + dump_template("dumps_end.in", case)
+        + f"write_restart   part{k}.restart   # for our driver only (it holds our fixes' "
+        "state)\n"
+    )
     if k == sched.parts:
         text += "write_data      sheared.data   # plain LIGGGHTS data: positions, velocities, box\n"
     return variable_lines(values) + text
@@ -176,10 +215,12 @@ def part_input(case, opts, sched, k, grain_volume):
 def write_prepare(work, case, opts):
     """The initial packing and in.prepare in `work`; returns the warm-up schedule and the
     grains' volume."""
-    positions, diameters, box = packing.dilute_packing(case.grains, case.cell_width,
-                                                       case.polydispersity, case.seed)
-    packing.write_data_file(os.path.join(work, "packing.data"), positions, diameters, box,
-                            P.DENSITY)
+    positions, diameters, box = packing.dilute_packing(
+        case.grains, case.cell_width, case.polydispersity, case.seed
+    )
+    packing.write_data_file(
+        os.path.join(work, "packing.data"), positions, diameters, box, P.DENSITY
+    )
     grain_volume = float((math.pi / 6.0 * diameters**3).sum())
     warmup = WarmupSchedule(case, opts, box)
     with open(os.path.join(work, "in.prepare"), "w") as f:

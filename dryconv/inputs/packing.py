@@ -25,8 +25,10 @@ def dilute_packing(grains, width, polydispersity, seed):
     across = max(1, int(math.floor(width / spacing_min)))
     spacing = width / across
     layers = int(math.ceil(grains / across**2))
-    sites = np.array([(i, j, k) for j in range(layers) for i in range(across)
-                      for k in range(across)], dtype=float)
+    sites = np.array(
+        [(i, j, k) for j in range(layers) for i in range(across) for k in range(across)],
+        dtype=float,
+    )
     chosen = rng.choice(len(sites), size=grains, replace=False)
     centres = (sites[chosen] + 0.5) * spacing
     room = 0.5 * (spacing - diameters)[:, None]
@@ -44,5 +46,6 @@ def write_data_file(path, positions, diameters, box, density):
         out.write(f"0 {lx:.12g} xlo xhi\n0 {ly:.12g} ylo yhi\n0 {lz:.12g} zlo zhi\n")
         out.write("0 0 0 xy xz yz\n\nAtoms\n\n")
         for n, (pos, diam) in enumerate(zip(positions, diameters), start=1):
-            out.write(f"{n} 1 {diam:.12g} {density:.12g} {pos[0]:.12g} {pos[1]:.12g} "
-                      f"{pos[2]:.12g}\n")
+            out.write(
+                f"{n} 1 {diam:.12g} {density:.12g} {pos[0]:.12g} {pos[1]:.12g} " f"{pos[2]:.12g}\n"
+            )

@@ -22,9 +22,11 @@ def dump_steps(case_dir):
 
 def dump_files(case_dir, step):
     post = os.path.join(case_dir, "post")
-    return {"grains": os.path.join(post, f"grains_{step}.vtk"),
-            "contacts": os.path.join(post, f"contacts_{step}.vtk"),
-            "box": os.path.join(post, f"grains_boundingBox_{step}.vtk")}
+    return {
+        "grains": os.path.join(post, f"grains_{step}.vtk"),
+        "contacts": os.path.join(post, f"contacts_{step}.vtk"),
+        "box": os.path.join(post, f"grains_boundingBox_{step}.vtk"),
+    }
 
 
 class Box:
@@ -42,8 +44,9 @@ class Box:
     def around(cls, points):
         """An untilted box around the points, when no bounding-box file exists."""
         lo, hi = points.min(axis=0), points.max(axis=0)
-        box = cls(np.array([lo, [hi[0], lo[1], lo[2]], hi, [lo[0], hi[1], lo[2]],
-                            [lo[0], lo[1], hi[2]]]))
+        box = cls(
+            np.array([lo, [hi[0], lo[1], lo[2]], hi, [lo[0], hi[1], lo[2]], [lo[0], lo[1], hi[2]]])
+        )
         box.periodic = False
         return box
 
@@ -51,8 +54,14 @@ class Box:
 
     def outline(self):
         x0, y0 = self.lo[:2]
-        return np.array([[x0, y0], [x0 + self.lx, y0], [x0 + self.lx + self.xy, y0 + self.ly],
-                         [x0 + self.xy, y0 + self.ly]])
+        return np.array(
+            [
+                [x0, y0],
+                [x0 + self.lx, y0],
+                [x0 + self.lx + self.xy, y0 + self.ly],
+                [x0 + self.xy, y0 + self.ly],
+            ]
+        )
 
     def tilted_back(self, strain):
         """The same cell with the tilt of `strain` earlier (xy less strain * ly)."""

@@ -23,8 +23,22 @@ FORCE_TOL = 1e-10
 
 
 # The outputs the closure and the table read (fix energy/budget names them, output_layouts.h).
-NEEDED = ("step", "residual", "W_in", "dE", "D", "force_err", "spring_err", "torques", "D_n",
-          "D_t", "D_slide", "S_kt", "W_dil", "W_dil_exact")
+NEEDED = (
+    "step",
+    "residual",
+    "W_in",
+    "dE",
+    "D",
+    "force_err",
+    "spring_err",
+    "torques",
+    "D_n",
+    "D_t",
+    "D_slide",
+    "S_kt",
+    "W_dil",
+    "W_dil_exact",
+)
 
 
 def read_budget(path):
@@ -46,11 +60,16 @@ def part_closure(budget):
     # no work at all: the budget closes only if nothing was booked either
     worst = residual / w_in if w_in > 0.0 else (0.0 if residual == 0.0 else float("inf"))
     last = {name: float(values[-1]) for name, values in budget.items() if name != "step"}
-    return {"closure": worst, "force_err": float(np.max(budget["force_err"])),
-            "spring_err": float(np.max(budget["spring_err"])), "last": last,
-            "healthy": worst < TOLERANCE and float(np.max(budget["force_err"])) < FORCE_TOL
-            and float(np.max(budget["spring_err"])) < FORCE_TOL
-            and float(budget["torques"][-1]) >= 0}
+    return {
+        "closure": worst,
+        "force_err": float(np.max(budget["force_err"])),
+        "spring_err": float(np.max(budget["spring_err"])),
+        "last": last,
+        "healthy": worst < TOLERANCE
+        and float(np.max(budget["force_err"])) < FORCE_TOL
+        and float(np.max(budget["spring_err"])) < FORCE_TOL
+        and float(budget["torques"][-1]) >= 0,
+    }
 
 
 def closure(case_dir):
@@ -63,14 +82,19 @@ def closure(case_dir):
 
 
 def table(parts):
-    lines = ["| part | closure | W_in | dE | D_n | D_t | D_slide | S_kt | W_dil (sigma dV) | "
-             "W_dil_exact | health |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| part | closure | W_in | dE | D_n | D_t | D_slide | S_kt | W_dil (sigma dV) | "
+        "W_dil_exact | health |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for part, c in parts.items():
         t = c["last"]
-        lines.append(f"| {part} | {c['closure']:.2e} | {t['W_in']:.5g} | {t['dE']:.4g} | "
-                     f"{t['D_n']:.4g} | {t['D_t']:.4g} | {t['D_slide']:.5g} | {t['S_kt']:.3g} | "
-                     f"{t['W_dil']:.4g} | {t['W_dil_exact']:.4g} | "
-                     f"{'healthy' if c['healthy'] else 'OFF'} |")
+        lines.append(
+            f"| {part} | {c['closure']:.2e} | {t['W_in']:.5g} | {t['dE']:.4g} | "
+            f"{t['D_n']:.4g} | {t['D_t']:.4g} | {t['D_slide']:.5g} | {t['S_kt']:.3g} | "
+            f"{t['W_dil']:.4g} | {t['W_dil_exact']:.4g} | "
+            f"{'healthy' if c['healthy'] else 'OFF'} |"
+        )
     return "\n".join(lines)
 
 

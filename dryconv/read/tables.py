@@ -14,9 +14,8 @@ import numpy as np
 from dryconv.core import layouts
 
 # The positional layouts of tables written before schema 3 (no names line).
-LEGACY_SERIES = ("step", "strain", "height", "nu", "sigma_yy", "sigma_xy", "mu", "z",
-                 "ke_fluct")
-SERIES_COLUMNS = LEGACY_SERIES   # the columns every timeseries.dat holds, in this order
+LEGACY_SERIES = ("step", "strain", "height", "nu", "sigma_yy", "sigma_xy", "mu", "z", "ke_fluct")
+SERIES_COLUMNS = LEGACY_SERIES  # the columns every timeseries.dat holds, in this order
 LEGACY_TITLE = "# Fix print output for fix"
 
 
@@ -77,8 +76,12 @@ def read_flux_table(case_dir, taus, filename):
     path = os.path.join(case_dir, filename)
     legacy = layouts.flux_table_names(taus) if header_names(path) is None else None
     names, data = read_table(path, legacy)
-    missing = [layouts.per_tau_name(q, tau) for tau in taus for q in ("q_cond", "q_conv_eq3")
-               if layouts.per_tau_name(q, tau) not in names]
+    missing = [
+        layouts.per_tau_name(q, tau)
+        for tau in taus
+        for q in ("q_cond", "q_conv_eq3")
+        if layouts.per_tau_name(q, tau) not in names
+    ]
     if missing:
         raise ValueError(f"{filename}: no column(s) {', '.join(missing)}")
     return names, data

@@ -8,8 +8,8 @@ import numpy as np
 
 from dryconv.read import dumps
 
-REFERENCES = 1500       # grains each dump's pairs are taken from (all others as partners)
-BIN = 0.25              # in d
+REFERENCES = 1500  # grains each dump's pairs are taken from (all others as partners)
+BIN = 0.25  # in d
 
 
 def correlation(pos, v, box, rng, bins):
@@ -45,11 +45,12 @@ def case_correlation(case_dir, seed=1):
         else:
             n = min(len(dots), len(total_dots))
             total_dots, total_counts = total_dots[:n] + dots[:n], total_counts[:n] + counts[:n]
-        square += float((v ** 2).sum())
+        square += float((v**2).sum())
         count += len(v)
-    centres = 0.5 * (bins[:-1] + bins[1:])[:len(total_dots)]
-    c = np.where(total_counts > 0, total_dots / np.maximum(total_counts, 1), np.nan) / \
-        (square / count)
+    centres = 0.5 * (bins[:-1] + bins[1:])[: len(total_dots)]
+    c = np.where(total_counts > 0, total_dots / np.maximum(total_counts, 1), np.nan) / (
+        square / count
+    )
     first_zero = int(np.argmax(c <= 0.0)) if (c <= 0.0).any() else len(c)
     length = float(np.nansum(c[:first_zero]) * BIN)
     return centres, c, length

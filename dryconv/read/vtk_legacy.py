@@ -26,8 +26,20 @@ import re
 import numpy as np
 
 CELL_SECTIONS = ("VERTICES", "LINES", "POLYGONS", "TRIANGLE_STRIPS", "CELLS")
-INT_TYPES = ("bit", "char", "unsigned_char", "short", "unsigned_short", "int", "unsigned_int",
-             "long", "unsigned_long", "vtkidtype", "vtktypeint64", "vtktypeint32")
+INT_TYPES = (
+    "bit",
+    "char",
+    "unsigned_char",
+    "short",
+    "unsigned_short",
+    "int",
+    "unsigned_int",
+    "long",
+    "unsigned_long",
+    "vtkidtype",
+    "vtktypeint64",
+    "vtktypeint32",
+)
 
 
 class VtkData:
@@ -36,11 +48,11 @@ class VtkData:
         self.title = ""
         self.dataset = ""
         self.points = np.zeros((0, 3))
-        self.cells = {}            # section name -> list of index arrays
+        self.cells = {}  # section name -> list of index arrays
         self.cell_types = None
         self.point_data = {}
         self.cell_data = {}
-        self.field_data = {}       # FIELD arrays of the dataset itself (before POINTS)
+        self.field_data = {}  # FIELD arrays of the dataset itself (before POINTS)
 
 
 class _Lines:
@@ -97,18 +109,18 @@ def _shaped(values, ncomp):
 
 def _cells(lines, first, second):
     """One cell list: ("KEY first second" already read) -> list of index arrays."""
-    if (lines.peek_words() or [""])[0] == "OFFSETS":          # version 5.x
+    if (lines.peek_words() or [""])[0] == "OFFSETS":  # version 5.x
         lines.next_words()
         offsets = lines.numbers(first, int)
         if lines.next_words()[0] != "CONNECTIVITY":
             raise ValueError(f"line {lines.i}: CONNECTIVITY expected after OFFSETS")
         conn = lines.numbers(second, int)
         return [conn[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
-    flat = lines.numbers(second, int)                          # up to 4.2: n i1 ... in
+    flat = lines.numbers(second, int)  # up to 4.2: n i1 ... in
     cells, k = [], 0
     for _ in range(first):
         n = flat[k]
-        cells.append(flat[k + 1:k + 1 + n])
+        cells.append(flat[k + 1 : k + 1 + n])
         k += n + 1
     if k != len(flat):
         raise ValueError(f"line {lines.i}: cell sizes do not add up to {second}")
@@ -140,7 +152,7 @@ def _attribute(lines, words, count, target):
     elif key == "TEXTURE_COORDINATES":
         ncomp = int(words[2])
         target[words[1]] = _shaped(lines.numbers(ncomp * count, _dtype(words[3])), ncomp)
-    elif key == "LOOKUP_TABLE":                                # a table of its own: skip it
+    elif key == "LOOKUP_TABLE":  # a table of its own: skip it
         lines.numbers(4 * int(words[2]))
     else:
         return False
@@ -216,8 +228,10 @@ PER_LINE = 9
 
 def _numbers(values, fmt):
     flat = np.asarray(values).ravel()
-    return "".join(" ".join(fmt % v for v in flat[k:k + PER_LINE]) + "\n"
-                   for k in range(0, len(flat), PER_LINE))
+    return "".join(
+        " ".join(fmt % v for v in flat[k : k + PER_LINE]) + "\n"
+        for k in range(0, len(flat), PER_LINE)
+    )
 
 
 def _array_block(name, values):
@@ -232,13 +246,18 @@ def _array_block(name, values):
     return f"SCALARS {name} double 1\nLOOKUP_TABLE default\n" + _numbers(values, "%.9g")
 
 
-def format_polydata(points, cells, point_data=None, cell_data=None, field_data=None,
-                    title="dryconv"):
+def format_polydata(
+    points, cells, point_data=None, cell_data=None, field_data=None, title="dryconv"
+):
     """The text of a legacy VTK POLYDATA file: `cells` maps VERTICES/LINES/POLYGONS to a list of
     point-index sequences; `field_data` maps names to one number each (e.g. the strain)."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
-    out = ["# vtk DataFile Version 4.2", title.replace("\n", " ")[:255], "ASCII",
-           "DATASET POLYDATA"]
+    out = [
+        "# vtk DataFile Version 4.2",
+        title.replace("\n", " ")[:255],
+        "ASCII",
+        "DATASET POLYDATA",
+    ]
     if field_data:
         out.append(f"FIELD FieldData {len(field_data)}")
         for name, value in field_data.items():
@@ -251,10 +270,13 @@ def format_polydata(points, cells, point_data=None, cell_data=None, field_data=N
             raise ValueError(f"cell section {key!r}: one of {CELL_SECTIONS[:4]} expected")
         sizes = sum(len(c) + 1 for c in cell_list)
         text += f"{key} {len(cell_list)} {sizes}\n" + "".join(
-            " ".join(str(int(i)) for i in (len(c), *c)) + "\n" for c in cell_list)
+            " ".join(str(int(i)) for i in (len(c), *c)) + "\n" for c in cell_list
+        )
         ncells += len(cell_list)
-    for section, arrays, count in (("POINT_DATA", point_data, len(points)),
-                                   ("CELL_DATA", cell_data, ncells)):
+    for section, arrays, count in (
+        ("POINT_DATA", point_data, len(points)),
+        ("CELL_DATA", cell_data, ncells),
+    ):
         if not arrays:
             continue
         text += f"{section} {count}\n"

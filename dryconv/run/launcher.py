@@ -17,7 +17,7 @@ import shlex
 from dryconv.core.errors import CaseError
 
 DEFAULT = "mpirun"
-ENVIRONMENT = "DRYCONV_LAUNCHER"   # how a case's runner learns the launcher of its command line
+ENVIRONMENT = "DRYCONV_LAUNCHER"  # how a case's runner learns the launcher of its command line
 
 
 def launcher_words(template, ranks):
@@ -32,9 +32,11 @@ def launcher_words(template, ranks):
         return [w.replace("{np}", str(ranks)) for w in words]
     if words and words[0] == "srun":
         return words + ["-n", str(ranks)]
-    raise CaseError(f"LAUNCHER={template!r} is not known: use 'mpirun', 'srun [options]' "
-                    "(e.g. 'srun --mpi=pmix') or a command with {np} for the rank count "
-                    "(e.g. 'mpiexec -n {np}')")
+    raise CaseError(
+        f"LAUNCHER={template!r} is not known: use 'mpirun', 'srun [options]' "
+        "(e.g. 'srun --mpi=pmix') or a command with {np} for the rank count "
+        "(e.g. 'mpiexec -n {np}')"
+    )
 
 
 def current():

@@ -21,8 +21,10 @@ def command(ranks, input_file, log="log.liggghts", launcher=None):
     None: the one in effect, $DRYCONV_LAUNCHER or mpirun)."""
     binary = driver()
     if not os.access(binary, os.X_OK):
-        raise CaseError(f"the driver {binary} is not built: run `make build` (or `make case`, "
-                        "which builds it)")
+        raise CaseError(
+            f"the driver {binary} is not built: run `make build` (or `make case`, "
+            "which builds it)"
+        )
     cmd = [binary, "-in", input_file, "-log", log]
     if ranks > 1:
         cmd = launcher_words(launcher or current_launcher(), ranks) + cmd
@@ -54,8 +56,12 @@ class Progress:
         self.label, self.start, self.last = label, time.time(), 0.0
 
     def stage(self, what, strain_from, done_before, target):
-        self.what, self.strain_from, self.done_before, self.target = (what, strain_from,
-                                                                      done_before, target)
+        self.what, self.strain_from, self.done_before, self.target = (
+            what,
+            strain_from,
+            done_before,
+            target,
+        )
         self.t0, self.s0 = None, None
 
     def thermo(self, strain):
@@ -65,8 +71,11 @@ class Progress:
             self.t0, self.s0 = now, done
         elif now - self.last > 10.0 and done > self.s0:
             left = (now - self.t0) * (self.target - done) / (done - self.s0)
-            print(f"[{self.label}] {self.what}: strain {done:.2f} / {self.target:g}, "
-                  f"{now - self.start:.0f} s elapsed, ~{left:.0f} s left", flush=True)
+            print(
+                f"[{self.label}] {self.what}: strain {done:.2f} / {self.target:g}, "
+                f"{now - self.start:.0f} s elapsed, ~{left:.0f} s left",
+                flush=True,
+            )
             self.last = now
 
 
@@ -83,6 +92,7 @@ def _die_with_parent():
     PR_SET_PDEATHSIG), so that no orphan LIGGGHTS writes into a case that a new command owns."""
     try:
         import ctypes
+
         ctypes.CDLL(None, use_errno=True).prctl(1, 9)
     except (OSError, AttributeError):
         pass
@@ -100,18 +110,28 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
     state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None}
     last_lines = []
     stall = stall if stall is not None else stall_limit()
-    with open(os.path.join(work, stdout), "w", buffering=1) as log:   # tail -f shows it live
-        proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, errors="replace", env=mpi_environment(), bufsize=1,
-                                preexec_fn=_die_with_parent)
+    with open(os.path.join(work, stdout), "w", buffering=1) as log:  # tail -f shows it live
+        proc = subprocess.Popen(
+            cmd,
+            cwd=work,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            errors="replace",
+            env=mpi_environment(),
+            bufsize=1,
+            preexec_fn=_die_with_parent,
+        )
 
         def follow():
             try:
                 for line in proc.stdout:
                     state["bytes"] += len(line)
                     if state["bytes"] > MAX_OUTPUT_BYTES:
-                        state["error"] = (f"LIGGGHTS wrote more than {MAX_OUTPUT_BYTES >> 20} MB "
-                                          "of output without ending; it was stopped")
+                        state["error"] = (
+                            f"LIGGGHTS wrote more than {MAX_OUTPUT_BYTES >> 20} MB "
+                            "of output without ending; it was stopped"
+                        )
                         proc.kill()
                         return
                     log.write(line)
@@ -123,7 +143,7 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
                         state["last_row"] = time.time()
                         if state["shearing"] and progress:
                             progress.thermo(float(m.group(3)))
-            except OSError as err:          # the disk is full: stop the child, say so
+            except OSError as err:  # the disk is full: stop the child, say so
                 state["error"] = err
                 proc.kill()
 
@@ -134,27 +154,34 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
                 reader.join(timeout=1.0)
                 if time.time() - state["last_row"] > stall and proc.poll() is None:
                     proc.kill()
-                    state["error"] = (f"LIGGGHTS wrote no thermo row for {stall:.0f} s, far "
-                                      "longer than the schedule predicts (a hang); it was "
-                                      "stopped")
+                    state["error"] = (
+                        f"LIGGGHTS wrote no thermo row for {stall:.0f} s, far "
+                        "longer than the schedule predicts (a hang); it was "
+                        "stopped"
+                    )
             reader.join(timeout=10.0)
         finally:
-            if proc.poll() is None:         # Ctrl-C, SIGTERM or an error here: no orphan child
+            if proc.poll() is None:  # Ctrl-C, SIGTERM or an error here: no orphan child
                 proc.kill()
             proc.wait()
     if isinstance(state["error"], OSError):
         raise state["error"]
     if state["error"]:
-        raise CaseError(f"{state['error']} in {work}; its output is in "
-                        f"{os.path.join(work, stdout)}.")
+        raise CaseError(
+            f"{state['error']} in {work}; its output is in " f"{os.path.join(work, stdout)}."
+        )
     if proc.returncode != 0:
-        errors = [l for l in last_lines if l.startswith("ERROR")]
+        errors = [ln for ln in last_lines if ln.startswith("ERROR")]
         reason = errors[0] if errors else "\n".join(last_lines[-5:])
         if "Lost atoms" in reason:
-            reason += ("\n  Grains left the cell: the run diverged. Use a smaller time step "
-                       "(--steps-per-contact 100), or check KAPPA and I.")
-        raise CaseError(f"LIGGGHTS stopped (exit {proc.returncode}) in {work}:\n  {reason}\n"
-                        f"The full output is in {os.path.join(work, stdout)}.")
+            reason += (
+                "\n  Grains left the cell: the run diverged. Use a smaller time step "
+                "(--steps-per-contact 100), or check KAPPA and I."
+            )
+        raise CaseError(
+            f"LIGGGHTS stopped (exit {proc.returncode}) in {work}:\n  {reason}\n"
+            f"The full output is in {os.path.join(work, stdout)}."
+        )
     return time.time() - start
 
 

@@ -63,9 +63,18 @@ def prepare():
     prep_data = os.path.join(WORK, "prep", "sheared.data")
     if not os.path.exists(prep_data):
         print("bench: preparing a sheared state of 5000 grains (one-off)", flush=True)
-        code = command.main([f"--I={CASE.inertial_number}", f"--N={GRAINS}",
-                              f"--strain={CASE.strain}", "--torques=none", "--cases-dir", WORK,
-                              "--name", "prep"])
+        code = command.main(
+            [
+                f"--I={CASE.inertial_number}",
+                f"--N={GRAINS}",
+                f"--strain={CASE.strain}",
+                "--torques=none",
+                "--cases-dir",
+                WORK,
+                "--name",
+                "prep",
+            ]
+        )
         if code != 0:
             sys.exit("bench: the preparation run failed")
     shutil.copy(prep_data, os.path.join(WORK, "sheared_tri.data"))
@@ -79,53 +88,75 @@ def prepare():
 
 def inputs():
     setup = "thermo 1000\n"
-    ortho = granular_setup("sheared_ortho.data", CASE.youngs_modulus, CASE.timestep) + setup + \
-        f"run {STEPS}\n"
+    ortho = (
+        granular_setup("sheared_ortho.data", CASE.youngs_modulus, CASE.timestep)
+        + setup
+        + f"run {STEPS}\n"
+    )
     tri = granular_setup("sheared_tri.data", CASE.youngs_modulus, CASE.timestep) + setup
     runs = {
         "stock": (STOCK, ortho),
         "driver": (driver(), ortho),
         "shear": (driver(), tri + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"),
-        "servo": (driver(), tri + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate,
-                                                   every=1) + f"run {STEPS}\n"),
-        "servo10": (driver(), tri + SERVO.format(mass=CASE.servo_mass,
-                                                       rate=CASE.shear_rate, every=10)
-                    + f"run {STEPS}\n"),
-        "rolling": (driver(), tri + ROLLING + SHEAR.format(rate=CASE.shear_rate) +
-                    f"run {STEPS}\n"),
-        "torques": (driver(), tri + TORQUES + SHEAR.format(rate=CASE.shear_rate) +
-                    f"run {STEPS}\n"),
-        "stockheat": (driver(), tri + STOCK_HEAT + SHEAR.format(rate=CASE.shear_rate) +
-                      f"run {STEPS}\n"),
+        "servo": (
+            driver(),
+            tri
+            + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=1)
+            + f"run {STEPS}\n",
+        ),
+        "servo10": (
+            driver(),
+            tri
+            + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10)
+            + f"run {STEPS}\n",
+        ),
+        "rolling": (
+            driver(),
+            tri + ROLLING + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
+        ),
+        "torques": (
+            driver(),
+            tri + TORQUES + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
+        ),
+        "stockheat": (
+            driver(),
+            tri + STOCK_HEAT + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
+        ),
     }
     shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
     heated = {}
     # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need stages), conduction every
     # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7;
     # heat8_euler: heat8 with the Euler sub-steps instead of the Chebyshev stages
-    for name, fields, first, every in (("heat1", 1, -2, P.HEAT_EVERY),
-                                       ("heat4", 4, -2, P.HEAT_EVERY),
-                                       ("heat8", 8, -2, P.HEAT_EVERY),
-                                       ("heat8_euler", 8, -2, P.HEAT_EVERY),
-                                       ("heat8_every1", 8, -2, 1),
-                                       ("slow8", 8, 0, P.HEAT_EVERY),
-                                       ("heat15", 15, -2, P.HEAT_EVERY)):
-        exponents = [first + k for k in range(fields)] if fields < 15 else \
-            [-2 + k / 2 for k in range(15)]   # the campaign's grid, two per decade
+    for name, fields, first, every in (
+        ("heat1", 1, -2, P.HEAT_EVERY),
+        ("heat4", 4, -2, P.HEAT_EVERY),
+        ("heat8", 8, -2, P.HEAT_EVERY),
+        ("heat8_euler", 8, -2, P.HEAT_EVERY),
+        ("heat8_every1", 8, -2, 1),
+        ("slow8", 8, 0, P.HEAT_EVERY),
+        ("heat15", 15, -2, P.HEAT_EVERY),
+    ):
+        exponents = (
+            [first + k for k in range(fields)] if fields < 15 else [-2 + k / 2 for k in range(15)]
+        )  # the campaign's grid, two per decade
         capacities = " ".join(f"{10.0 ** e:.6g}" for e in exponents)
         method = "euler" if name.endswith("_euler") else "chebyshev"
-        heat = (f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
-                f"every {every} method {method}\n")
+        heat = (
+            f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
+            f"every {every} method {method}\n"
+        )
         runs[name] = (driver(), tri + heat + shear)
         if name == "heat1":
-            runs["fluxes"] = (driver(), tri + heat + "compute fluxes all heat/fluxes heat\n"
-                              + shear)
+            runs["fluxes"] = (
+                driver(),
+                tri + heat + "compute fluxes all heat/fluxes heat\n" + shear,
+            )
         if name in ("heat8", "heat15"):
             heated[name] = heat
     # case: the mechanics the cases run (torques on, servo every 10 steps); case_heatN: plus
     # the same heat fields, so their cost is read against the mechanics a user actually pays
-    servo10 = SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10) + \
-        f"run {STEPS}\n"
+    servo10 = SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10) + f"run {STEPS}\n"
     runs["case"] = (driver(), tri + TORQUES + servo10)
     for name, heat in heated.items():
         runs[f"case_{name}"] = (driver(), tri + TORQUES + heat + servo10)
@@ -146,8 +177,7 @@ def time_one(name, binary, script, ranks):
     cmd = [binary, "-in", path, "-log", "none"]
     if ranks > 1:
         cmd = ["mpirun", "-np", str(ranks)] + cmd
-    out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True,
-                         env=mpi_environment())
+    out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True, env=mpi_environment())
     loops = loop_times(out.stdout)
     if out.returncode != 0 or not loops:
         sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
@@ -171,8 +201,10 @@ def compare(names, ranks):
             best[name] = min(best.get(name, t), t)
     for name in names:
         ref = reference(name)
-        print(f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
-              f"time / {ref} {best[name] / best[ref]:.3f}")
+        print(
+            f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
+            f"time / {ref} {best[name] / best[ref]:.3f}"
+        )
 
 
 def against(names, baseline, ranks):
@@ -193,9 +225,11 @@ def against(names, baseline, ranks):
                 best[(name, label)] = min(best.get((name, label), t), t)
     for name in names:
         ratio = best[(name, "new")] / best[(name, "baseline")]
-        print(f"bench: {name:12s} {ranks} rank(s): new {STEPS / best[(name, 'new')]:6.0f} "
-              f"steps/s, baseline {STEPS / best[(name, 'baseline')]:6.0f} steps/s, "
-              f"time new / baseline {ratio:.3f}")
+        print(
+            f"bench: {name:12s} {ranks} rank(s): new {STEPS / best[(name, 'new')]:6.0f} "
+            f"steps/s, baseline {STEPS / best[(name, 'baseline')]:6.0f} steps/s, "
+            f"time new / baseline {ratio:.3f}"
+        )
 
 
 def machine():
@@ -221,8 +255,10 @@ def run_all():
                 t = time_one(name, binary, script, ranks)
                 key = (name, ranks)
                 best[key] = min(best.get(key, t), t)
-                print(f"bench: {name:6s} {ranks} rank(s) try {rep + 1}: {STEPS / t:7.0f} steps/s",
-                      flush=True)
+                print(
+                    f"bench: {name:6s} {ranks} rank(s) try {rep + 1}: {STEPS / t:7.0f} steps/s",
+                    flush=True,
+                )
     lines = [
         "# Benchmarks",
         "",
@@ -241,8 +277,10 @@ def run_all():
         for name in runs:
             t = best[(name, ranks)]
             ref = best[(reference(name), ranks)]
-            lines.append(f"| {name} | {ranks} | {STEPS / t:.0f} | {GRAINS * STEPS / t:.3g} | "
-                         f"{t / ref:.3f} |")
+            lines.append(
+                f"| {name} | {ranks} | {STEPS / t:.0f} | {GRAINS * STEPS / t:.3g} | "
+                f"{t / ref:.3f} |"
+            )
     lines += [
         "",
         "- stock: `/usr/bin/liggghts`, orthogonal box, no shear; driver: our `build/dryconv` on "
@@ -254,41 +292,53 @@ def run_all():
         f"(capacities 0.01, 0.1, ...: the smallest need stages; heat15: 0.01 ... 1e5, two "
         f"per decade, as the campaign), conduction every {P.HEAT_EVERY} steps as the cases run "
         "it, damped Chebyshev stages (the default); heat8_euler: heat8 with the Euler sub-steps "
-        "(`method euler`); heat8_every1: at every step; slow8: capacities 1 ... 1e7; fluxes: heat1 plus "
+        "(`method euler`); heat8_every1: at every step; slow8: capacities 1 ... 1e7; "
+        "fluxes: heat1 plus "
         "`compute heat/fluxes`, never written; stockheat: plus LIGGGHTS's "
         "`fix heat/gran/conduction` (ratio = time / shear); case: the mechanics the cases run "
         "(torques on, servo every 10 steps); case_heat8, case_heat15: plus heat8's or heat15's "
         "fields (ratio = time / case).",
         "",
     ]
-    lines += ["## Against the targets of the issues", "",
-              "| what | target | measured here (1 rank, 2 ranks) |", "|---|---|---|"]
+    lines += [
+        "## Against the targets of the issues",
+        "",
+        "| what | target | measured here (1 rank, 2 ranks) |",
+        "|---|---|---|",
+    ]
 
     def cost(name):
-        return ", ".join(f"{100 * (best[(name, r)] / best[(reference(name), r)] - 1):.1f} %"
-                         for r in (1, 2))
-    driver = ", ".join(f"{100 * (best[('driver', r)] / best[('stock', r)] - 1):+.1f} %"
-                       for r in (1, 2))
-    lines += [f"| our driver against the stock binary | same speed | {driver} |",
-              f"| servo as the cases run it (every 10 steps) | < 3 % | {cost('servo10')} |",
-              f"| servo every step | (none) | {cost('servo')} |",
-              f"| rolling and twisting torques | < 25 % | {cost('torques')} |",
-              f"| 8 heat fields, tau = 0.01 ... 1e5, every {P.HEAT_EVERY} steps | <= 10 % | "
-              f"{cost('heat8')} |",
-              f"| the same 8 fields over the mechanics the cases run (torques, servo) | <= 10 % | "
-              f"{cost('case_heat8')} |",
-              f"| the same 8 fields with the Euler sub-steps (`method euler`) | (none) | "
-              f"{cost('heat8_euler')} |",
-              f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
-              f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
-              f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",
-              f"| the campaign's 15 fields over the case mechanics | (none) | "
-              f"{cost('case_heat15')} |",
-              "| compute heat/fluxes on steps where nothing is written | none | " +
-              ", ".join(f"{100 * (best[('fluxes', r)] / best[('heat1', r)] - 1):+.1f} %"
-                        for r in (1, 2)) + " (against heat1) |",
-              f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | "
-              f"{cost('stockheat')} |", ""]
+        return ", ".join(
+            f"{100 * (best[(name, r)] / best[(reference(name), r)] - 1):.1f} %" for r in (1, 2)
+        )
+
+    driver = ", ".join(
+        f"{100 * (best[('driver', r)] / best[('stock', r)] - 1):+.1f} %" for r in (1, 2)
+    )
+    lines += [
+        f"| our driver against the stock binary | same speed | {driver} |",
+        f"| servo as the cases run it (every 10 steps) | < 3 % | {cost('servo10')} |",
+        f"| servo every step | (none) | {cost('servo')} |",
+        f"| rolling and twisting torques | < 25 % | {cost('torques')} |",
+        f"| 8 heat fields, tau = 0.01 ... 1e5, every {P.HEAT_EVERY} steps | <= 10 % | "
+        f"{cost('heat8')} |",
+        f"| the same 8 fields over the mechanics the cases run (torques, servo) | <= 10 % | "
+        f"{cost('case_heat8')} |",
+        f"| the same 8 fields with the Euler sub-steps (`method euler`) | (none) | "
+        f"{cost('heat8_euler')} |",
+        f"| 8 heat fields, tau = 1 ... 1e7 (no sub-steps) | <= 10 % | {cost('slow8')} |",
+        f"| 8 heat fields at every step | (none) | {cost('heat8_every1')} |",
+        f"| 15 heat fields of the campaign | (none) | {cost('heat15')} |",
+        f"| the campaign's 15 fields over the case mechanics | (none) | "
+        f"{cost('case_heat15')} |",
+        "| compute heat/fluxes on steps where nothing is written | none | "
+        + ", ".join(
+            f"{100 * (best[('fluxes', r)] / best[('heat1', r)] - 1):+.1f} %" for r in (1, 2)
+        )
+        + " (against heat1) |",
+        f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | " f"{cost('stockheat')} |",
+        "",
+    ]
     lines += campaign_section()
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
@@ -301,13 +351,18 @@ CAMPAIGN_TITLE = "## The paper campaign"
 def campaign_section():
     """The cost of the paper campaign's finished cases (`python3 -m dryconv campaign times`)."""
     opts = campaign.options(["times"])
-    return [CAMPAIGN_TITLE, "",
-            f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
-            "the measured parts in core-seconds (LIGGGHTS loop times, one rank each, two cases "
-            "at a time on the two cores), and the wall clock of each invocation. Command: "
-            "`make campaign`; this section is rewritten by `make bench` or by "
-            "`python3 -m dryconv bench --campaign-only`.", "",
-            campaign.times(opts, campaign.case_arguments(opts)), ""]
+    return [
+        CAMPAIGN_TITLE,
+        "",
+        f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
+        "the measured parts in core-seconds (LIGGGHTS loop times, one rank each, two cases "
+        "at a time on the two cores), and the wall clock of each invocation. Command: "
+        "`make campaign`; this section is rewritten by `make bench` or by "
+        "`python3 -m dryconv bench --campaign-only`.",
+        "",
+        campaign.times(opts, campaign.case_arguments(opts)),
+        "",
+    ]
 
 
 def rewrite_campaign_section():
@@ -320,16 +375,26 @@ def rewrite_campaign_section():
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv bench",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv bench", description=__doc__.split("\n\n")[0]
+    )
     what = ap.add_mutually_exclusive_group()
-    what.add_argument("--compare", metavar="NAMES", help="comma-separated configurations "
-                      "to time against their references, printing ratios; writes nothing")
-    what.add_argument("--campaign-only", action="store_true",
-                      help="rewrite only BENCHMARKS.md's campaign section")
-    ap.add_argument("--baseline", metavar="DRIVER", help="with --compare: time the named "
-                    "configurations with this other build of the driver instead of their "
-                    "references (interleaved), to see a change's cost")
+    what.add_argument(
+        "--compare",
+        metavar="NAMES",
+        help="comma-separated configurations "
+        "to time against their references, printing ratios; writes nothing",
+    )
+    what.add_argument(
+        "--campaign-only", action="store_true", help="rewrite only BENCHMARKS.md's campaign section"
+    )
+    ap.add_argument(
+        "--baseline",
+        metavar="DRIVER",
+        help="with --compare: time the named "
+        "configurations with this other build of the driver instead of their "
+        "references (interleaved), to see a change's cost",
+    )
     ap.add_argument("--ranks", type=int, default=1, help="MPI ranks of --compare")
     a = ap.parse_args(argv)
     if a.campaign_only:

@@ -48,28 +48,39 @@ CASE_OPTIONS = (
     ("--vtk-strain", "strain between VTK dumps"),
     ("--energy-budget", "yes: book the energy budget"),
     ("--heat-method", "stages of the stiff heat fields"),
-    ("--launcher", "how several ranks start: mpirun, 'srun --mpi=pmix', a command with {np} "
-                   "(not a case parameter)"),
+    (
+        "--launcher",
+        "how several ranks start: mpirun, 'srun --mpi=pmix', a command with {np} "
+        "(not a case parameter)",
+    ),
 )
 
 
 def parser():
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv campaign", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("action", choices=("list", "run", "slurm", "times"),
-                    help="list: the cases' command lines; run INDEX: run one; slurm: write "
-                    "campaign.sbatch; times: the finished cases' cost")
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv campaign",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument(
+        "action",
+        choices=("list", "run", "slurm", "times"),
+        help="list: the cases' command lines; run INDEX: run one; slurm: write "
+        "campaign.sbatch; times: the finished cases' cost",
+    )
     ap.add_argument("index", nargs="?", type=int, help="the case of `run` (0 = the longest)")
     ap.add_argument("--I", default=INERTIAL_NUMBERS, help="inertial numbers, space separated")
     ap.add_argument("--tau", default=THERMAL_NUMBERS, help="thermal numbers, space separated")
     ap.add_argument("--preset", default="paper", help="quick or paper (dryconv/core/params.py)")
-    ap.add_argument("--seeds", default="1", help="packing seeds, space separated: one case "
-                    "per I and seed")
+    ap.add_argument(
+        "--seeds", default="1", help="packing seeds, space separated: one case " "per I and seed"
+    )
     ap.add_argument("--np", default="1", help="MPI ranks per case")
     ap.add_argument("--cases-dir", default=CASES)
     for option, what in CASE_OPTIONS:
-        ap.add_argument(option, default="", help=f"every case's {option}: {what} "
-                        "(empty: the case's default)")
+        ap.add_argument(
+            option, default="", help=f"every case's {option}: {what} " "(empty: the case's default)"
+        )
     slurm.add_options(ap, os.path.join(ROOT, "campaign.sbatch"))
     return ap
 
@@ -94,14 +105,25 @@ def case_arguments(opts):
     seeds = opts.seeds.split()
     if not seeds or not all(s.isdigit() and int(s) >= 1 for s in seeds):
         raise CaseError(f"CAMPAIGN_SEEDS: {opts.seeds!r} must be positive integers")
-    passed = [f"{option}={getattr(opts, dest(option))}" for option, _ in CASE_OPTIONS
-              if getattr(opts, dest(option))]
+    passed = [
+        f"{option}={getattr(opts, dest(option))}"
+        for option, _ in CASE_OPTIONS
+        if getattr(opts, dest(option))
+    ]
     cases = []
     for _, text in sorted(values):
         for seed in seeds:
-            cases.append([f"--I={text}", f"--tau={opts.tau}", f"--preset={opts.preset}",
-                          f"--np={opts.np}", f"--seed={seed}", f"--cases-dir={opts.cases_dir}",
-                          *passed])
+            cases.append(
+                [
+                    f"--I={text}",
+                    f"--tau={opts.tau}",
+                    f"--preset={opts.preset}",
+                    f"--np={opts.np}",
+                    f"--seed={seed}",
+                    f"--cases-dir={opts.cases_dir}",
+                    *passed,
+                ]
+            )
     return cases
 
 
@@ -110,16 +132,26 @@ def run_arguments(opts):
     own, so that each array task runs exactly the case that `make campaign` runs (an option left
     empty, its default, is left out)."""
     defaults = parser()
-    return [f"--{name.replace('_', '-')}={value}" for name, value in vars(opts).items()
-            if name not in ("action", "index") + slurm.SLURM_OPTIONS
-            and not (value == "" and defaults.get_default(name) == "")]
+    return [
+        f"--{name.replace('_', '-')}={value}"
+        for name, value in vars(opts).items()
+        if name not in ("action", "index") + slurm.SLURM_OPTIONS
+        and not (value == "" and defaults.get_default(name) == "")
+    ]
 
 
 def slurm_script(opts, cases):
     """The campaign as a job array (dryconv/studies/slurm.py): each task runs `campaign run`
     with this campaign's own options."""
-    return slurm.array_script(opts, "campaign", len(cases), opts.np, (["campaign", "run"],
-                              run_arguments(opts)), opts.cases_dir, ROOT)
+    return slurm.array_script(
+        opts,
+        "campaign",
+        len(cases),
+        opts.np,
+        (["campaign", "run"], run_arguments(opts)),
+        opts.cases_dir,
+        ROOT,
+    )
 
 
 def write_slurm_script(opts, cases):
@@ -133,30 +165,41 @@ def times(opts, cases):
     (core-seconds, 1 rank)."""
     import glob
     import json
-    rows = ["| I | seed | grains | tau fields | steps | warm-up s | measured parts s | total s |",
-            "|---|---|---|---|---|---|---|---|"]
+
+    rows = [
+        "| I | seed | grains | tau fields | steps | warm-up s | measured parts s | total s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     total = 0.0
     # every finished case of the grid's I and tau, whatever its seed (more seeds may have run
     # than this invocation names)
     inertial = sorted({float(dict(a.split("=", 1) for a in args)["--I"]) for args in cases})
-    found = [d for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
-             if not d.endswith(".partial/params.json")]
+    found = [
+        d
+        for d in glob.glob(os.path.join(opts.cases_dir, "I*", "params.json"))
+        if not d.endswith(".partial/params.json")
+    ]
     records = []
     for path in found:
         with open(path) as f:
             records.append((json.load(f), os.path.dirname(path)))
     for i in inertial:
-        grid = [(p, d) for p, d in records if p["inertial_number"] == i and
-                p["tau"] == [float(t) for t in opts.tau.split()]]
+        grid = [
+            (p, d)
+            for p, d in records
+            if p["inertial_number"] == i and p["tau"] == [float(t) for t in opts.tau.split()]
+        ]
         for params, case_dir in sorted(grid, key=lambda r: (r[0]["seed"], r[1])):
             with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
                 warm = json.load(f)["wall_s"]
             with open(os.path.join(case_dir, "stdout.txt")) as f:
                 parts = sum(t for t, _ in loop_times(f.read()))
             total += warm + parts
-            rows.append(f"| {params['inertial_number']:g} | {params['seed']} | {params['grains']} | "
-                        f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
-                        f"{parts:.0f} | {warm + parts:.0f} |")
+            rows.append(
+                f"| {params['inertial_number']:g} | {params['seed']} | {params['grains']} | "
+                f"{len(params['tau'])} | {params['production_steps']} | {warm:.0f} | "
+                f"{parts:.0f} | {warm + parts:.0f} |"
+            )
     rows.append(f"| all | | | | | | | {total:.0f} core-s |")
     # wall clock of each `make campaign` (the Makefile logs its start and end)
     log = os.path.join(opts.cases_dir, "campaign-wall.log")
@@ -166,8 +209,10 @@ def times(opts, cases):
             words = [line.split() for line in f if line.strip()]
         for start, end in zip(words, words[1:]):
             if start[0] == "start" and end[0] == "end":
-                rows.append(f"- `make campaign` from {start[1]}: "
-                            f"{(int(end[2]) - int(start[2])) / 60:.1f} min, {' '.join(end[3:])}")
+                rows.append(
+                    f"- `make campaign` from {start[1]}: "
+                    f"{(int(end[2]) - int(start[2])) / 60:.1f} min, {' '.join(end[3:])}"
+                )
     return "\n".join(rows)
 
 
@@ -187,13 +232,13 @@ def main(argv):
         return 0
     if opts.action == "slurm":
         path = write_slurm_script(opts, cases)
-        print(f"wrote {path}: submit it with `sbatch {path}` from anywhere "
-              f"({len(cases)} array tasks of {opts.np} rank(s) each, logs in "
-              f"{opts.cases_dir}/campaign-JOB_TASK.out)")
+        print(
+            f"wrote {path}: submit it with `sbatch {path}` from anywhere "
+            f"({len(cases)} array tasks of {opts.np} rank(s) each, logs in "
+            f"{opts.cases_dir}/campaign-JOB_TASK.out)"
+        )
         return 0
     if opts.index is None or not 0 <= opts.index < len(cases):
         print(f"error: campaign case index must be 0 ... {len(cases) - 1}", file=sys.stderr)
         return 2
     return command.main(cases[opts.index])
-
-

@@ -28,39 +28,70 @@ import time
 
 from dryconv.core.paths import CASES, FIGURES, ROOT
 
-CASE = ["--I=0.1", "--N=200", "--strain=0.2", "--tau=1", "--checkpoint-strain=0.1",
-        "--warmup-strain=0.1", "--seed=5"]
+CASE = [
+    "--I=0.1",
+    "--N=200",
+    "--strain=0.2",
+    "--tau=1",
+    "--checkpoint-strain=0.1",
+    "--warmup-strain=0.1",
+    "--seed=5",
+]
 # What a finished case holds that must be the same bits after any fault (not the logs, the
 # picture or the wall times).
-COMPARED = ("timeseries.dat", "profile.dat", "fluxes.dat", "transients.dat", "budget.dat",
-            "fluxes.tsv", "transients.tsv", "sheared.restart", "sheared.data",
-            "timeseries.prepare.dat")
-NAMED = ("part1:ran", "part1:done", "part2:done", "part3:ran", "finish:joined",
-         "finish:summary", "finish:cleaned", "finish:renamed")
+COMPARED = (
+    "timeseries.dat",
+    "profile.dat",
+    "fluxes.dat",
+    "transients.dat",
+    "budget.dat",
+    "fluxes.tsv",
+    "transients.tsv",
+    "sheared.restart",
+    "sheared.data",
+    "timeseries.prepare.dat",
+)
+NAMED = (
+    "part1:ran",
+    "part1:done",
+    "part2:done",
+    "part3:ran",
+    "finish:joined",
+    "finish:summary",
+    "finish:cleaned",
+    "finish:renamed",
+)
 TIMED = 12
 DISK_KB = (200, 350, 500, 650, 800)
 
 
 def command(cases_dir):
-    return [sys.executable, "-m", "dryconv", "case", *CASE, "--cases-dir", cases_dir,
-            "--name", "c"]
+    return [sys.executable, "-m", "dryconv", "case", *CASE, "--cases-dir", cases_dir, "--name", "c"]
 
 
 def environment(extra=None):
-    env = dict(os.environ, PYTHONPATH=ROOT, OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    env = dict(
+        os.environ, PYTHONPATH=ROOT, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"
+    )
     env.update(extra or {})
     return env
 
 
 def run(cases_dir, extra=None, timeout=600):
-    return subprocess.run(command(cases_dir), capture_output=True, text=True,
-                          env=environment(extra), timeout=timeout)
+    return subprocess.run(
+        command(cases_dir), capture_output=True, text=True, env=environment(extra), timeout=timeout
+    )
 
 
 def start(cases_dir, extra=None):
-    return subprocess.Popen(command(cases_dir), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=environment(extra), start_new_session=True)
+    return subprocess.Popen(
+        command(cases_dir),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=environment(extra),
+        start_new_session=True,
+    )
 
 
 # What produced a case, not what it computed: the checkout may change between two runs.
@@ -69,13 +100,20 @@ PROVENANCE = ("git_commit", "dryconv_version", "liggghts_version")
 
 def differences(case_dir, solo_dir):
     """The compared files that differ from the solo run (or are missing), and summary keys."""
-    wrong = [n for n in COMPARED if not os.path.exists(os.path.join(case_dir, n))
-             or open(os.path.join(case_dir, n), "rb").read()
-             != open(os.path.join(solo_dir, n), "rb").read()]
+    wrong = [
+        n
+        for n in COMPARED
+        if not os.path.exists(os.path.join(case_dir, n))
+        or open(os.path.join(case_dir, n), "rb").read()
+        != open(os.path.join(solo_dir, n), "rb").read()
+    ]
     try:
         a, b = (json.load(open(os.path.join(d, "summary.json"))) for d in (case_dir, solo_dir))
-        wrong += [k for k in a.keys() | b.keys() if "wall" not in k and k not in PROVENANCE
-                  and a.get(k) != b.get(k)]
+        wrong += [
+            k
+            for k in a.keys() | b.keys()
+            if "wall" not in k and k not in PROVENANCE and a.get(k) != b.get(k)
+        ]
     except (OSError, ValueError):
         wrong.append("summary.json")
     return wrong
@@ -85,8 +123,11 @@ def finished_same(cases_dir, solo_dir, proc=None):
     """(survived, note) of a fault after which the same command was run (proc, or now)."""
     proc = proc or run(cases_dir)
     if proc.returncode != 0:
-        return False, f"the same command failed (exit {proc.returncode}): " + \
-            (proc.stderr.strip().splitlines() or ["?"])[-1][:120]
+        return (
+            False,
+            f"the same command failed (exit {proc.returncode}): "
+            + (proc.stderr.strip().splitlines() or ["?"])[-1][:120],
+        )
     wrong = differences(os.path.join(cases_dir, "c"), solo_dir)
     return not wrong, ("byte-identical" if not wrong else "differs: " + ", ".join(wrong))
 
@@ -121,8 +162,11 @@ def together_fault(work, solo_dir, count):
 
 def mount(path, kilobytes, remount=False):
     options = f"{'remount,' if remount else ''}size={kilobytes}k"
-    args = ["mount", "-o", options, path] if remount else \
-        ["mount", "-t", "tmpfs", "-o", options, "tmpfs", path]
+    args = (
+        ["mount", "-o", options, path]
+        if remount
+        else ["mount", "-t", "tmpfs", "-o", options, "tmpfs", path]
+    )
     proc = subprocess.run(args, capture_output=True, text=True)
     return None if proc.returncode == 0 else (proc.stderr.strip() or "mount failed")
 
@@ -181,7 +225,7 @@ def restart_fault(work, solo_dir, damage):
     if proc.returncode != 2 or len(lines) != 1 or os.path.basename(target) not in lines[0]:
         return False, f"not detected in one line (exit {proc.returncode})"
     if damage == "prepared-flipped":
-        shutil.rmtree(os.path.dirname(target))        # as the message says
+        shutil.rmtree(os.path.dirname(target))  # as the message says
     else:
         os.remove(os.path.join(cases_dir, "c.partial", "part2.done"))
     ok, note = finished_same(cases_dir, solo_dir)
@@ -193,8 +237,11 @@ def faults(quick):
     disks = DISK_KB
     restarts = ("truncated", "zeroed", "flipped", "prepared-flipped")
     if quick:
-        kills, disks, restarts = ["t=0.500", "part1:done", "finish:summary"], DISK_KB[2:3], \
-            ("truncated",)
+        kills, disks, restarts = (
+            ["t=0.500", "part1:done", "finish:summary"],
+            DISK_KB[2:3],
+            ("truncated",),
+        )
     out = [("kill", m, kill_fault, m) for m in kills]
     out += [("together", f"{n} commands", together_fault, n) for n in ((2,) if quick else (2, 4))]
     out += [("disk", f"{kb} kB", disk_fault, kb) for kb in disks]
@@ -207,17 +254,30 @@ def table(results, order):
     for kind, what, _, _ in order:
         ok, note = results[f"{kind} {what}"]
         tried, survived, lost, skipped = groups.setdefault(kind, [0, 0, 0, 0])
-        groups[kind] = [tried + (ok is not None), survived + bool(ok), lost + (ok is False),
-                        skipped + (ok is None)]
-    lines = ["# Fault campaign (`make faults`)", "",
-             f"A case of 200 grains ({' '.join(CASE)}), hurt, then finished by the same command "
-             "and compared byte for byte with an uninterrupted run (dryconv/studies/faults.py).",
-             "", "| fault | tried | survived | data lost | skipped |", "|---|---|---|---|---|"]
+        groups[kind] = [
+            tried + (ok is not None),
+            survived + bool(ok),
+            lost + (ok is False),
+            skipped + (ok is None),
+        ]
+    lines = [
+        "# Fault campaign (`make faults`)",
+        "",
+        f"A case of 200 grains ({' '.join(CASE)}), hurt, then finished by the same command "
+        "and compared byte for byte with an uninterrupted run (dryconv/studies/faults.py).",
+        "",
+        "| fault | tried | survived | data lost | skipped |",
+        "|---|---|---|---|---|",
+    ]
     for kind, (tried, survived, lost, skipped) in groups.items():
         lines.append(f"| {kind} | {tried} | {survived} | {lost} | {skipped} |")
     totals = [sum(g[i] for g in groups.values()) for i in range(4)]
-    lines += [f"| all | {totals[0]} | {totals[1]} | {totals[2]} | {totals[3]} |", "",
-              "| fault | moment / level | result |", "|---|---|---|"]
+    lines += [
+        f"| all | {totals[0]} | {totals[1]} | {totals[2]} | {totals[3]} |",
+        "",
+        "| fault | moment / level | result |",
+        "|---|---|---|",
+    ]
     for kind, what, _, _ in order:
         ok, note = results[f"{kind} {what}"]
         verdict = "survived" if ok else ("skipped" if ok is None else "LOST")
@@ -226,12 +286,17 @@ def table(results, order):
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv faults",
-                                 description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv faults", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("--work", default=os.path.join(CASES, "faults"), help="where the cases go")
     ap.add_argument("--out", default=os.path.join(FIGURES, "faults.md"), help="the table")
-    ap.add_argument("--quick", action="store_true", help="a few faults of each kind (the "
-                    "suite's test): 3 kills, 2 commands together, one disk, one restart")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="a few faults of each kind (the "
+        "suite's test): 3 kills, 2 commands together, one disk, one restart",
+    )
     a = ap.parse_args(argv)
     work = os.path.abspath(a.work)
     os.makedirs(work, exist_ok=True)
@@ -253,14 +318,19 @@ def main(argv):
             continue
         args = (work, solo_dir, arg) + ((results["solo_wall_s"],) if kind == "kill" else ())
         results[key] = list(fault(*args))
-        print(f"faults: {key}: {'survived' if results[key][0] else results[key][0]} - "
-              f"{results[key][1]}", flush=True)
+        print(
+            f"faults: {key}: {'survived' if results[key][0] else results[key][0]} - "
+            f"{results[key][1]}",
+            flush=True,
+        )
         with open(store, "w") as f:
             json.dump(results, f, indent=2)
     text, totals = table(results, order)
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:
         f.write(text)
-    print(f"faults: {totals[0]} tried, {totals[1]} survived, {totals[2]} lost, {totals[3]} "
-          f"skipped -> {a.out}")
+    print(
+        f"faults: {totals[0]} tried, {totals[1]} survived, {totals[2]} lost, {totals[3]} "
+        f"skipped -> {a.out}"
+    )
     return 0 if totals[2] == 0 else 1

@@ -50,11 +50,19 @@ def quantities(case_dir):
     corr = case_correlation(case_dir)
     if corr is not None:
         out["correlation_length"] = (corr[2], float("nan"))
-    key = {"I": p["inertial_number"], "N": p["grains"], "kappa": p["kappa"],
-           "aspect": p.get("aspect", 1.0), "torques": p["torques"],
-           "rolling_friction": p.get("rolling_friction", 0.4),
-           "restitution": p.get("restitution", 0.8), "L": p["cell_width"],
-           "H": s["height"], "seed": p["seed"], "wall": s.get("total_wall_s", float("nan"))}
+    key = {
+        "I": p["inertial_number"],
+        "N": p["grains"],
+        "kappa": p["kappa"],
+        "aspect": p.get("aspect", 1.0),
+        "torques": p["torques"],
+        "rolling_friction": p.get("rolling_friction", 0.4),
+        "restitution": p.get("restitution", 0.8),
+        "L": p["cell_width"],
+        "H": s["height"],
+        "seed": p["seed"],
+        "wall": s.get("total_wall_s", float("nan")),
+    }
     return key, out
 
 
@@ -72,18 +80,24 @@ def merge(rows, group):
             vals = [m[1][name][0] for m in members]
             errs = [m[1][name][1] for m in members]
             if any(math.isnan(e) for e in errs):
-                q[name] = (float(np.mean(vals)), float(np.std(vals) / math.sqrt(len(vals)))
-                           if len(vals) > 1 else float("nan"))
+                q[name] = (
+                    float(np.mean(vals)),
+                    float(np.std(vals) / math.sqrt(len(vals))) if len(vals) > 1 else float("nan"),
+                )
             else:
                 q[name] = replica_mean(vals, errs)[:2]
         out.append((key, q))
     return out
 
 
-COLUMNS = [("q_conv_per_tau", "q_conv/(q_s tau), tau>=1e4", "{:.3e}"),
-           ("D_yy", "D_yy/(d^2 gammadot)", "{:.3f}"), ("q_cond", "q_cond(tau=1)/q_s", "{:.4f}"),
-           ("mu", "mu", "{:.4f}"), ("nu", "nu", "{:.4f}"),
-           ("correlation_length", "corr. length/d", "{:.2f}")]
+COLUMNS = [
+    ("q_conv_per_tau", "q_conv/(q_s tau), tau>=1e4", "{:.3e}"),
+    ("D_yy", "D_yy/(d^2 gammadot)", "{:.3f}"),
+    ("q_cond", "q_cond(tau=1)/q_s", "{:.4f}"),
+    ("mu", "mu", "{:.4f}"),
+    ("nu", "nu", "{:.4f}"),
+    ("correlation_length", "corr. length/d", "{:.2f}"),
+]
 
 
 def cell(q, name, fmt):
@@ -97,8 +111,13 @@ def table(rows, lead):
     head = "| " + " | ".join(t for _, t in lead) + " | " + " | ".join(t for _, t, _ in COLUMNS)
     lines = [head + " |", "|" + "---|" * (len(lead) + len(COLUMNS))]
     for key, q in rows:
-        lines.append("| " + " | ".join(f(key) for f, _ in lead) + " | " +
-                     " | ".join(cell(q, n, fmt) for n, _, fmt in COLUMNS) + " |")
+        lines.append(
+            "| "
+            + " | ".join(f(key) for f, _ in lead)
+            + " | "
+            + " | ".join(cell(q, n, fmt) for n, _, fmt in COLUMNS)
+            + " |"
+        )
     return "\n".join(lines)
 
 
@@ -122,8 +141,13 @@ def sensitivity_lines(rows):
     lines = []
     for inertial in sorted({k["I"] for k, _ in rows}):
         at_i = [(k, q) for k, q in rows if k["I"] == inertial]
-        base = [q for k, q in at_i if k["torques"] == "rolling_twisting" and
-                k["rolling_friction"] == 0.4 and k["restitution"] == 0.8]
+        base = [
+            q
+            for k, q in at_i
+            if k["torques"] == "rolling_twisting"
+            and k["rolling_friction"] == 0.4
+            and k["restitution"] == 0.8
+        ]
         if not base:
             continue
         for key, q in at_i:
@@ -134,16 +158,20 @@ def sensitivity_lines(rows):
                     err = math.hypot(q[name][1], base[0][name][1])
                     if err > 0 and abs(d) > err:
                         moved.append(f"{title} {d:+.3g} ({abs(d) / err:.1f} errors)")
-            label = f"I = {inertial:g}, torques {key['torques']}, mu_r {key['rolling_friction']:g}, " \
-                    f"e {key['restitution']:g}"
+            label = (
+                f"I = {inertial:g}, torques {key['torques']}, mu_r {key['rolling_friction']:g}, "
+                f"e {key['restitution']:g}"
+            )
             lines.append(f"- {label}: " + ("; ".join(moved) or "nothing beyond its error"))
     return lines
 
 
 def plot(name, rows, png):
     import matplotlib
+
     matplotlib.use("agg")
     import matplotlib.pyplot as plt
+
     panels = [c for c in COLUMNS if any(c[0] in q for _, q in rows)]
     fig, axes = plt.subplots(2, 3, figsize=(13, 7), squeeze=False)
     xname = {"sizes": "L", "stiffness": "kappa", "sensitivity": "I"}[name]
@@ -151,28 +179,42 @@ def plot(name, rows, png):
         groups = {}
         for key, q in rows:
             if qname in q:
-                label = (f"I = {key['I']:g}" + (f", aspect {key['aspect']:g}"
-                                                if key["aspect"] != 1.0 else "")
-                         if name != "sensitivity" else
-                         f"{key['torques']}, mu_r {key['rolling_friction']:g}, "
-                         f"e {key['restitution']:g}")
+                label = (
+                    f"I = {key['I']:g}"
+                    + (f", aspect {key['aspect']:g}" if key["aspect"] != 1.0 else "")
+                    if name != "sensitivity"
+                    else f"{key['torques']}, mu_r {key['rolling_friction']:g}, "
+                    f"e {key['restitution']:g}"
+                )
                 groups.setdefault(label, []).append((key[xname], *q[qname]))
         for label, pts in sorted(groups.items()):
             pts.sort()
             x, y, e = zip(*pts)
-            ax.errorbar(x, y, yerr=[0 if math.isnan(v) else v for v in e], marker="o", ms=4,
-                        capsize=2, label=label)
+            ax.errorbar(
+                x,
+                y,
+                yerr=[0 if math.isnan(v) else v for v in e],
+                marker="o",
+                ms=4,
+                capsize=2,
+                label=label,
+            )
         ax.set_xscale("log")
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel({"L": "box width L / d", "kappa": "kappa = sigma_yy / E",
-                       "I": "inertial number I"}[xname], fontsize=8)
+        ax.set_xlabel(
+            {"L": "box width L / d", "kappa": "kappa = sigma_yy / E", "I": "inertial number I"}[
+                xname
+            ],
+            fontsize=8,
+        )
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(panels):]:
+    for ax in list(axes.flat)[len(panels) :]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle(f"Study '{name}' (dryconv/studies/grids.py): every finished case, seeds merged",
-                 fontsize=10)
+    fig.suptitle(
+        f"Study '{name}' (dryconv/studies/grids.py): every finished case, seeds merged", fontsize=10
+    )
     fig.tight_layout(rect=(0, 0.08, 1, 0.96))
     fig.savefig(png, dpi=100)
     plt.close(fig)
@@ -183,38 +225,58 @@ def report(name, cases_dir, out_dir):
     found = [quantities(d) for d in case_folders(cases_dir)]
     if not found:
         return None
-    group = {"sizes": ("I", "N", "aspect"), "stiffness": ("I", "kappa"),
-             "sensitivity": ("I", "torques", "rolling_friction", "restitution")}[name]
+    group = {
+        "sizes": ("I", "N", "aspect"),
+        "stiffness": ("I", "kappa"),
+        "sensitivity": ("I", "torques", "rolling_friction", "restitution"),
+    }[name]
     rows = sorted(merge(found, group), key=lambda r: tuple(r[0][g] for g in group))
     lead = [(lambda k: f"{k['I']:g}", "I"), (lambda k: str(k["seeds"]), "seeds")]
     if name == "sizes":
-        lead += [(lambda k: str(k["N"]), "N"), (lambda k: f"{k['aspect']:g}", "aspect"),
-                 (lambda k: f"{k['L']:.1f}", "L/d"), (lambda k: f"{k['H']:.1f}", "H/d")]
+        lead += [
+            (lambda k: str(k["N"]), "N"),
+            (lambda k: f"{k['aspect']:g}", "aspect"),
+            (lambda k: f"{k['L']:.1f}", "L/d"),
+            (lambda k: f"{k['H']:.1f}", "H/d"),
+        ]
     elif name == "stiffness":
         lead += [(lambda k: f"{k['kappa']:g}", "kappa")]
     else:
-        lead += [(lambda k: k["torques"], "torques"), (lambda k: f"{k['rolling_friction']:g}",
-                                                      "mu_r"),
-                 (lambda k: f"{k['restitution']:g}", "e")]
+        lead += [
+            (lambda k: k["torques"], "torques"),
+            (lambda k: f"{k['rolling_friction']:g}", "mu_r"),
+            (lambda k: f"{k['restitution']:g}", "e"),
+        ]
     core = sum(k["wall"] for k, _ in found)
-    lines = [f"# Study '{name}'", "",
-             f"Written by `python3 -m dryconv study {name} report` from the {len(found)} "
-             f"finished case(s) under `{os.path.relpath(cases_dir)}` ({core:.0f} core-s of "
-             "runs). Heat values from Eq. (3) and q_cond on the transients (the best "
-             "estimates, summary.json `*_transients`); errors: block errors, several seeds "
-             "merged by the larger of their scatter and their combined errors; the correlation "
-             "length is the integral of the velocity fluctuation's C(r) up to its first zero "
-             "(dryconv/read/velocity_correlation.py).", "", table(rows, lead), ""]
+    lines = [
+        f"# Study '{name}'",
+        "",
+        f"Written by `python3 -m dryconv study {name} report` from the {len(found)} "
+        f"finished case(s) under `{os.path.relpath(cases_dir)}` ({core:.0f} core-s of "
+        "runs). Heat values from Eq. (3) and q_cond on the transients (the best "
+        "estimates, summary.json `*_transients`); errors: block errors, several seeds "
+        "merged by the larger of their scatter and their combined errors; the correlation "
+        "length is the integral of the velocity fluctuation's C(r) up to its first zero "
+        "(dryconv/read/velocity_correlation.py).",
+        "",
+        table(rows, lead),
+        "",
+    ]
     if name == "stiffness":
         for inertial in sorted({k["I"] for k, _ in rows}):
             fit = stiffness_fit(rows, inertial)
             if fit:
-                lines.append(f"- I = {inertial:g}: q_cond ~ kappa^b with b = {fit[0]:.3f} ± "
-                             f"{fit[1]:.3f} (Hertzian contacts: 1/3 = 0.333)")
+                lines.append(
+                    f"- I = {inertial:g}: q_cond ~ kappa^b with b = {fit[0]:.3f} ± "
+                    f"{fit[1]:.3f} (Hertzian contacts: 1/3 = 0.333)"
+                )
     if name == "sensitivity":
-        lines += ["Each choice against the default (rolling and twisting torques, mu_r = 0.4, "
-                  "e = 0.8) of its I: the quantities that move by more than their combined "
-                  "error.", ""] + sensitivity_lines(rows)
+        lines += [
+            "Each choice against the default (rolling and twisting torques, mu_r = 0.4, "
+            "e = 0.8) of its I: the quantities that move by more than their combined "
+            "error.",
+            "",
+        ] + sensitivity_lines(rows)
     os.makedirs(out_dir, exist_ok=True)
     md = os.path.join(out_dir, f"{name}.md")
     with open(md, "w") as f:

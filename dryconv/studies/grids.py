@@ -33,17 +33,19 @@ from dryconv.core.paths import CASES, FIGURES, ROOT
 from dryconv.studies import slurm
 
 TAUS = "1 10 100 1e4 1e5"
-PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6   # BENCHMARKS.md, the paper campaign's cases
+PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6  # BENCHMARKS.md, the paper campaign's cases
 STRAIN = 5.0
 SEEDS = (1, 2)
 
 
 def size_cases(with_largest=False):
     cases = []
-    for inertial, sizes in ((1e-2, (2000, 5000, 10000, 20000, 40000)),
-                            (3e-2, (2000, 5000, 10000, 20000, 40000)),
-                            (3e-3, (2000, 5000, 10000, 20000)),
-                            (1e-1, (2000, 5000, 10000, 20000))):
+    for inertial, sizes in (
+        (1e-2, (2000, 5000, 10000, 20000, 40000)),
+        (3e-2, (2000, 5000, 10000, 20000, 40000)),
+        (3e-3, (2000, 5000, 10000, 20000)),
+        (1e-1, (2000, 5000, 10000, 20000)),
+    ):
         for grains in sizes:
             for seed in SEEDS:
                 cases.append(dict(I=inertial, N=grains, seed=seed))
@@ -57,33 +59,52 @@ def size_cases(with_largest=False):
 
 
 def stiffness_cases():
-    return [dict(I=inertial, N=5000, seed=1, kappa=kappa)
-            for inertial in (1e-1, 1e-2) for kappa in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)]
+    return [
+        dict(I=inertial, N=5000, seed=1, kappa=kappa)
+        for inertial in (1e-1, 1e-2)
+        for kappa in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
+    ]
 
 
 def sensitivity_cases():
-    variants = [dict(torques="none"), dict(torques="rolling"), dict(),
-                dict(rolling_friction=0.1), dict(restitution=0.5)]
+    variants = [
+        dict(torques="none"),
+        dict(torques="rolling"),
+        dict(),
+        dict(rolling_friction=0.1),
+        dict(restitution=0.5),
+    ]
     return [dict(I=inertial, N=5000, seed=1, **v) for inertial in (1e-1, 1e-2) for v in variants]
 
 
 STUDIES = {"sizes": size_cases, "stiffness": stiffness_cases, "sensitivity": sensitivity_cases}
-OPTION = {"I": "--I", "N": "--N", "seed": "--seed", "aspect": "--aspect", "kappa": "--kappa",
-          "torques": "--torques", "rolling_friction": "--rolling-friction",
-          "restitution": "--restitution", "np": "--np"}
+OPTION = {
+    "I": "--I",
+    "N": "--N",
+    "seed": "--seed",
+    "aspect": "--aspect",
+    "kappa": "--kappa",
+    "torques": "--torques",
+    "rolling_friction": "--rolling-friction",
+    "restitution": "--restitution",
+    "np": "--np",
+}
 
 
 def arguments(spec, cases_dir, strain=STRAIN):
     """The `python3 -m dryconv case` arguments of one case of a study."""
     args = [f"--tau={TAUS}", f"--strain={strain:g}", f"--cases-dir={cases_dir}"]
-    return args + [f"{OPTION[k]}={v:g}" if isinstance(v, float) else f"{OPTION[k]}={v}"
-                   for k, v in spec.items()]
+    return args + [
+        f"{OPTION[k]}={v:g}" if isinstance(v, float) else f"{OPTION[k]}={v}"
+        for k, v in spec.items()
+    ]
 
 
 def cost(spec, strain=STRAIN):
     """Core-seconds of the case and of its warm-up, from the measured speed."""
-    case = P.CaseParameters(inertial_number=spec["I"], grains=spec["N"],
-                            kappa=spec.get("kappa", 1e-3))
+    case = P.CaseParameters(
+        inertial_number=spec["I"], grains=spec["N"], kappa=spec.get("kappa", 1e-3)
+    )
     steps = (strain + P.WARMUP_STRAIN) / (case.shear_rate * case.timestep)
     return spec["N"] * steps / PARTICLE_STEPS_PER_CORE_SECOND
 
@@ -96,16 +117,20 @@ def study(name, with_largest=False):
 
 
 def options(argv):
-    ap = argparse.ArgumentParser(prog="python3 -m dryconv study", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python3 -m dryconv study",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("name", choices=list(STUDIES))
     ap.add_argument("action", choices=("list", "count", "run", "slurm", "report"))
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
     ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
     ap.add_argument("--out", default=FIGURES, help="where `report` writes NAME.md and NAME.png")
-    ap.add_argument("--with-largest", action="store_true",
-                    help="sizes: also 80000 grains on 2 ranks")
+    ap.add_argument(
+        "--with-largest", action="store_true", help="sizes: also 80000 grains on 2 ranks"
+    )
     slurm.add_options(ap, "")
     return ap.parse_args(argv)
 
@@ -118,7 +143,8 @@ def main(argv):
         print(len(cases))
         return 0
     if a.action == "report":
-        from dryconv.studies.grid_report import report   # numpy and matplotlib from here on
+        from dryconv.studies.grid_report import report  # numpy and matplotlib from here on
+
         md = report(a.name, cases_dir, a.out)
         if md is None:
             print(f"error: no finished case of study {a.name} under {cases_dir}", file=sys.stderr)
@@ -129,24 +155,37 @@ def main(argv):
         cases_dir = os.path.abspath(cases_dir)
         a.script = a.script or os.path.join(ROOT, f"{a.name}.sbatch")
         ranks = max(spec.get("np", 1) for spec in cases)
-        tail = [f"--cases-dir={cases_dir}", f"--strain={a.strain:g}"] + \
-            (["--with-largest"] if a.with_largest else [])
-        text = slurm.array_script(a, f"study-{a.name}", len(cases), ranks,
-                                  (["study", a.name, "run"], tail), cases_dir, ROOT)
+        tail = [f"--cases-dir={cases_dir}", f"--strain={a.strain:g}"] + (
+            ["--with-largest"] if a.with_largest else []
+        )
+        text = slurm.array_script(
+            a,
+            f"study-{a.name}",
+            len(cases),
+            ranks,
+            (["study", a.name, "run"], tail),
+            cases_dir,
+            ROOT,
+        )
         path = slurm.write_array_script(a, text, cases_dir)
-        print(f"wrote {path}: submit it with `sbatch {path}` ({len(cases)} array tasks of "
-              f"{ranks} rank(s), logs in {cases_dir})")
+        print(
+            f"wrote {path}: submit it with `sbatch {path}` ({len(cases)} array tasks of "
+            f"{ranks} rank(s), logs in {cases_dir})"
+        )
         return 0
     if a.action == "list":
         total = 0.0
         for spec in cases:
             total += cost(spec, a.strain)
-            print(f"# ~{cost(spec, a.strain) / 60:.0f} core-min\npython3 -m dryconv case "
-                  + " ".join(f"'{x}'" for x in arguments(spec, cases_dir, a.strain)))
+            print(
+                f"# ~{cost(spec, a.strain) / 60:.0f} core-min\npython3 -m dryconv case "
+                + " ".join(f"'{x}'" for x in arguments(spec, cases_dir, a.strain))
+            )
         print(f"# {len(cases)} cases, ~{total / 3600:.1f} core-hours in all")
         return 0
     if a.index is None or not 0 <= a.index < len(cases):
         print(f"error: {a.name} case index must be 0 ... {len(cases) - 1}", file=sys.stderr)
         return 2
     from dryconv.case import command
+
     return command.main(arguments(cases[a.index], cases_dir, a.strain))

@@ -8,8 +8,14 @@ import numpy as np
 from dryconv.read import energy_budget
 from dryconv.read.stats import block_standard_error
 from dryconv.read.tables import read_fluxes, read_timeseries
-from dryconv.studies.soak import (BUDGET_MAX, HEIGHT_DRIFT_MAX, SIGMA_MEAN_TOL, SIGMA_STD_GRAINS,
-                                  SIGMA_STD_MAX, THETA_STD_MAX)
+from dryconv.studies.soak import (
+    BUDGET_MAX,
+    HEIGHT_DRIFT_MAX,
+    SIGMA_MEAN_TOL,
+    SIGMA_STD_GRAINS,
+    SIGMA_STD_MAX,
+    THETA_STD_MAX,
+)
 
 
 def check(case_dir):
@@ -46,7 +52,7 @@ def check(case_dir):
             failures.append(f"heat budget off by {summary['heat_budget_error']:.2e}")
         conducting = [h["std_theta"] for h in summary["heat"] if h["tau"] <= 1.0]
         if conducting:
-            worst = max(conducting)   # in G d (G = 1)
+            worst = max(conducting)  # in G d (G = 1)
             seen["std_theta_tau_le_1"] = worst
             if not worst < THETA_STD_MAX:
                 failures.append(f"STD(T~) of a conducting field reached {worst:.2f} G d")
@@ -54,6 +60,8 @@ def check(case_dir):
         # work of the boundaries = stored + dissipated energy (fix energy/budget), per part
         seen["energy_closure"] = summary["energy_budget_closure"]
         if not summary["energy_budget_healthy"]:
-            failures.append(f"energy budget closes only to {seen['energy_closure']:.2e} of "
-                            f"the boundary work (tolerance {energy_budget.TOLERANCE:g})")
+            failures.append(
+                f"energy budget closes only to {seen['energy_closure']:.2e} of "
+                f"the boundary work (tolerance {energy_budget.TOLERANCE:g})"
+            )
     return failures, seen

@@ -28,8 +28,9 @@ def heat_budget_error(work, case, height):
         block = rows[rows[:, part_col] == part]
         for tau in case.tau:
             balance = block[:, names.index(per_tau_name("heat", tau))] - tau * block[:, advected]
-            worst = max(worst, float(np.abs(balance - balance[0]).max() /
-                                     (tau * case.grains * height)))
+            worst = max(
+                worst, float(np.abs(balance - balance[0]).max() / (tau * case.grains * height))
+            )
     return worst
 
 
@@ -39,15 +40,22 @@ def summarize_case(work, case, opts, record):
     described = describe_params(work, case, opts)
     describe_tables(work)
     write_profile_table(work)
-    summary = dict(schema_version=described["schema_version"],
-                   dryconv_version=described["dryconv_version"],
-                   git_commit=described["git_commit"],
-                   liggghts_version=described["liggghts_version"])
+    summary = dict(
+        schema_version=described["schema_version"],
+        dryconv_version=described["dryconv_version"],
+        git_commit=described["git_commit"],
+        liggghts_version=described["liggghts_version"],
+    )
     summary.update(summarize(work, record))
     if case.tau:
         summary["heat"] = summarize_heat(work, case.tau)
-        diffusion = summarize_diffusion(work, case.tau, summary["heat"], case.shear_rate,
-                                        read_timeseries(os.path.join(work, "timeseries.dat")))
+        diffusion = summarize_diffusion(
+            work,
+            case.tau,
+            summary["heat"],
+            case.shear_rate,
+            read_timeseries(os.path.join(work, "timeseries.dat")),
+        )
         if diffusion is not None:
             summary["diffusion"] = diffusion
         summary["heat_budget_error"] = heat_budget_error(work, case, summary["height"])
@@ -67,11 +75,18 @@ def summarize_case(work, case, opts, record):
 
 def summary_units():
     """The units of summary.json: the unit system, and the unit of each kind of key."""
-    return dict(UNITS, keys={
-        "mu, nu, z, Nu*, identity, profile_*": "1",
-        "q_cond*, q_conv*": "q_s = k_s gradT (per tau; *_transients: every transient "
-                            "interval, the best estimate; no suffix: every flux interval, the "
-                            "paper's protocol, q_conv of Eq. (1))",
-        "std_theta*": "gradT d", "height": "d", "strain_avg*": "shear strain since the start "
-        "of shear", "D_yy*": "d^2 gammadot", "wall_s, total_wall_s": "s (wall clock)",
-        "heat_budget_error, energy_budget_closure": "1 (relative)"})
+    return dict(
+        UNITS,
+        keys={
+            "mu, nu, z, Nu*, identity, profile_*": "1",
+            "q_cond*, q_conv*": "q_s = k_s gradT (per tau; *_transients: every transient "
+            "interval, the best estimate; no suffix: every flux interval, the "
+            "paper's protocol, q_conv of Eq. (1))",
+            "std_theta*": "gradT d",
+            "height": "d",
+            "strain_avg*": "shear strain since the start " "of shear",
+            "D_yy*": "d^2 gammadot",
+            "wall_s, total_wall_s": "s (wall clock)",
+            "heat_budget_error, energy_budget_closure": "1 (relative)",
+        },
+    )

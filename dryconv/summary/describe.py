@@ -22,10 +22,10 @@ TABLES = {
     "timeseries.prepare.dat": "timeseries.prepare.dat: the mechanics of the warm-up",
     "fluxes.dat": "fluxes.dat: the heat fluxes every flux interval (the snapshots averaged)",
     "transients.dat": "transients.dat: the heat fluxes and fix displacement/y every transient "
-                      "interval",
+    "interval",
     "budget.dat": "budget.dat: the heat budget every flux interval",
     "diffusion.dat": "diffusion.dat: fix displacement/y every transient interval (mechanics-only "
-                     "cases; heat cases have it in transients.dat)",
+    "cases; heat cases have it in transients.dat)",
 }
 UNITS_MARK = "# units: "
 
@@ -64,10 +64,13 @@ def describe_tables(work):
 def write_profile_table(work):
     """profile.tsv: every row of profile.dat's blocks as step, y_reduced, vx."""
     names = ["step", "y_reduced", "vx"]
-    lines = ["# " + "\t".join(names),
-             "# profile.tsv: the mean v_x profiles of profile.dat (fix ave/spatial), one row "
-             "per bin and output", "# units: step [time steps], y_reduced [H, the bin centre "
-             "over the cell height], vx [d / t_i]"]
+    lines = [
+        "# " + "\t".join(names),
+        "# profile.tsv: the mean v_x profiles of profile.dat (fix ave/spatial), one row "
+        "per bin and output",
+        "# units: step [time steps], y_reduced [H, the bin centre "
+        "over the cell height], vx [d / t_i]",
+    ]
     for step, centres, vx in read_profiles(os.path.join(work, "profile.dat")):
         lines += [f"{step}\t{y:.10g}\t{v:.10g}" for y, v in zip(centres, vx)]
     with open(os.path.join(work, "profile.tsv"), "w") as f:
@@ -80,10 +83,15 @@ def intervals_strain(case, opts):
     (at I = 0.1 with 300 grains: 0.0073 for 0.01)."""
     sched = Schedule(case, opts)
     per = 1.0 / sched.per_strain
-    return {"series": sched.base * per, "profile": sched.window * per,
-            "thermo": sched.thermo * per, "flux": sched.flux * per,
-            "transient": sched.transient * per, "vtk": sched.vtk * per,
-            "checkpoint": sched.part * per}
+    return {
+        "series": sched.base * per,
+        "profile": sched.window * per,
+        "thermo": sched.thermo * per,
+        "flux": sched.flux * per,
+        "transient": sched.transient * per,
+        "vtk": sched.vtk * per,
+        "checkpoint": sched.part * per,
+    }
 
 
 def describe_params(work, case, opts):
@@ -92,8 +100,12 @@ def describe_params(work, case, opts):
     path = os.path.join(work, "params.json")
     with open(path) as f:
         record = json.load(f)
-    added = dict(schema_version=SCHEMA_VERSION, units=UNITS, **provenance(),
-                 intervals_strain=intervals_strain(case, opts))
+    added = dict(
+        schema_version=SCHEMA_VERSION,
+        units=UNITS,
+        **provenance(),
+        intervals_strain=intervals_strain(case, opts),
+    )
     record.update(added)
     with open(path + ".tmp", "w") as f:
         json.dump(record, f, indent=2)

@@ -44,17 +44,21 @@ def slope_estimate(strain, variance):
     slope = 0.5 * linear_fit(strain, variance)[0]
     blocks = [b for b in np.array_split(np.arange(len(strain)), SLOPE_BLOCKS) if len(b) > 2]
     slopes = [0.5 * linear_fit(strain[b], variance[b])[0] for b in blocks]
-    err = float(np.std(slopes, ddof=1) / math.sqrt(len(slopes))) if len(slopes) > 1 \
-        else float("nan")
+    err = (
+        float(np.std(slopes, ddof=1) / math.sqrt(len(slopes))) if len(slopes) > 1 else float("nan")
+    )
     return slope, err
 
 
 def diffusion_estimates(strain, covariance, variance, shear_rate):
     """D_yy from both estimators over the rows given (the diffusive window)."""
     slope, slope_err = slope_estimate(strain, variance)
-    return {"D_yy": float(covariance.mean()) / shear_rate,
-            "D_yy_err": block_standard_error(covariance)[0] / shear_rate,
-            "D_yy_slope": slope, "D_yy_slope_err": slope_err}
+    return {
+        "D_yy": float(covariance.mean()) / shear_rate,
+        "D_yy_err": block_standard_error(covariance)[0] / shear_rate,
+        "D_yy_slope": slope,
+        "D_yy_slope_err": slope_err,
+    }
 
 
 def summarize_mechanics_diffusion(case_dir, shear_rate, start_strain):
@@ -66,10 +70,14 @@ def summarize_mechanics_diffusion(case_dir, shear_rate, start_strain):
     col = columns(path)
     strain = col["strain"]
     window = slice(int(np.searchsorted(strain, start_strain)), None)
-    out = diffusion_estimates(strain[window], col["dy_vy_covariance"][window],
-                              col["dy_variance"][window], shear_rate)
-    out.update(strain_avg=[float(strain[window][0]), float(strain[-1])],
-               rows=int(len(strain[window])), dy2_mean_end=float(col["dy2_mean"][-1]))
+    out = diffusion_estimates(
+        strain[window], col["dy_vy_covariance"][window], col["dy_variance"][window], shear_rate
+    )
+    out.update(
+        strain_avg=[float(strain[window][0]), float(strain[-1])],
+        rows=int(len(strain[window])),
+        dy2_mean_end=float(col["dy2_mean"][-1]),
+    )
     return out
 
 
@@ -89,16 +97,20 @@ def summarize_diffusion(case_dir, taus, heat_entries, shear_rate, series):
     tau = max(taus)
     q3 = col[per_tau_name("q_conv_eq3", tau)][window] / tau
     nu = np.interp(col["step"][window], series["step"], series["nu"])
-    predicted = 6.0 * nu / math.pi * cov          # (6 nu / pi) D_yy I, row by row
+    predicted = 6.0 * nu / math.pi * cov  # (6 nu / pi) D_yy I, row by row
     identity = float(q3.mean() / predicted.mean())
     identity_err = block_standard_error(q3 - identity * predicted)[0] / float(predicted.mean())
     return {
         **estimates,
-        "identity": identity, "identity_err": identity_err, "identity_tau": tau,
+        "identity": identity,
+        "identity_err": identity_err,
+        "identity_tau": tau,
         "identity_slope": identity * d_yy / slope if slope else float("nan"),
-        "strain_avg": [float(strain[start]), float(strain[-1])], "rows": int(len(cov)),
+        "strain_avg": [float(strain[start]), float(strain[-1])],
+        "rows": int(len(cov)),
         "nu": float(nu.mean()),
         "dy2_mean_end": float(col["dy2_mean"][-1]),
         "dy2_number_over_mass_end": float(col["dy2_mean_number"][-1] / col["dy2_mean"][-1])
-        if col["dy2_mean"][-1] else float("nan"),
+        if col["dy2_mean"][-1]
+        else float("nan"),
     }

@@ -29,24 +29,35 @@ from dryconv.read.tables import read_fluxes, read_transients
 # The per-field outputs of compute heat/fluxes (fixes/output_layouts.h) that are averaged.
 AVERAGED = ("q_cond", "q_conv", "q_conv_eq3", "std_theta")
 
-WHAT = {"fluxes.tsv": "fluxes.tsv: the rows of fluxes.dat (a snapshot every flux interval)",
-        "transients.tsv": "transients.tsv: the rows of transients.dat (every transient "
-                          "interval)"}
+WHAT = {
+    "fluxes.tsv": "fluxes.tsv: the rows of fluxes.dat (a snapshot every flux interval)",
+    "transients.tsv": "transients.tsv: the rows of transients.dat (every transient " "interval)",
+}
 
 
 def write_table(case_dir, names, data, filename="fluxes.tsv"):
     """A table as TSV: '# ' and the names tab-separated, the units below, then the rows."""
-    header = "\n".join(["\t".join(names)] + [line[2:] for line in
-                                             table_units_lines(names, WHAT.get(filename, ""))])
-    np.savetxt(os.path.join(case_dir, filename), data, delimiter="\t", header=header,
-               comments="# ", fmt="%.10g")
+    header = "\n".join(
+        ["\t".join(names)] + [line[2:] for line in table_units_lines(names, WHAT.get(filename, ""))]
+    )
+    np.savetxt(
+        os.path.join(case_dir, filename),
+        data,
+        delimiter="\t",
+        header=header,
+        comments="# ",
+        fmt="%.10g",
+    )
 
 
 def ratio_with_error(q_conv, q_conv_err, q_cond, q_cond_err):
     """Nu = q_conv / q_cond, relative errors added in quadrature (treated as independent)."""
     nu = q_conv / q_cond if q_cond else float("nan")
-    err = abs(nu) * float(np.hypot(q_cond_err / q_cond if q_cond else np.nan,
-                                   q_conv_err / q_conv if q_conv else np.nan))
+    err = abs(nu) * float(
+        np.hypot(
+            q_cond_err / q_cond if q_cond else np.nan, q_conv_err / q_conv if q_conv else np.nan
+        )
+    )
     return nu, err
 
 
@@ -68,21 +79,30 @@ def field_block(names, data, tau):
 
 def transient_entry(names, data, tau):
     """The best estimate of one tau: Eq. (3) and q_cond over the transients."""
-    avg, rows = window_averages(data[:, names.index("strain")], field_block(names, data, tau),
-                                "q_conv_eq3", "_transients")
-    nu, nu_err = ratio_with_error(avg["q_conv_eq3_transients"], avg["q_conv_eq3_err_transients"],
-                                  avg["q_cond_transients"], avg["q_cond_err_transients"])
+    avg, rows = window_averages(
+        data[:, names.index("strain")], field_block(names, data, tau), "q_conv_eq3", "_transients"
+    )
+    nu, nu_err = ratio_with_error(
+        avg["q_conv_eq3_transients"],
+        avg["q_conv_eq3_err_transients"],
+        avg["q_cond_transients"],
+        avg["q_cond_err_transients"],
+    )
     keys = ("q_cond", "q_conv_eq3")
     best = {}
     for key in keys:
         best[f"{key}_transients"] = avg[f"{key}_transients"]
         best[f"{key}_transients_err"] = avg[f"{key}_err_transients"]
-    best.update(Nu_transients=nu, Nu_transients_err=nu_err,
-                q_conv_transients=avg["q_conv_transients"],
-                q_conv_transients_err=avg["q_conv_err_transients"],
-                std_theta_transients=avg["std_theta_transients"],
-                std_theta_transients_err=avg["std_theta_err_transients"],
-                strain_avg_transients=avg["strain_avg_transients"], rows_transients=rows)
+    best.update(
+        Nu_transients=nu,
+        Nu_transients_err=nu_err,
+        q_conv_transients=avg["q_conv_transients"],
+        q_conv_transients_err=avg["q_conv_err_transients"],
+        std_theta_transients=avg["std_theta_transients"],
+        std_theta_transients_err=avg["std_theta_err_transients"],
+        strain_avg_transients=avg["strain_avg_transients"],
+        rows_transients=rows,
+    )
     return best
 
 
@@ -103,7 +123,8 @@ def summarize_heat(case_dir, taus):
             entry.update(transient_entry(*transients, tau))
         snap, count = window_averages(strain, field_block(names, data, tau), "q_conv")
         entry.update(strain_avg=snap.pop("strain_avg"), snapshots=count, **snap)
-        entry["Nu"], entry["Nu_err"] = ratio_with_error(entry["q_conv"], entry["q_conv_err"],
-                                                        entry["q_cond"], entry["q_cond_err"])
+        entry["Nu"], entry["Nu_err"] = ratio_with_error(
+            entry["q_conv"], entry["q_conv_err"], entry["q_cond"], entry["q_cond_err"]
+        )
         results.append(entry)
     return results

@@ -54,8 +54,9 @@ def summarize(case_dir, params):
 
     # Mean velocity profile over the steady window, and how linear it is.
     step_start = series["step"][start]
-    profiles = [p for p in read_profiles(os.path.join(case_dir, "profile.dat"))
-                if p[0] > step_start]
+    profiles = [
+        p for p in read_profiles(os.path.join(case_dir, "profile.dat")) if p[0] > step_start
+    ]
     summary["profile_count"] = len(profiles)
     if profiles:
         y = profiles[0][1] * summary["height"]
@@ -65,8 +66,9 @@ def summarize(case_dir, params):
         summary["profile_slope_rel"] = slope / params["shear_rate"]
         # Wandering transient shear bands make single profiles tilt; their spread is the error.
         slopes = [linear_fit(y, p[2])[0] / params["shear_rate"] for p in profiles]
-        summary["profile_slope_rel_err"] = (block_standard_error(slopes, min_blocks=4)[0]
-                                            if len(slopes) > 1 else float("nan"))
+        summary["profile_slope_rel_err"] = (
+            block_standard_error(slopes, min_blocks=4)[0] if len(slopes) > 1 else float("nan")
+        )
     else:
         for key in ("profile_r2", "profile_slope_rel", "profile_slope_rel_err"):
             summary[key] = float("nan")

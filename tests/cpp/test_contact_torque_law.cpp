@@ -21,8 +21,7 @@ TEST(ContactTorqueLaw, ElasticSpringAndDashpot)
   const double rate[3] = {0.5, 0.25, -1.0};
   const double k = 3.0, gamma = 0.2, dt = 1e-3;
   double torque[3];
-  const bool sliding =
-      dryconv::spring_dashpot_torque<3>(angle, rate, k, gamma, 1.0, dt, torque);
+  const bool sliding = dryconv::spring_dashpot_torque<3>(angle, rate, k, gamma, 1.0, dt, torque);
   EXPECT_FALSE(sliding);
   const double expect_angle[3] = {0.01 + 0.5e-3, -0.02 + 0.25e-3, -1e-3};
   for (int d = 0; d < 3; d++) {
@@ -33,15 +32,15 @@ TEST(ContactTorqueLaw, ElasticSpringAndDashpot)
 
 TEST(ContactTorqueLaw, SpringBeyondItsCapSlidesAtTheCapWithoutDashpot)
 {
-  double angle[3] = {0.3, 0.4, 0.0};  // |angle| = 0.5
+  double angle[3] = {0.3, 0.4, 0.0}; // |angle| = 0.5
   const double rate[3] = {0.0, 0.0, 0.0};
-  const double k = 2.0, cap = 0.25;   // elastic limit 0.125 < 0.5
+  const double k = 2.0, cap = 0.25; // elastic limit 0.125 < 0.5
   double torque[3];
   EXPECT_TRUE(dryconv::spring_dashpot_torque<3>(angle, rate, k, 10.0, cap, 1e-3, torque));
   const double norm = std::sqrt(torque[0] * torque[0] + torque[1] * torque[1]);
   EXPECT_NEAR(norm, cap, 1e-15);
-  EXPECT_NEAR(torque[0] / torque[1], 0.75, 1e-14);         // direction kept
-  EXPECT_NEAR(std::hypot(angle[0], angle[1]), cap / k, 1e-15);  // elastic part reset
+  EXPECT_NEAR(torque[0] / torque[1], 0.75, 1e-14);             // direction kept
+  EXPECT_NEAR(std::hypot(angle[0], angle[1]), cap / k, 1e-15); // elastic part reset
 }
 
 TEST(ContactTorqueLaw, TwistIsTheScalarCase)
@@ -110,14 +109,14 @@ TEST(ContactTorqueLaw, EnergiesOfAnElasticAndOfASlidingStep)
   dryconv::TorqueEnergy e;
   EXPECT_FALSE(dryconv::spring_dashpot_torque<3>(angle, rate, k, gamma, 1.0, dt, torque, &e));
   EXPECT_NEAR(e.held, 0.5 * k * (0.01 * 0.01 + 0.02 * 0.02), 1e-18);
-  const double after = 0.02 * 0.02 + 0.0 * 0.0 + 0.005 * 0.005;  // angle + rate dt
+  const double after = 0.02 * 0.02 + 0.0 * 0.0 + 0.005 * 0.005; // angle + rate dt
   EXPECT_NEAR(e.stored, 0.5 * k * after, 1e-18);
-  EXPECT_NEAR(e.dissipated, gamma * 5.25 * dt, 1e-18);          // |rate|^2 = 5.25
+  EXPECT_NEAR(e.dissipated, gamma * 5.25 * dt, 1e-18); // |rate|^2 = 5.25
 
   // Far beyond a cap of 0.01: the angle 0.5 turns by 0.5 + 0.01 along itself.
   double along[1] = {0.5}, twist;
   const double spin = 1.0;
   EXPECT_TRUE(dryconv::spring_dashpot_torque<1>(along, &spin, k, gamma, 0.01, dt, &twist, &e));
   EXPECT_NEAR(e.stored, 0.01 * 0.01 / (2 * k), 1e-18);
-  EXPECT_NEAR(e.dissipated, 0.01 * (0.51 - 0.01 / k), 1e-16);  // cap * slip
+  EXPECT_NEAR(e.dissipated, 0.01 * (0.51 - 0.01 / k), 1e-16); // cap * slip
 }

@@ -9,7 +9,7 @@
 #include "heat_flux_law.h"
 
 namespace {
-const double TOL = 1e-14;  // relative: a few round-offs of sums over three grains
+const double TOL = 1e-14; // relative: a few round-offs of sums over three grains
 
 double sums_of(const double *mass, const double *dy, const double *vy, int n, double *sums)
 {
@@ -17,7 +17,7 @@ double sums_of(const double *mass, const double *dy, const double *vy, int n, do
   for (int i = 0; i < n; i++) dryconv::add_displacement_sums(sums, mass[i], dy[i], vy[i]);
   return sums[dryconv::SUM_MASS];
 }
-}  // namespace
+} // namespace
 
 TEST(DisplacementLaw, ThetaOfUnitGradientIsMinusTheDisplacementBitForBit)
 {
@@ -35,7 +35,7 @@ TEST(DisplacementLaw, ThetaOfUnitGradientIsMinusTheDisplacementBitForBit)
 
 TEST(DisplacementLaw, ConstantVelocityGivesVelocityTimesTime)
 {
-  const double dt = 0.25, vy = -1.5;  // both exact in binary: so is every partial sum
+  const double dt = 0.25, vy = -1.5; // both exact in binary: so is every partial sum
   double dy = 0.0;
   for (int step = 0; step < 64; step++) dy += dryconv::displacement_step(dt, vy);
   EXPECT_EQ(dy, vy * 64 * dt);
@@ -80,7 +80,7 @@ TEST(DisplacementLaw, CovarianceIsHalfTheRateOfTheVariance)
     sums_of(mass, dy, vy, 3, sums);
     return dryconv::displacement_statistics(sums).variance;
   };
-  const double rate = (variance_at(t + h) - variance_at(t - h)) / (2.0 * h);  // exact: quadratic
+  const double rate = (variance_at(t + h) - variance_at(t - h)) / (2.0 * h); // exact: quadratic
   variance_at(t);
   const double covariance = dryconv::displacement_statistics(sums).covariance_vy;
   EXPECT_NEAR(0.5 * rate, covariance, 1e-9 * std::fabs(covariance));

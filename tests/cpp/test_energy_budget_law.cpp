@@ -7,8 +7,11 @@
 #include "energy_budget_law.h"
 
 namespace {
-double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-}  // namespace
+double dot(const double *a, const double *b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+} // namespace
 
 TEST(EnergyBudgetLaw, EffectiveModuliOfEqualGrains)
 {
@@ -32,10 +35,8 @@ TEST(EnergyBudgetLaw, DampingVanishesForElasticGrainsAndGrowsAsRestitutionFalls)
   const double a = std::sqrt(0.25 * 0.01);
   EXPECT_NEAR(c.kn, 4.0 / 3.0 * 187.5 * a, 1e-12);
   EXPECT_NEAR(c.kt, 8.0 * 70.0 * a, 1e-12);
-  EXPECT_NEAR(c.gamma_n, -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(2.0 * 187.5 * a * 0.5),
-              1e-12);
-  EXPECT_NEAR(c.gamma_t, -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(8.0 * 70.0 * a * 0.5),
-              1e-12);
+  EXPECT_NEAR(c.gamma_n, -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(2.0 * 187.5 * a * 0.5), 1e-12);
+  EXPECT_NEAR(c.gamma_t, -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(8.0 * 70.0 * a * 0.5), 1e-12);
   EXPECT_GT(c.gamma_n, 0.0);
 }
 
@@ -76,9 +77,9 @@ TEST(EnergyBudgetLaw, SlidingSpringSitsAtTheCoulombLimitOfTheTotalNormalForce)
   // F_n < 0 (damping pulls while the grains separate): the cap is mu |F_n|
   const double fn = -0.1;
   const dryconv::SpringStep s = dryconv::spring_step(xi_old, 0.0, vt, n, dt, kt, mu, fn);
-  EXPECT_TRUE(s.sliding);  // k_t |v dt| = 0.2 > 0.04
+  EXPECT_TRUE(s.sliding); // k_t |v dt| = 0.2 > 0.04
   EXPECT_NEAR(kt * std::sqrt(dot(s.xi, s.xi)), mu * std::fabs(fn), 1e-15);
-  EXPECT_NEAR(s.xi[1] * 4.0, s.xi[2] * 3.0, 1e-18);  // along the trial spring
+  EXPECT_NEAR(s.xi[1] * 4.0, s.xi[2] * 3.0, 1e-18); // along the trial spring
   EXPECT_GT(s.slide, 0.0);
   // from a new contact (k_t,old = 0, xi_old = 0): the slip times the mean force, f_old = 0
   const double slip = 5.0 * dt - mu * std::fabs(fn) / kt;
@@ -103,8 +104,8 @@ TEST(EnergyBudgetLaw, ProjectionLosesTheNormalPartOfTheOldSpring)
   const double c = 2e-4;
   const double xi_old[3] = {1e-3, c, 0.0}, n[3] = {0.0, 1.0, 0.0}, vt[3] = {0.0, 0.0, 0.0};
   const double kt_old = 50.0;
-  const dryconv::SpringStep s = dryconv::spring_step(xi_old, kt_old, vt, n, 1e-3, kt_old, 1.0,
-                                                     10.0);
+  const dryconv::SpringStep s =
+      dryconv::spring_step(xi_old, kt_old, vt, n, 1e-3, kt_old, 1.0, 10.0);
   EXPECT_NEAR(s.projection, 0.5 * kt_old * c * c, 1e-18);
   EXPECT_NEAR(s.xi[1], 0.0, 1e-20);
   EXPECT_NEAR(s.energy_change, -s.projection, 1e-18);
@@ -133,7 +134,7 @@ TEST(EnergyBudgetLaw, WorkOnTheSpringSplitsExactlyIntoItsTermsForAnyStep)
       xi_old[d] = 2e-3 * u(gen);
       vt[d] = u(gen);
     }
-    const double along = dot(vt, n);  // v_t is tangential
+    const double along = dot(vt, n); // v_t is tangential
     for (int d = 0; d < 3; d++) vt[d] -= along * n[d];
     const double kt_old = 40.0 * (1.0 + 0.2 * u(gen)), kt = 40.0 * (1.0 + 0.2 * u(gen));
     const double fn = 0.2 * (1.0 + u(gen));
@@ -142,17 +143,17 @@ TEST(EnergyBudgetLaw, WorkOnTheSpringSplitsExactlyIntoItsTermsForAnyStep)
     EXPECT_NEAR(s.work, s.energy_change + s.projection + s.slide - s.source, 1e-17);
     EXPECT_GE(s.projection, 0.0);
     EXPECT_NEAR(dot(s.xi, n), 0.0, 1e-17);
-    EXPECT_LE(kt * std::sqrt(dot(s.xi, s.xi)), 0.4 * std::fabs(fn) * (1 + 1e-14) +
-                                                   (s.sliding ? 0.0 : HUGE_VAL));
+    EXPECT_LE(kt * std::sqrt(dot(s.xi, s.xi)),
+              0.4 * std::fabs(fn) * (1 + 1e-14) + (s.sliding ? 0.0 : HUGE_VAL));
   }
-  EXPECT_GT(sliding, 100);   // both branches were exercised
+  EXPECT_GT(sliding, 100); // both branches were exercised
   EXPECT_LT(sliding, 1900);
 }
 
 TEST(EnergyBudgetLaw, TrapezoidIsExactForLinearPowerAndChainsRuns)
 {
   dryconv::TrapezoidIntegral w;
-  const double dt = 0.01, a = 2.0, b = -3.0;  // P(t) = a + b t
+  const double dt = 0.01, a = 2.0, b = -3.0; // P(t) = a + b t
   w.start(a, dt);
   for (int k = 1; k <= 100; k++) w.add(a + b * k * dt, dt);
   const double t = 100 * dt;

@@ -57,8 +57,7 @@ TEST(HeatConductionLaw, ChebyshevStagesAreTheirPolynomial)
     const dryconv::ChebyshevStages c = dryconv::chebyshev_stages(stiffness);
     ASSERT_GE(dryconv::chebyshev_interval(c), stiffness);
     if (c.stages > 1) {
-      EXPECT_LT(dryconv::chebyshev_interval(dryconv::chebyshev_stages_of(c.stages - 1)),
-                stiffness);
+      EXPECT_LT(dryconv::chebyshev_interval(dryconv::chebyshev_stages_of(c.stages - 1)), stiffness);
     }
     for (int m = 0; m <= 100; m++) {
       const double z = stiffness * m / 100.0, dt = 0.01, lambda = z / dt;
@@ -107,11 +106,11 @@ TEST(HeatConductionLaw, TwoGrainRateIsTheSumOfBothCapacities)
 // past the cap.
 TEST(HeatConductionLaw, SubstepCountsDoNotWrapAtExtremeStiffness)
 {
-  EXPECT_EQ(dryconv::conduction_substeps(1.0, 2e9), 4000000000LL);  // above INT_MAX, exact
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, 2e9), 4000000000LL); // above INT_MAX, exact
   const std::int64_t most = std::numeric_limits<std::int64_t>::max();
   EXPECT_EQ(dryconv::conduction_substeps(1.0, 1e30), most);
   EXPECT_EQ(dryconv::conduction_substeps(1.0, HUGE_VAL), most);
-  EXPECT_EQ(dryconv::conduction_substeps(1.0, std::nan("")), most);  // past any cap
+  EXPECT_EQ(dryconv::conduction_substeps(1.0, std::nan("")), most); // past any cap
   EXPECT_GT(dryconv::conduction_substeps(1.0, 1e30), dryconv::MAX_EULER_SUBSTEPS);
 }
 

@@ -9,7 +9,7 @@ TEST(HeatFluxLaw, FourierConductionInASolidIsOneQs)
   // A column of grains 1 apart along y, T = G y: each contact carries g G downwards.
   const double gradient = 3.0, conductance = 0.5;
   const double term = dryconv::conduction_flux_term(conductance, gradient * 1.0, 1.0);
-  EXPECT_DOUBLE_EQ(term, -conductance * gradient);  // heat goes down the gradient
+  EXPECT_DOUBLE_EQ(term, -conductance * gradient); // heat goes down the gradient
   // per unit volume of one contact per unit cell, and conductance = k: q = q_s
   EXPECT_DOUBLE_EQ(dryconv::in_solid_units(term, conductance, gradient), 1.0);
 }

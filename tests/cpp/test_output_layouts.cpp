@@ -21,7 +21,7 @@ int names_after(const std::string &json, const std::string &style, const std::st
   for (size_t k = open + key.size() + 4; k < close; k++) quotes += json[k] == '"';
   return quotes / 2;
 }
-}  // namespace
+} // namespace
 
 TEST(OutputLayouts, EveryStyleHasOneNamePerOutput)
 {

@@ -27,7 +27,7 @@ CellHeight advance(CellHeight cell, const LinearCell &law, double mass, double d
   return cell;
 }
 
-}  // namespace
+} // namespace
 
 TEST(ServoLaw, UndampedServoOscillatesWithTheHarmonicPeriod)
 {
@@ -80,7 +80,8 @@ TEST(FluctuationStress, MatchesAHandSumOverThreeGrains)
   const double mass[3] = {1.0, 2.0, 0.5};
   const double w[3][3] = {{0.1, -0.2, 0.05}, {-0.3, 0.4, 0.0}, {0.2, 0.1, -0.1}};
   double moments[dryconv::MOMENT_COUNT] = {0.0};
-  for (int i = 0; i < 3; i++) dryconv::add_velocity_moments(moments, mass[i], w[i][0], w[i][1], w[i][2]);
+  for (int i = 0; i < 3; i++)
+    dryconv::add_velocity_moments(moments, mass[i], w[i][0], w[i][1], w[i][2]);
 
   // Mass-weighted mean, then the sums of m (w - mean)(w - mean) by hand.
   double total = 3.5, mean[3] = {0.0, 0.0, 0.0};

@@ -21,6 +21,8 @@ def packings(tmp_path_factory):
     def get(kappa, grains=PACKING_GRAINS):
         if (kappa, grains) not in made:
             made[(kappa, grains)] = compress(
-                tmp_path_factory.mktemp(f"kappa{kappa:g}_N{grains}"), kappa, grains)
+                tmp_path_factory.mktemp(f"kappa{kappa:g}_N{grains}"), kappa, grains
+            )
         return made[(kappa, grains)]
+
     return get

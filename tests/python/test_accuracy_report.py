@@ -17,10 +17,12 @@ def test_the_figure_is_drawn_from_the_committed_table(tmp_path):
 
 
 def test_the_recommendation_states_what_recommend_found():
-    rows = [dict(setting=10, wall=50.0, all_ok=True, none_bad=True, ratio=0.4, unresolved=0,
-                 bad=0), dict(setting=50, wall=30.0, all_ok=False, none_bad=True, ratio=1.3,
-                              unresolved=2, bad=0)]
-    text = report.recommended_text({"stride": {"rows": rows, "best": rows[0]},
-                                    "dt": {"rows": rows, "best": None}})
+    rows = [
+        dict(setting=10, wall=50.0, all_ok=True, none_bad=True, ratio=0.4, unresolved=0, bad=0),
+        dict(setting=50, wall=30.0, all_ok=False, none_bad=True, ratio=1.3, unresolved=2, bad=0),
+    ]
+    text = report.recommended_text(
+        {"stride": {"rows": rows, "best": rows[0]}, "dt": {"rows": rows, "best": None}}
+    )
     assert "heat stride (--heat-every): 10 (inside everywhere; worst |sys| = 0.40" in text
     assert "time step (--steps-per-contact): no setting without a resolved error." in text

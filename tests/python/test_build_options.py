@@ -21,9 +21,12 @@ def test_the_driver_prints_its_version_and_the_liggghts_one(driver):
 
 
 def configure(build, root):
-    proc = subprocess.run(["cmake", "-S", ROOT, "-B", str(build), "-DBUILD_TESTING=OFF",
-                           f"-DLIGGGHTS_ROOT={root}"], capture_output=True, text=True,
-                          timeout=300)
+    proc = subprocess.run(
+        ["cmake", "-S", ROOT, "-B", str(build), "-DBUILD_TESTING=OFF", f"-DLIGGGHTS_ROOT={root}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     cache = {}
     if (build / "CMakeCache.txt").exists():
         for line in (build / "CMakeCache.txt").read_text().splitlines():
@@ -35,7 +38,7 @@ def configure(build, root):
 
 @pytest.mark.skipif(not os.path.exists(DEBIAN_LIBRARY), reason="needs Debian's libliggghts-dev")
 def test_liggghts_root_finds_a_prefix_and_a_source_tree(tmp_path):
-    proc, cache = configure(tmp_path / "prefix", "/usr")   # Debian's install as a prefix
+    proc, cache = configure(tmp_path / "prefix", "/usr")  # Debian's install as a prefix
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert cache["LIGGGHTS_INCLUDE_DIR"] == DEBIAN_HEADERS
     assert cache["LIGGGHTS_LIBRARY"].startswith("/usr/lib/")
@@ -47,7 +50,8 @@ def test_liggghts_root_finds_a_prefix_and_a_source_tree(tmp_path):
         (src / name).symlink_to(os.path.join(DEBIAN_HEADERS, name))
     (src / "libliggghts_mpi.so").symlink_to(DEBIAN_LIBRARY)
     (src / "version_liggghts.h").write_text(
-        '#define LIGGGHTS_VERSION "LIGGGHTS-PUBLIC 3.8.0, compiled 2026-12-16 by test"\n')
+        '#define LIGGGHTS_VERSION "LIGGGHTS-PUBLIC 3.8.0, compiled 2026-12-16 by test"\n'
+    )
     proc, cache = configure(tmp_path / "tree", src.parent)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert cache["LIGGGHTS_INCLUDE_DIR"] == str(src)
@@ -69,8 +73,12 @@ def test_the_package_step_is_skipped_when_the_tools_are_found(tmp_path):
     fake.parent.mkdir()
     fake.write_text(f"#!/bin/sh\necho \"$@\" >> {calls}\nprintf 'install ok installed'\n")
     fake.chmod(0o755)
-    env = dict(os.environ, PATH=f"{fake.parent}:{os.environ['PATH']}", DEPS="auto",
-               PYTHON="/usr/bin/python3")
+    env = dict(
+        os.environ,
+        PATH=f"{fake.parent}:{os.environ['PATH']}",
+        DEPS="auto",
+        PYTHON="/usr/bin/python3",
+    )
     script = os.path.join(ROOT, "tools", "install_deps.sh")
     found = subprocess.run(["bash", script], capture_output=True, text=True, env=env, timeout=60)
     assert found.returncode == 0, found.stderr
@@ -81,6 +89,7 @@ def test_the_package_step_is_skipped_when_the_tools_are_found(tmp_path):
     subprocess.run(["bash", script], capture_output=True, text=True, env=env, timeout=60)
     assert calls.exists()
     calls.unlink()
-    subprocess.run(["bash", script], capture_output=True, text=True,
-                   env=dict(env, DEPS="no"), timeout=60)
+    subprocess.run(
+        ["bash", script], capture_output=True, text=True, env=dict(env, DEPS="no"), timeout=60
+    )
     assert not calls.exists()

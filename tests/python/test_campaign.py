@@ -10,16 +10,20 @@ import time
 
 from helpers import CAMPAIGN_COMMAND, ROOT, project_env
 
-GRID = ["CAMPAIGN_I=0.1 0.05", "CAMPAIGN_TAU=1 100", "N=200", "STRAIN=2",
-        "CAMPAIGN_PRESET=quick"]
+GRID = ["CAMPAIGN_I=0.1 0.05", "CAMPAIGN_TAU=1 100", "N=200", "STRAIN=2", "CAMPAIGN_PRESET=quick"]
 OUTPUTS = ("timeseries.dat", "fluxes.dat", "transients.dat", "summary.json")
 
 
 def make_campaign(cases_dir, **popen):
     cmd = ["make", "-s", "-C", ROOT, "-j1", "campaign-runs", *GRID, f"CASES_DIR={cases_dir}"]
     if popen:
-        return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=project_env(), start_new_session=True)
+        return subprocess.Popen(
+            cmd,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            env=project_env(),
+            start_new_session=True,
+        )
     return subprocess.run(cmd, capture_output=True, text=True, env=project_env(), timeout=600)
 
 
@@ -54,9 +58,23 @@ def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
     third = make_campaign(killed)
     assert third.stdout.count("already finished") == 2
     # and the cost table of make bench lists both cases
-    table = subprocess.run([*CAMPAIGN_COMMAND, "times",
-                            "--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick",
-                            "--cases-dir", str(killed)], capture_output=True, text=True, env=project_env())
+    table = subprocess.run(
+        [
+            *CAMPAIGN_COMMAND,
+            "times",
+            "--I",
+            "0.1 0.05",
+            "--tau",
+            "1 100",
+            "--preset",
+            "quick",
+            "--cases-dir",
+            str(killed),
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+    )
     assert table.returncode == 0, table.stderr
     assert table.stdout.count("| 200 | 2 |") == 2
 
@@ -64,8 +82,12 @@ def test_a_killed_campaign_resumes_and_ends_with_the_same_results(tmp_path):
 def slurm_script(tmp_path, *variables):
     """campaign.sbatch as `make campaign-slurm` writes it (into tmp_path)."""
     path = tmp_path / "campaign.sbatch"
-    out = subprocess.run(["make", "-s", "-C", ROOT, "campaign-slurm", *variables,
-                          f"SLURM_SCRIPT={path}"], capture_output=True, text=True, timeout=60)
+    out = subprocess.run(
+        ["make", "-s", "-C", ROOT, "campaign-slurm", *variables, f"SLURM_SCRIPT={path}"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert out.returncode == 0, out.stderr
     script = path.read_text()
     assert subprocess.run(["bash", "-n"], input=script, text=True).returncode == 0
@@ -73,8 +95,9 @@ def slurm_script(tmp_path, *variables):
 
 
 def listing(args):
-    out = subprocess.run([*CAMPAIGN_COMMAND, "list", *args], capture_output=True, text=True,
-                         env=project_env())
+    out = subprocess.run(
+        [*CAMPAIGN_COMMAND, "list", *args], capture_output=True, text=True, env=project_env()
+    )
     assert out.returncode == 0, out.stderr
     return out.stdout.splitlines()
 
@@ -83,53 +106,120 @@ def test_the_slurm_array_runs_the_campaign_cases(tmp_path):
     """Every case option reaches the array task's `campaign run` (it gets the argument list of
     `make campaign`), the logs go to the cases folder by absolute paths and are appended
     across requeues, and a case's ranks stay on one node."""
-    cases = tmp_path / "elsewhere" / "cases"   # not there yet: written with the script
-    python = tmp_path / "site" / "python3"     # another interpreter (make runs it too)
+    cases = tmp_path / "elsewhere" / "cases"  # not there yet: written with the script
+    python = tmp_path / "site" / "python3"  # another interpreter (make runs it too)
     python.parent.mkdir()
     python.symlink_to("/usr/bin/python3")
-    variables = [*GRID, f"CASES_DIR={cases}", "HEAT_METHOD=euler", "KAPPA=1e-4", "M=0.2",
-                 "TORQUES=none", "VTK_STRAIN=0.5", "ENERGY_BUDGET=yes", "CAMPAIGN_NP=2",
-                 "LAUNCHER=srun --mpi=pmix", "SLURM_SETUP=module load openmpi/4.1",
-                 f"PYTHON={python}", "HOURS=2", "SLURM_PARTITION=short"]
+    variables = [
+        *GRID,
+        f"CASES_DIR={cases}",
+        "HEAT_METHOD=euler",
+        "KAPPA=1e-4",
+        "M=0.2",
+        "TORQUES=none",
+        "VTK_STRAIN=0.5",
+        "ENERGY_BUDGET=yes",
+        "CAMPAIGN_NP=2",
+        "LAUNCHER=srun --mpi=pmix",
+        "SLURM_SETUP=module load openmpi/4.1",
+        f"PYTHON={python}",
+        "HOURS=2",
+        "SLURM_PARTITION=short",
+    ]
     script = slurm_script(tmp_path, *variables)
     lines = script.splitlines()
-    for directive in ("--array=0-1", "--nodes=1", "--ntasks=2", "--time=2:00:00",
-                      f"--output={cases}/campaign-%A_%a.out", "--open-mode=append",
-                      "--partition=short"):
+    for directive in (
+        "--array=0-1",
+        "--nodes=1",
+        "--ntasks=2",
+        "--time=2:00:00",
+        f"--output={cases}/campaign-%A_%a.out",
+        "--open-mode=append",
+        "--partition=short",
+    ):
         assert f"#SBATCH {directive}" in lines, directive
     assert cases.is_dir()
-    setup, run = lines.index("module load openmpi/4.1"), [l for l in lines if "exec " in l][0]
+    setup, run = lines.index("module load openmpi/4.1"), [ln for ln in lines if "exec " in ln][0]
     assert setup < lines.index(run)
     words = shlex.split(run)
-    assert words[:7] == ["exec", str(python), "-m", "dryconv", "campaign", "run",
-                         "$SLURM_ARRAY_TASK_ID"]
+    assert words[:7] == [
+        "exec",
+        str(python),
+        "-m",
+        "dryconv",
+        "campaign",
+        "run",
+        "$SLURM_ARRAY_TASK_ID",
+    ]
     # the cases of the array task's arguments are those of make campaign, option for option
-    dry = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", *variables],
-                         capture_output=True, text=True, timeout=60).stdout.splitlines()
-    made = shlex.split([l for l in dry if "campaign run 0" in l][0])
-    from_make = listing(made[made.index("run") + 2:])
+    dry = subprocess.run(
+        ["make", "-n", "-s", "-C", ROOT, "campaign-runs", *variables],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    ).stdout.splitlines()
+    made = shlex.split([ln for ln in dry if "campaign run 0" in ln][0])
+    from_make = listing(made[made.index("run") + 2 :])
     assert listing(words[7:]) == from_make and len(from_make) == 2
     assert "--I=0.05" in from_make[0] and "--I=0.1" in from_make[1]
-    for option in ("--heat-method=euler", "--kappa=1e-4", "--servo-mass=0.2", "--torques=none",
-                   "--vtk-strain=0.5", "--energy-budget=yes", "--np=2", "--N=200",
-                   "--strain=2", "'--launcher=srun --mpi=pmix'", f"--cases-dir={cases}"):
+    for option in (
+        "--heat-method=euler",
+        "--kappa=1e-4",
+        "--servo-mass=0.2",
+        "--torques=none",
+        "--vtk-strain=0.5",
+        "--energy-budget=yes",
+        "--np=2",
+        "--N=200",
+        "--strain=2",
+        "'--launcher=srun --mpi=pmix'",
+        f"--cases-dir={cases}",
+    ):
         assert option in from_make[0], option
 
 
 def test_seeds_give_one_case_per_inertial_number_and_seed(tmp_path):
-    grid = ["--I", "0.1 0.05", "--tau", "1 100", "--preset", "quick", "--seeds", "1 2",
-            "--cases-dir", str(tmp_path)]
-    listing = subprocess.run([*CAMPAIGN_COMMAND, "list", *grid],
-                             capture_output=True, text=True, env=project_env()).stdout.splitlines()
-    order = [(l.split("--I=")[1].split()[0], l.split("--seed=")[1].split()[0]) for l in listing]
+    grid = [
+        "--I",
+        "0.1 0.05",
+        "--tau",
+        "1 100",
+        "--preset",
+        "quick",
+        "--seeds",
+        "1 2",
+        "--cases-dir",
+        str(tmp_path),
+    ]
+    listing = subprocess.run(
+        [*CAMPAIGN_COMMAND, "list", *grid], capture_output=True, text=True, env=project_env()
+    ).stdout.splitlines()
+    order = [(ln.split("--I=")[1].split()[0], ln.split("--seed=")[1].split()[0]) for ln in listing]
     assert order == [("0.05", "1"), ("0.05", "2"), ("0.1", "1"), ("0.1", "2")]
     # make runs as many tasks, and the Slurm array has as many
-    dry = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", *GRID,
-                          "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}"],
-                         capture_output=True, text=True, timeout=60)
+    dry = subprocess.run(
+        [
+            "make",
+            "-n",
+            "-s",
+            "-C",
+            ROOT,
+            "campaign-runs",
+            *GRID,
+            "CAMPAIGN_SEEDS=1 2",
+            f"CASES_DIR={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert dry.stdout.count("dryconv campaign run") == 4
     script = slurm_script(tmp_path, *GRID, "CAMPAIGN_SEEDS=1 2", f"CASES_DIR={tmp_path}")
     assert "#SBATCH --array=0-3" in script and "'--seeds=1 2'" in script
-    bad = subprocess.run([*CAMPAIGN_COMMAND, "list", *grid[:-4],
-                          "--seeds", "one"], capture_output=True, text=True, env=project_env())
+    bad = subprocess.run(
+        [*CAMPAIGN_COMMAND, "list", *grid[:-4], "--seeds", "one"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+    )
     assert bad.returncode == 2 and "CAMPAIGN_SEEDS" in bad.stderr

@@ -16,24 +16,46 @@ from dryconv.case.args import parse
 from dryconv.core import naming
 from dryconv.core.errors import CaseError
 
-CASE = ["--I", "0.03", "--N", "500", "--strain", "1.2", "--tau", "1 100", "--seed", "2",
-        "--checkpoint-strain", "0.3", "--warmup-strain", "0.5"]
+CASE = [
+    "--I",
+    "0.03",
+    "--N",
+    "500",
+    "--strain",
+    "1.2",
+    "--tau",
+    "1 100",
+    "--seed",
+    "2",
+    "--checkpoint-strain",
+    "0.3",
+    "--warmup-strain",
+    "0.5",
+]
 OUTPUTS = ("timeseries.dat", "fluxes.dat", "transients.dat", "profile.dat")
 
 
 def run(cases_dir, extra=()):
-    return subprocess.run([*CASE_COMMAND, *CASE, *extra, "--cases-dir", str(cases_dir),
-                           "--name", "c"], capture_output=True, text=True, env=project_env(),
-                          timeout=600)
+    return subprocess.run(
+        [*CASE_COMMAND, *CASE, *extra, "--cases-dir", str(cases_dir), "--name", "c"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
 
 
 def test_a_killed_run_resumes_and_ends_with_the_same_bits(tmp_path):
     whole = tmp_path / "whole"
     assert run(whole).returncode == 0
     killed = tmp_path / "killed"
-    proc = subprocess.Popen([*CASE_COMMAND, *CASE, "--cases-dir", str(killed), "--name", "c"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=project_env(),
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [*CASE_COMMAND, *CASE, "--cases-dir", str(killed), "--name", "c"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        env=project_env(),
+        start_new_session=True,
+    )
     work = killed / "c.partial"
     deadline = time.time() + 300
     # kill in the middle of part 2: part 1 is done and part 2 has written thermo rows
@@ -61,10 +83,29 @@ def test_a_second_case_of_the_same_mechanics_reuses_the_warm_up(tmp_path):
     prepared = list((tmp_path / "prepared").glob("*/prepared.json"))
     assert len(prepared) == 1
     stamp = prepared[0].stat().st_mtime_ns
-    other = subprocess.run([*CASE_COMMAND, "--I", "0.03", "--N", "500", "--seed", "2",
-                            "--tau", "10", "--strain", "0.3",
-                            "--warmup-strain", "0.5", "--cases-dir", str(tmp_path)],
-                           capture_output=True, text=True, env=project_env(), timeout=600)
+    other = subprocess.run(
+        [
+            *CASE_COMMAND,
+            "--I",
+            "0.03",
+            "--N",
+            "500",
+            "--seed",
+            "2",
+            "--tau",
+            "10",
+            "--strain",
+            "0.3",
+            "--warmup-strain",
+            "0.5",
+            "--cases-dir",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert other.returncode == 0, other.stdout + other.stderr
     assert "warm-up:" not in other.stdout
     assert prepared[0].stat().st_mtime_ns == stamp
@@ -77,9 +118,13 @@ def test_a_second_case_of_the_same_mechanics_reuses_the_warm_up(tmp_path):
 def test_a_missing_restart_is_reported_and_the_run_can_be_redone(tmp_path):
     """A checkpoint deleted by hand: the case stops before running, naming the file; the
     finished parts are kept and the message says how to go on."""
-    proc = subprocess.Popen([*CASE_COMMAND, *CASE, "--cases-dir", str(tmp_path), "--name",
-                             "c"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            env=project_env(), start_new_session=True)
+    proc = subprocess.Popen(
+        [*CASE_COMMAND, *CASE, "--cases-dir", str(tmp_path), "--name", "c"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        env=project_env(),
+        start_new_session=True,
+    )
     work = tmp_path / "c.partial"
     deadline = time.time() + 300
     while time.time() < deadline and proc.poll() is None and not (work / "part1.done").exists():
@@ -100,7 +145,7 @@ def test_a_case_written_before_an_option_existed_is_still_the_same_case():
     count as their defaults, so `make case` / `make campaign` keep such a finished case
     instead of calling it "other parameters"; a non-default value still differs."""
     case, opts, _, _ = parse(["--I=0.1", "--N=300", "--tau=1 10"])
-    new = dict(case.as_dict(), **opts.as_dict())   # as main() records it
+    new = dict(case.as_dict(), **opts.as_dict())  # as main() records it
     old = {k: v for k, v in new.items() if k != "energy_budget"}
     assert naming.same_parameters(old, new) and naming.same_parameters(new, old)
     assert not naming.same_parameters(old, {**new, "energy_budget": True})
@@ -118,9 +163,9 @@ def test_a_case_written_before_the_chebyshev_stages_ran_euler_sub_steps():
     assert not naming.same_parameters(old, new)
     assert naming.differing_parameters(old, new) == {"heat_method": ("euler", "chebyshev")}
     assert naming.same_parameters(old, {**new, "heat_method": "euler"})
-    _, euler, _, _ = parse(["--I=0.1", "--N=300", "--tau=0.01 1",
-                                     "--heat-method=euler"])
+    _, euler, _, _ = parse(["--I=0.1", "--N=300", "--tau=0.01 1", "--heat-method=euler"])
     assert naming.case_name(case, euler) == naming.case_name(case, opts).replace(
-        "_kappa", "_euler_kappa", 1)
+        "_kappa", "_euler_kappa", 1
+    )
     with pytest.raises(CaseError, match="HEAT_METHOD='rk4' is not known"):
         parse(["--I=0.1", "--tau=1", "--heat-method=rk4"])

@@ -1,5 +1,6 @@
-"""fix contact/torques energies: f_torques[4] stored in the springs, [5] dissipated by the dashpots and
-caps, [6] gained by the springs other than by the rotation; and the SIMD kernels bit for bit."""
+"""fix contact/torques energies: f_torques[4] stored in the springs, [5] dissipated by the
+dashpots and caps, [6] gained by the springs other than by the rotation; and the SIMD kernels
+bit for bit."""
 
 import math
 import re
@@ -9,11 +10,27 @@ import pytest
 
 from dryconv.inputs import packing
 from dryconv.core import params as P
-from helpers import (D1, D2, DT, GSTAR, NU, OVERLAP, YOUNGS, YSTAR, contact, granular_header,
-                     run_driver, sheared_input, spin, thermo_rows, two_grains)
+from helpers import (
+    D1,
+    D2,
+    DT,
+    GSTAR,
+    NU,
+    OVERLAP,
+    YOUNGS,
+    YSTAR,
+    contact,
+    granular_header,
+    run_driver,
+    sheared_input,
+    spin,
+    thermo_rows,
+    two_grains,
+)
 
 
 # --- energy: f_torques[4] stored in the springs, f_torques[5] dissipated since the start ---
+
 
 def energy_rows(tmp_path, omega1, omega2, steps, fix_args, every, integrate, extra=""):
     """Two pressed grains, as two_grains(); with `integrate`, they turn freely under the
@@ -21,14 +38,17 @@ def energy_rows(tmp_path, omega1, omega2, steps, fix_args, every, integrate, ext
     kinetic energy (ke), [4] (spring), [5] (lost) and [6] (gained)."""
     gap = 0.5 * (D1 + D2) - OVERLAP
     positions = np.array([[3.0, 3.0, 3.0], [3.0 + gap, 3.0, 3.0]])
-    packing.write_data_file(tmp_path / "pair.data", positions, np.array([D1, D2]), (8, 8, 8),
-                            P.DENSITY)
+    packing.write_data_file(
+        tmp_path / "pair.data", positions, np.array([D1, D2]), (8, 8, 8), P.DENSITY
+    )
     header = granular_header("pair.data", YOUNGS, DT)
     if integrate:
         header += "fix             hold all setforce 0.0 0.0 0.0\n"
     else:
         header = header.replace("fix             integrate all nve/sphere\n", "")
-    script = header + f"""
+    script = (
+        header
+        + f"""
 fix             torques all contact/torques {fix_args}
 {spin(1, omega1)}
 {spin(2, omega2)}
@@ -43,6 +63,7 @@ thermo_modify   format float %.17g
 thermo          {every}
 {extra}run             {steps}
 """
+    )
     _, out = run_driver(tmp_path, script)
     return thermo_rows(out)
 
@@ -50,8 +71,8 @@ thermo          {every}
 def rolling_constants(eta=0.0):
     _, a, force = contact()
     k = 4.0 / 3.0 * YSTAR * a**3
-    inertia = 0.4 * 1.0 * 0.25                      # I = 2/5 m R^2, d = 1, m = 1
-    gamma = 2 * eta * math.sqrt(k * inertia / 2)    # I_eff = I / 2
+    inertia = 0.4 * 1.0 * 0.25  # I = 2/5 m R^2, d = 1, m = 1
+    gamma = 2 * eta * math.sqrt(k * inertia / 2)  # I_eff = I / 2
     return k, gamma, inertia, a, force
 
 
@@ -63,16 +84,17 @@ def test_undamped_rolling_spring_conserves_spring_plus_kinetic_energy(driver, tm
     w = 0.01
     period = 2 * math.pi / math.sqrt(2 * k / inertia)
     steps = int(1.5 * period / DT)
-    rows = energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0",
-                       steps // 60, integrate=True)
+    rows = energy_rows(
+        tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0", steps // 60, integrate=True
+    )
     e0 = 2 * 0.5 * inertia * w**2
     assert rows[0]["ke"] == pytest.approx(e0, rel=1e-12)
-    assert max(r["spring"] for r in rows) > 0.9 * e0          # the spring takes it all
+    assert max(r["spring"] for r in rows) > 0.9 * e0  # the spring takes it all
     for r in rows:
         assert r["lost"] == 0.0
-        assert abs(r["gained"]) < 1e-12 * e0              # fixed overlap: no exchange
+        assert abs(r["gained"]) < 1e-12 * e0  # fixed overlap: no exchange
         assert r["ke"] + r["spring"] == pytest.approx(e0, rel=1e-5)
-        assert r["spring"] == pytest.approx(r["t1y"]**2 / (2 * k), rel=1e-9, abs=1e-20)
+        assert r["spring"] == pytest.approx(r["t1y"] ** 2 / (2 * k), rel=1e-9, abs=1e-20)
 
 
 def test_dashpot_dissipates_what_the_oscillation_loses(driver, tmp_path):
@@ -83,8 +105,15 @@ def test_dashpot_dissipates_what_the_oscillation_loses(driver, tmp_path):
     k, _, inertia, _, _ = rolling_constants()
     w = 0.01
     steps = int(1.5 * 2 * math.pi / math.sqrt(2 * k / inertia) / DT)
-    rows = energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0.3",
-                       steps // 60, integrate=True)
+    rows = energy_rows(
+        tmp_path,
+        (0, w, 0),
+        (0, -w, 0),
+        steps,
+        "twisting no damping 0.3",
+        steps // 60,
+        integrate=True,
+    )
     e0 = 2 * 0.5 * inertia * w**2
     assert rows[-1]["lost"] > 0.9 * e0
     for r in rows:
@@ -97,10 +126,11 @@ def test_dashpot_dissipation_at_a_prescribed_rate(driver, tmp_path):
     spring holds k theta^2 / 2."""
     eta, w, steps = 0.3, 1e-3, 100
     k, gamma, _, _, _ = rolling_constants(eta)
-    rows = energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, f"twisting no damping {eta}",
-                       steps, integrate=False)
+    rows = energy_rows(
+        tmp_path, (0, w, 0), (0, -w, 0), steps, f"twisting no damping {eta}", steps, integrate=False
+    )
     theta = 2 * w * steps * DT
-    assert rows[-1]["lost"] == pytest.approx(gamma * (2 * w)**2 * DT * steps, rel=1e-10)
+    assert rows[-1]["lost"] == pytest.approx(gamma * (2 * w) ** 2 * DT * steps, rel=1e-10)
     assert rows[-1]["spring"] == pytest.approx(0.5 * k * theta**2, rel=1e-10)
 
 
@@ -112,13 +142,15 @@ def test_cap_dissipates_cap_torque_times_slipped_angle(driver, tmp_path, twist):
     _, a, force = contact()
     if twist:
         k, cap = 16.0 / 3.0 * GSTAR * a**3, 3 * math.pi / 16 * 0.4 * a * force
-        rows = energy_rows(tmp_path, (w, 0, 0), (0, 0, 0), steps, "rolling no damping 0",
-                           steps, integrate=False)
+        rows = energy_rows(
+            tmp_path, (w, 0, 0), (0, 0, 0), steps, "rolling no damping 0", steps, integrate=False
+        )
         turned = w * steps * DT
     else:
         k, cap = 4.0 / 3.0 * YSTAR * a**3, 0.4 * a * force
-        rows = energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0",
-                           steps, integrate=False)
+        rows = energy_rows(
+            tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0", steps, integrate=False
+        )
         turned = 2 * w * steps * DT
     assert k * turned > 3 * cap
     assert rows[-1]["spring"] == pytest.approx(cap**2 / (2 * k), rel=1e-10)
@@ -128,8 +160,9 @@ def test_cap_dissipates_cap_torque_times_slipped_angle(driver, tmp_path, twist):
 def test_dissipated_energy_is_kept_across_a_restart(driver, tmp_path):
     w, steps = 0.5, 200
     spin_at_cap = "twisting no damping 0.3"
-    whole = energy_rows(tmp_path, (0, w, 0), (0, -w, 0), 2 * steps, spin_at_cap, steps,
-                        integrate=False)
+    whole = energy_rows(
+        tmp_path, (0, w, 0), (0, -w, 0), 2 * steps, spin_at_cap, steps, integrate=False
+    )
     energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, spin_at_cap, steps, integrate=False)
     script = (tmp_path / "in.test").read_text() + "write_restart   pair.restart\n"
     run_driver(tmp_path, script)
@@ -148,13 +181,16 @@ def test_spring_energies_are_the_same_on_one_and_two_ranks(tmp_path):
     """300 sheared grains: [4] and [5] summed over 2 ranks (contacts across the rank boundary
     seen from both sides, counted once) equal the 1-rank values."""
     body = sheared_input(tmp_path, "rolling_twisting")
-    script = body + """variable        spring equal f_torques[4]
+    script = (
+        body
+        + """variable        spring equal f_torques[4]
 variable        lost equal f_torques[5]
 thermo_style    custom step v_spring v_lost
 thermo_modify   format float %.17g
 thermo          10
 run             30
 """
+    )
     rows = [thermo_rows(run_driver(tmp_path, script, ranks=n)[1])[-4:] for n in (1, 2)]
     for one, two in zip(*rows):
         assert one["spring"] > 0 and one["lost"] > 0
@@ -162,16 +198,18 @@ run             30
         assert two["lost"] == pytest.approx(one["lost"], rel=1e-8)
 
 
-def test_springs_gain_what_a_stiffness_change_adds_and_lose_what_an_opening_drops(driver,
-                                                                                  tmp_path):
+def test_springs_gain_what_a_stiffness_change_adds_and_lose_what_an_opening_drops(driver, tmp_path):
     """A rolling spring wound to theta, then held (omega = 0) while grain 2 is pushed in by
     0.005 (k: k0 -> k1 = k0 (25/20)^1.5): [6] = (k1 - k0) theta^2 / 2 and [4] = k1 theta^2 / 2;
     pulled out of contact: [4] = 0 and [6] = -k0 theta^2 / 2, so that [4] + [5] - [6] is the
     work of the rotation, k0 theta^2 / 2, at every stage."""
     w, steps = 1e-3, 100
-    energy_rows(tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0", steps,
-                integrate=False)
-    script = (tmp_path / "in.test").read_text() + f"""{spin(1, (0, 0, 0))}
+    energy_rows(
+        tmp_path, (0, w, 0), (0, -w, 0), steps, "twisting no damping 0", steps, integrate=False
+    )
+    script = (
+        (tmp_path / "in.test").read_text()
+        + f"""{spin(1, (0, 0, 0))}
 {spin(2, (0, 0, 0))}
 group           pushed id 2
 run             1
@@ -180,12 +218,17 @@ run             1
 displace_atoms  pushed move 0.05 0 0 units box
 run             1
 """
+    )
     rows = thermo_rows(run_driver(tmp_path, script)[1])
     wound, held, pushed, opened = rows[1], rows[3], rows[5], rows[7]
-    assert [r["Step"] for r in (wound, held, pushed, opened)] == [steps, steps + 1,
-                                                                   steps + 2, steps + 3]
+    assert [r["Step"] for r in (wound, held, pushed, opened)] == [
+        steps,
+        steps + 1,
+        steps + 2,
+        steps + 3,
+    ]
     k0, _, _, _, _ = rolling_constants()
-    k1 = k0 * (0.025 / 0.02)**1.5
+    k1 = k0 * (0.025 / 0.02) ** 1.5
     theta = 2 * w * steps * DT
     work = 0.5 * k0 * theta**2
     for r in (wound, held):
@@ -204,22 +247,29 @@ def test_two_grain_types_use_their_pair_constants(driver, tmp_path):
     """Grain 2 of a second type, twice as stiff: the spring has the Y* of the pair (the
     fix's table of type pairs, not the first entry)."""
     w, steps = 1e-3, 200
-    two_grains(tmp_path, (0, w, 0), (0, -w, 0), 1, "twisting no damping 0")   # writes the data
+    two_grains(tmp_path, (0, w, 0), (0, -w, 0), 1, "twisting no damping 0")  # writes the data
     data = (tmp_path / "pair.data").read_text().replace("1 atom types", "2 atom types")
     lines = data.splitlines()
     k = next(n for n, l in enumerate(lines) if l.startswith("2 1 1 "))
-    lines[k] = "2 2 " + lines[k][len("2 1 "):]
+    lines[k] = "2 2 " + lines[k][len("2 1 ") :]
     (tmp_path / "pair.data").write_text("\n".join(lines) + "\n")
     script = (tmp_path / "in.test").read_text()
-    for old, new in ((f"youngsModulus peratomtype {YOUNGS}",
-                      f"youngsModulus peratomtype {YOUNGS} {2 * YOUNGS}"),
-                     (f"poissonsRatio peratomtype {NU}", f"poissonsRatio peratomtype {NU} {NU}"),
-                     ("coefficientRestitution peratomtypepair 1 0.8",
-                      "coefficientRestitution peratomtypepair 2 0.8 0.8 0.8 0.8"),
-                     ("coefficientFriction peratomtypepair 1 0.4",
-                      "coefficientFriction peratomtypepair 2 0.4 0.4 0.4 0.4"),
-                     ("thermo          1\nrun             1", f"thermo          {steps}\n"
-                                                           f"run             {steps}")):
+    for old, new in (
+        (f"youngsModulus peratomtype {YOUNGS}", f"youngsModulus peratomtype {YOUNGS} {2 * YOUNGS}"),
+        (f"poissonsRatio peratomtype {NU}", f"poissonsRatio peratomtype {NU} {NU}"),
+        (
+            "coefficientRestitution peratomtypepair 1 0.8",
+            "coefficientRestitution peratomtypepair 2 0.8 0.8 0.8 0.8",
+        ),
+        (
+            "coefficientFriction peratomtypepair 1 0.4",
+            "coefficientFriction peratomtypepair 2 0.4 0.4 0.4 0.4",
+        ),
+        (
+            "thermo          1\nrun             1",
+            f"thermo          {steps}\n" f"run             {steps}",
+        ),
+    ):
         assert old in script
         script = script.replace(old, new)
     row = thermo_rows(run_driver(tmp_path, script)[1])[-1]
@@ -244,20 +294,24 @@ def test_every_simd_kernel_gives_the_same_bits(driver, tmp_path, torques):
     energies [4]-[6] to the last bit with each kernel this machine can run (`simd`)."""
     body = sheared_input(tmp_path, torques)
     flags = cpu_flags()
-    kernels = ["base"] + [k for k, flag in (("avx2", "avx2"), ("avx512", "avx512f"))
-                          if flag in flags]
+    kernels = ["base"] + [
+        k for k, flag in (("avx2", "avx2"), ("avx512", "avx512f")) if flag in flags
+    ]
     outputs = {}
     for kernel in kernels:
         script = body.replace("contact/torques rolling", f"contact/torques simd {kernel} rolling")
         assert script != body
-        script += (f"dump            d all custom 10 {kernel}.dump id x y z omegax omegay omegaz "
-                   "tqx tqy tqz\n"
-                   'dump_modify     d sort id format "%d' + ' %.17g' * 9 + '"\n'
-                   "thermo_style    custom step ke f_torques[4] f_torques[5] f_torques[6]\n"
-                   'thermo_modify   format float %.17g\n'
-                   "thermo          10\nrun             40\n")
+        script += (
+            f"dump            d all custom 10 {kernel}.dump id x y z omegax omegay omegaz "
+            "tqx tqy tqz\n"
+            'dump_modify     d sort id format "%d' + " %.17g" * 9 + '"\n'
+            "thermo_style    custom step ke f_torques[4] f_torques[5] f_torques[6]\n"
+            "thermo_modify   format float %.17g\n"
+            "thermo          10\nrun             40\n"
+        )
         _, out = run_driver(tmp_path, script)
-        rows = [l for l in out.splitlines() if re.match(r"\s*\d+\s+\S+\s+\S+\s+\S+\s+\S+\s*$", l)]
+        row = re.compile(r"\s*\d+\s+\S+\s+\S+\s+\S+\s+\S+\s*$")
+        rows = [ln for ln in out.splitlines() if row.match(ln)]
         assert len(rows) >= 5
         outputs[kernel] = ((tmp_path / f"{kernel}.dump").read_text(), rows)
     print(f"kernels compared: {kernels}")

@@ -14,9 +14,13 @@ CASE = ["--I=0.1", "--N=200", "--strain=0.6", "--seed=7", "--warmup-strain=0.3"]
 
 
 def run(cases_dir, name, extra=()):
-    proc = subprocess.run([*CASE_COMMAND, *CASE, *extra, "--cases-dir", str(cases_dir),
-                           "--name", name], capture_output=True, text=True, env=project_env(),
-                          timeout=600)
+    proc = subprocess.run(
+        [*CASE_COMMAND, *CASE, *extra, "--cases-dir", str(cases_dir), "--name", name],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return cases_dir / name
 

@@ -28,12 +28,15 @@ def dense_packing(tmp_path, tilt):
 
 
 def stress_and_ghosts(tmp_path, data, extra=()):
-    script = granular_header(data, YOUNGS, 1e-3) + """
+    script = (
+        granular_header(data, YOUNGS, 1e-3)
+        + """
 compute         p all pressure thermo_temp virial
 thermo_style    custom step c_p[1] c_p[2] c_p[3] c_p[4]
 thermo_modify   format float %.15g
 run             0
 """
+    )
     _, out = run_driver(tmp_path, script, extra=extra)
     row = thermo_rows(out)[-1]
     ghosts = int(re.search(r"Nghost:\s+(\S+)", out).group(1).split(".")[0])
@@ -52,8 +55,9 @@ def test_triclinic_box_matches_orthogonal_to_round_off(driver, tmp_path):
 def test_without_the_workaround_libliggghts_still_loses_ghosts(driver, tmp_path):
     """If this fails, LIGGGHTS changed: re-check whether fix_triclinic_lamda_box is needed."""
     ortho_p, ortho_ghosts = stress_and_ghosts(tmp_path, dense_packing(tmp_path, tilt=False))
-    tri_p, tri_ghosts = stress_and_ghosts(tmp_path, dense_packing(tmp_path, tilt=True),
-                                          extra=("--no-lamda-fix",))
+    tri_p, tri_ghosts = stress_and_ghosts(
+        tmp_path, dense_packing(tmp_path, tilt=True), extra=("--no-lamda-fix",)
+    )
     assert tri_ghosts != ortho_ghosts
     assert tri_p[1] != pytest.approx(ortho_p[1], rel=1e-6)
 
@@ -64,15 +68,19 @@ def test_liggghts_normal_force_is_the_paper_hertz_law(driver, tmp_path, d1, d2, 
     E = 1000.0
     gap = 0.5 * (d1 + d2) - overlap
     positions = np.array([[3.0, 3.0, 3.0], [3.0 + gap, 3.0, 3.0]])
-    packing.write_data_file(tmp_path / "pair.data", positions, np.array([d1, d2]), (8, 8, 8),
-                            P.DENSITY)
-    script = granular_header("pair.data", P.liggghts_youngs_modulus(E, P.POISSON), 1e-4) + """
+    packing.write_data_file(
+        tmp_path / "pair.data", positions, np.array([d1, d2]), (8, 8, 8), P.DENSITY
+    )
+    script = (
+        granular_header("pair.data", P.liggghts_youngs_modulus(E, P.POISSON), 1e-4)
+        + """
 variable        f1 equal fx[1]
 variable        f2 equal fx[2]
 thermo_style    custom step v_f1 v_f2
 thermo_modify   format float %.15g
 run             0
 """
+    )
     _, out = run_driver(tmp_path, script)
     row = thermo_rows(out)[-1]
     expected = P.hertz_force(E, d1, d2, overlap)

@@ -18,44 +18,55 @@ TOLERANCE = 2e-3
 
 def run_elastic(workdir, pack, dt, steps, speed):
     header = granular_header(pack["data"].name, pack["case"].youngs_modulus, dt)
-    header = header.replace("coefficientRestitution peratomtypepair 1 0.8",
-                            "coefficientRestitution peratomtypepair 1 1.0")
-    header = header.replace(f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
-                            "coefficientFriction peratomtypepair 1 0.0")
+    header = header.replace(
+        "coefficientRestitution peratomtypepair 1 0.8",
+        "coefficientRestitution peratomtypepair 1 1.0",
+    )
+    header = header.replace(
+        f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
+        "coefficientFriction peratomtypepair 1 0.0",
+    )
     assert "peratomtypepair 1 1.0" in header and "peratomtypepair 1 0.0" in header
     # random velocities of std `speed` (d/t_i): 0.2 moves the contacts, 1 makes a gas of
     # collisions
-    script = header + "".join(f"variable        v{c} atom normal(0.0,{speed},{seed})\n"
-                              for c, seed in (("x", 15485863), ("y", 32452843), ("z", 49979687)))
+    script = header + "".join(
+        f"variable        v{c} atom normal(0.0,{speed},{seed})\n"
+        for c, seed in (("x", 15485863), ("y", 32452843), ("z", 49979687))
+    )
     script += "velocity        all set v_vx v_vy v_vz\n"
     for k in range(SNAPSHOTS):
         script += f"run             {0 if k == 0 else steps // (SNAPSHOTS - 1)}\n"
         script += f"write_data      e{k}.data\n"
     run_driver(workdir, script)
-    return [total_energy(workdir / f"e{k}.data", pack["case"].youngs_modulus)
-            for k in range(SNAPSHOTS)]
+    return [
+        total_energy(workdir / f"e{k}.data", pack["case"].youngs_modulus) for k in range(SNAPSHOTS)
+    ]
 
 
-@pytest.mark.parametrize("kappa, polydispersity, speed", [
-    (1e-2, 0.2, 0.2),    # soft grains, large overlaps
-    (1e-5, 0.2, 0.2),    # stiff grains, small steps
-    (1e-3, 0.4, 0.2),    # strongly polydisperse
-    (1e-3, 0.2, 1.0),    # collisional: kinetic energy far above the elastic one
-])
-def test_elastic_grains_conserve_energy_in_the_hard_cases(tmp_path, kappa, polydispersity,
-                                                          speed):
+@pytest.mark.parametrize(
+    "kappa, polydispersity, speed",
+    [
+        (1e-2, 0.2, 0.2),  # soft grains, large overlaps
+        (1e-5, 0.2, 0.2),  # stiff grains, small steps
+        (1e-3, 0.4, 0.2),  # strongly polydisperse
+        (1e-3, 0.2, 1.0),  # collisional: kinetic energy far above the elastic one
+    ],
+)
+def test_elastic_grains_conserve_energy_in_the_hard_cases(tmp_path, kappa, polydispersity, speed):
     pack = compress(tmp_path, kappa, GRAINS, polydispersity)
     dt = pack["case"].timestep
-    steps = int(round(20 * 50))   # 20 contact times
+    steps = int(round(20 * 50))  # 20 contact times
     energies = run_elastic(tmp_path, pack, dt, steps, speed)
     e0, k0, u0, _ = energies[0]
     assert k0 > 0 and u0 > 0
     drift = max(abs(e[0] - e0) / e0 for e in energies)
     moved = max(abs(e[1] - k0) / e0 for e in energies)
-    print(f"kappa {kappa:g}, d +/- {polydispersity:g}, v {speed:g}: largest overlap "
-          f"{max(e[3] for e in energies):.3f} d_ij, energy off by {drift:.2e}, kinetic energy "
-          f"moved by {moved:.2e}")
-    assert moved > 10 * drift                  # energy is exchanged, and the sum holds
+    print(
+        f"kappa {kappa:g}, d +/- {polydispersity:g}, v {speed:g}: largest overlap "
+        f"{max(e[3] for e in energies):.3f} d_ij, energy off by {drift:.2e}, kinetic energy "
+        f"moved by {moved:.2e}"
+    )
+    assert moved > 10 * drift  # energy is exchanged, and the sum holds
     assert drift < TOLERANCE
     coarse = run_elastic(tmp_path, pack, 10 * dt, steps // 10, speed)
     assert max(abs(e[0] - coarse[0][0]) / coarse[0][0] for e in coarse) > drift

@@ -28,17 +28,43 @@ from helpers import granular_header, run_driver, thermo_rows
 from helpers import Network, compress, frozen_header, read_data_file, total_energy
 
 GRAINS = 500
-SHEAR_RATE = 0.1     # I = 0.1 in units of t_i
+SHEAR_RATE = 0.1  # I = 0.1 in units of t_i
 STRAIN = 2.0
-ROWS = 8             # thermo rows over the run
+ROWS = 8  # thermo rows over the run
 TOL_NO_SERVO = 1e-3
 TOL_SERVO = 1e-3
-TOL_ELASTIC = 1e-3   # frictionless elastic grains: Verlet's energy error only
+TOL_ELASTIC = 1e-3  # frictionless elastic grains: Verlet's energy error only
 
-NAMES = ["W_shear", "W_dil", "W_remap", "W_image", "K", "U_n", "U_t", "U_r", "D_n", "D_t",
-         "D_slide", "D_proj", "S_kt", "D_r", "residual", "W_in", "dE", "D", "force_err",
-         "spring_err", "torques", "W_dil_exact", "spring_grains", "spring_pair",
-         "normal_grains", "U_n0", "W_lag", "atom_power"]
+NAMES = [
+    "W_shear",
+    "W_dil",
+    "W_remap",
+    "W_image",
+    "K",
+    "U_n",
+    "U_t",
+    "U_r",
+    "D_n",
+    "D_t",
+    "D_slide",
+    "D_proj",
+    "S_kt",
+    "D_r",
+    "residual",
+    "W_in",
+    "dE",
+    "D",
+    "force_err",
+    "spring_err",
+    "torques",
+    "W_dil_exact",
+    "spring_grains",
+    "spring_pair",
+    "normal_grains",
+    "U_n0",
+    "W_lag",
+    "atom_power",
+]
 SEEDS = (15485863, 32452843, 49979687)
 
 
@@ -59,20 +85,24 @@ def budget_rows(output):
     rows = []
     for r in thermo_rows(output):
         if "eb[1]" in r:
-            rows.append({"step": int(r["Step"]),
-                         **{n: r[f"eb[{k + 1}]"] for k, n in enumerate(NAMES)}})
+            rows.append(
+                {"step": int(r["Step"]), **{n: r[f"eb[{k + 1}]"] for k, n in enumerate(NAMES)}}
+            )
     return rows
 
 
-def shear_input(pack, dt, steps, servo, restitution=None, friction=None, torques="",
-                every=None):
+def shear_input(pack, dt, steps, servo, restitution=None, friction=None, torques="", every=None):
     header = granular_header(pack["data"].name, pack["case"].youngs_modulus, dt)
     if restitution is not None:
-        header = header.replace(f"coefficientRestitution peratomtypepair 1 {P.RESTITUTION}",
-                                f"coefficientRestitution peratomtypepair 1 {restitution}")
+        header = header.replace(
+            f"coefficientRestitution peratomtypepair 1 {P.RESTITUTION}",
+            f"coefficientRestitution peratomtypepair 1 {restitution}",
+        )
     if friction is not None:
-        header = header.replace(f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
-                                f"coefficientFriction peratomtypepair 1 {friction}")
+        header = header.replace(
+            f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
+            f"coefficientFriction peratomtypepair 1 {friction}",
+        )
     if servo:
         cell = f"""fix             servo all stress/servo target 1 mass {P.SERVO_MASS} \
 shear_rate {SHEAR_RATE} every {P.SERVO_EVERY}
@@ -82,7 +112,11 @@ fix             shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip y
 """
     else:
         cell = f"fix             shear all deform 1 xy erate {SHEAR_RATE} remap v flip yes\n"
-    return header + torques + cell + f"""fix             eb all energy/budget shear_rate {SHEAR_RATE}
+    return (
+        header
+        + torques
+        + cell
+        + f"""fix             eb all energy/budget shear_rate {SHEAR_RATE}
 variable        u_half equal 0.5*{SHEAR_RATE}*ly
 variable        y_bottom equal ylo
 variable        y_top equal yhi
@@ -92,6 +126,7 @@ thermo_modify   lost error norm no format float %.17g
 thermo          {every or steps // ROWS}
 run             {steps}
 """
+    )
 
 
 def strain_steps(dt, strain=STRAIN):
@@ -104,11 +139,13 @@ def closure(row):
 
 def report(label, rows):
     last = rows[-1]
-    print(f"{label}: W_in {last['W_in']:.6g} (shear {last['W_shear']:.6g}, dil "
-          f"{last['W_dil']:.4g}, image {last['W_image']:.3g}, remap {last['W_remap']:.3g}, "
-          f"lag {last['W_lag']:.3g}), dE {last['dE']:.5g}, D {last['D']:.6g} (n {last['D_n']:.4g}"
-          f", t {last['D_t']:.4g}, slide {last['D_slide']:.5g}, proj {last['D_proj']:.3g}), "
-          f"S_kt {last['S_kt']:.4g}; closure {max(abs(closure(r)) for r in rows[1:]):.2e}")
+    print(
+        f"{label}: W_in {last['W_in']:.6g} (shear {last['W_shear']:.6g}, dil "
+        f"{last['W_dil']:.4g}, image {last['W_image']:.3g}, remap {last['W_remap']:.3g}, "
+        f"lag {last['W_lag']:.3g}), dE {last['dE']:.5g}, D {last['D']:.6g} (n {last['D_n']:.4g}"
+        f", t {last['D_t']:.4g}, slide {last['D_slide']:.5g}, proj {last['D_proj']:.3g}), "
+        f"S_kt {last['S_kt']:.4g}; closure {max(abs(closure(r)) for r in rows[1:]):.2e}"
+    )
 
 
 @pytest.mark.parametrize("servo", [False, True], ids=["constant_height", "servo"])
@@ -132,8 +169,11 @@ def test_sheared_dissipative_cell_budget_closes(tmp_path, packing, servo):
     assert 0.5 * last["W_in"] < last["D"] < last["W_in"]
     assert abs(last["S_kt"]) > 0.0
     if servo:
-        assert abs(last["W_dil"]) > 0.0 and abs(last["W_dil"] - last["W_dil_exact"]) < \
-            0.05 * abs(last["W_dil_exact"]) + 1e-3 * last["W_in"]
+        assert (
+            abs(last["W_dil"]) > 0.0
+            and abs(last["W_dil"] - last["W_dil_exact"])
+            < 0.05 * abs(last["W_dil_exact"]) + 1e-3 * last["W_in"]
+        )
     else:
         assert last["W_dil"] == 0.0 and last["W_image"] == 0.0
         assert abs(last["W_remap"]) < 1e-10 * last["W_in"]
@@ -154,8 +194,10 @@ def test_residual_is_time_integration_error(tmp_path, packing):
         _, out = run_driver(tmp_path, shear_input(packing, h, strain_steps(h, strain), False))
         finals.append(budget_rows(out)[-1])
     ratio = abs(finals[1]["residual"]) / abs(finals[0]["residual"])
-    print(f"residual {finals[0]['residual']:.3e} at dt, {finals[1]['residual']:.3e} at dt/2 "
-          f"(x {ratio:.2f}); W_in {finals[0]['W_in']:.4g}")
+    print(
+        f"residual {finals[0]['residual']:.3e} at dt, {finals[1]['residual']:.3e} at dt/2 "
+        f"(x {ratio:.2f}); W_in {finals[0]['W_in']:.4g}"
+    )
     assert ratio < 0.7
     assert finals[0]["W_in"] == pytest.approx(finals[1]["W_in"], rel=0.02)
 
@@ -163,8 +205,10 @@ def test_residual_is_time_integration_error(tmp_path, packing):
 def test_frictionless_elastic_sheared_cell_dissipates_nothing(tmp_path, packing):
     copy(packing, tmp_path)
     dt = packing["case"].timestep
-    _, out = run_driver(tmp_path, shear_input(packing, dt, strain_steps(dt, 1.0), False,
-                                              restitution=1.0, friction=0.0))
+    _, out = run_driver(
+        tmp_path,
+        shear_input(packing, dt, strain_steps(dt, 1.0), False, restitution=1.0, friction=0.0),
+    )
     rows = budget_rows(out)
     report("frictionless, e = 1", rows)
     for r in rows:
@@ -183,12 +227,17 @@ def test_elastic_gas_conserves_the_energy_measured_independently(tmp_path, packi
     copy(packing, tmp_path)
     dt = packing["case"].timestep
     header = granular_header(packing["data"].name, packing["case"].youngs_modulus, dt)
-    header = header.replace(f"coefficientRestitution peratomtypepair 1 {P.RESTITUTION}",
-                            "coefficientRestitution peratomtypepair 1 1.0")
-    header = header.replace(f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
-                            "coefficientFriction peratomtypepair 1 0.0")
-    script = header + "".join(f"variable        v{c} atom normal(0.0,0.2,{seed})\n"
-                              for c, seed in zip("xyz", SEEDS))
+    header = header.replace(
+        f"coefficientRestitution peratomtypepair 1 {P.RESTITUTION}",
+        "coefficientRestitution peratomtypepair 1 1.0",
+    )
+    header = header.replace(
+        f"coefficientFriction peratomtypepair 1 {P.FRICTION}",
+        "coefficientFriction peratomtypepair 1 0.0",
+    )
+    script = header + "".join(
+        f"variable        v{c} atom normal(0.0,0.2,{seed})\n" for c, seed in zip("xyz", SEEDS)
+    )
     script += f"""velocity        all set v_vx v_vy v_vz
 fix             eb all energy/budget
 thermo_style    custom step {budget_columns()}
@@ -213,8 +262,8 @@ write_data      end.data
         assert r["W_shear"] == 0.0 and r["W_dil"] == 0.0 and r["W_image"] == 0.0
         assert r["W_lag"] == 0.0 and r["D"] == 0.0
         assert abs(r["W_remap"]) < 1e-10 * e_start
-    assert abs(k_end - k_start) > 0.05 * e_start           # energy is exchanged ...
-    assert abs(last["dE"]) < 2e-3 * e_start                # ... and the sum holds
+    assert abs(k_end - k_start) > 0.05 * e_start  # energy is exchanged ...
+    assert abs(last["dE"]) < 2e-3 * e_start  # ... and the sum holds
     assert last["residual"] == pytest.approx(-last["dE"] + last["W_remap"], abs=1e-12)
 
 
@@ -234,12 +283,15 @@ def test_frozen_packing_has_no_work_and_no_change(tmp_path, packing):
     at_rest(tmp_path / packing["data"].name)
     dt = packing["case"].timestep
     # no integration, no velocities: nothing moves, nothing is exchanged
-    script = frozen_header(packing, dt) + f"""fix             eb all energy/budget
+    script = (
+        frozen_header(packing, dt)
+        + f"""fix             eb all energy/budget
 thermo_style    custom step {budget_columns()}
 thermo_modify   lost error norm no format float %.17g
 thermo          50
 run             200
 """
+    )
     _, out = run_driver(tmp_path, script)
     rows = budget_rows(out)
     net = Network(read_data_file(packing["data"]))
@@ -262,8 +314,9 @@ def test_one_and_two_ranks_agree(tmp_path, packing):
         work = tmp_path / f"np{ranks}"
         work.mkdir()
         copy(packing, work)
-        _, out = run_driver(work, shear_input(packing, dt, strain_steps(dt, 0.3), True),
-                            ranks=ranks)
+        _, out = run_driver(
+            work, shear_input(packing, dt, strain_steps(dt, 0.3), True), ranks=ranks
+        )
         results.append(budget_rows(out))
     one, two = results
     assert len(one) == len(two) == ROWS + 1
@@ -286,11 +339,14 @@ def test_torque_terms_close_the_budget_with_contact_torques(tmp_path, packing):
     _, out = run_driver(tmp_path, probe)
     state = budget_rows(out)[-1]["torques"]
     if state == -1:
-        pytest.skip("fix contact/torques has fewer than 5 vector entries: its spring energy "
-                    "[4] and dissipation [5] are not there yet")
+        pytest.skip(
+            "fix contact/torques has fewer than 5 vector entries: its spring energy "
+            "[4] and dissipation [5] are not there yet"
+        )
     assert state == 1
-    _, out = run_driver(tmp_path, shear_input(packing, dt, strain_steps(dt), False,
-                                              torques=torques))
+    _, out = run_driver(
+        tmp_path, shear_input(packing, dt, strain_steps(dt), False, torques=torques)
+    )
     rows = budget_rows(out)
     report("with contact torques", rows)
     last = rows[-1]
@@ -300,19 +356,23 @@ def test_torque_terms_close_the_budget_with_contact_torques(tmp_path, packing):
 
 
 def test_budget_of_chained_runs_through_the_case_tool(tmp_path, packing):
-    """The lines of tools/energy_budget.py in a servo cell run as two runs (a case's parts
+    """The lines of dryconv/read/energy_budget.py in a servo cell run as two runs (a case's parts
     chain runs the same way): the budget carries across the second setup, where fix deform puts
     the images one step ahead at once (W_lag), and the tool reads and judges it."""
     from dryconv.inputs import energy_budget_input
     from dryconv.read import energy_budget
+
     copy(packing, tmp_path)
     dt = packing["case"].timestep
     steps = strain_steps(dt, 1.0)
-    fix, printer = energy_budget_input.template_lines("budget", steps // ROWS, "part1",
-                                                str(SHEAR_RATE))
+    fix, printer = energy_budget_input.template_lines(
+        "budget", steps // ROWS, "part1", str(SHEAR_RATE)
+    )
     script = shear_input(packing, dt, steps // 2, True)
-    script = script.replace(f"fix             eb all energy/budget shear_rate {SHEAR_RATE}\n",
-                            fix + "variable        step equal step\n" + printer)
+    script = script.replace(
+        f"fix             eb all energy/budget shear_rate {SHEAR_RATE}\n",
+        fix + "variable        step equal step\n" + printer,
+    )
     script = script.replace(f"thermo_style    custom step {budget_columns()}\n", "")
     script += f"run             {steps // 2}\n"
     run_driver(tmp_path, script)
@@ -321,7 +381,7 @@ def test_budget_of_chained_runs_through_the_case_tool(tmp_path, packing):
     c = parts["part1"]
     print(energy_budget.table(parts))
     budget = energy_budget.read_budget(tmp_path / "energy_budget.part1.dat")
-    assert len(budget["step"]) == ROWS           # both runs wrote
+    assert len(budget["step"]) == ROWS  # both runs wrote
     assert c["healthy"] and c["closure"] < TOL_SERVO
     assert c["last"]["W_in"] > 50.0 and abs(c["last"]["W_lag"]) > 0.0
 
@@ -334,13 +394,17 @@ def test_oblique_collision_of_two_grains_books_what_the_grains_lose(tmp_path):
     contact takes along when it opens, booked in S_kt, is small here: the contact opens sliding,
     at mu F_n -> 0; leaving it out gave 4.7e-4 at dt/2.)"""
     from dryconv.inputs import packing as pk
+
     case = P.CaseParameters(inertial_number=0.1, grains=300, kappa=1e-3)
     positions = np.array([[3.0, 3.0, 3.0], [4.1, 3.3, 3.0]])
-    pk.write_data_file(tmp_path / "pair.data", positions, np.array([1.0, 1.1]), (8, 8, 8),
-                       P.DENSITY)
+    pk.write_data_file(
+        tmp_path / "pair.data", positions, np.array([1.0, 1.1]), (8, 8, 8), P.DENSITY
+    )
     dt = 0.5 * case.timestep
     steps = int(round(2.0 / dt))
-    script = granular_header("pair.data", case.youngs_modulus, dt) + f"""
+    script = (
+        granular_header("pair.data", case.youngs_modulus, dt)
+        + f"""
 set             atom 1 vx 0.3 vy 0.05 vz 0.02
 set             atom 1 omegax 0.1 omegay -0.2 omegaz 0.3
 set             atom 2 vx -0.2 vy -0.05 vz 0.0
@@ -350,13 +414,24 @@ thermo_modify   lost error norm no format float %.17g
 thermo          {steps // 20}
 run             {steps}
 """
+    )
     _, out = run_driver(tmp_path, script)
     rows = budget_rows(out)
     last = rows[-1]
-    print("collision: dK %.6g, D_n %.5g, D_t %.5g, D_slide %.5g, D_proj %.3g, S_kt %.3g, "
-          "residual %.3e" % (last["dE"], last["D_n"], last["D_t"], last["D_slide"],
-                             last["D_proj"], last["S_kt"], last["residual"]))
-    assert last["U_n"] == 0.0 and last["U_t"] == 0.0       # apart again
+    print(
+        "collision: dK %.6g, D_n %.5g, D_t %.5g, D_slide %.5g, D_proj %.3g, S_kt %.3g, "
+        "residual %.3e"
+        % (
+            last["dE"],
+            last["D_n"],
+            last["D_t"],
+            last["D_slide"],
+            last["D_proj"],
+            last["S_kt"],
+            last["residual"],
+        )
+    )
+    assert last["U_n"] == 0.0 and last["U_t"] == 0.0  # apart again
     assert last["W_in"] == 0.0
     assert last["D_n"] > 0 and last["D_t"] > 0 and last["D_slide"] > 0
     assert last["dE"] < 0 and last["D"] > 0.1 * abs(last["dE"])

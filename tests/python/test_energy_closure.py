@@ -11,8 +11,12 @@ from dryconv.read.energy_budget import FORCE_TOL, NEEDED, TOLERANCE, part_closur
 def budget(residual, w_in, **overrides):
     rows = len(w_in)
     out = {name: np.zeros(rows) for name in NEEDED}
-    out.update(step=np.arange(rows), residual=np.asarray(residual, float),
-               W_in=np.asarray(w_in, float), torques=np.ones(rows))
+    out.update(
+        step=np.arange(rows),
+        residual=np.asarray(residual, float),
+        W_in=np.asarray(w_in, float),
+        torques=np.ones(rows),
+    )
     out.update({k: np.asarray(v, float) for k, v in overrides.items()})
     return out
 

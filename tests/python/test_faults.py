@@ -9,9 +9,23 @@ from helpers import PYTHON, project_env
 
 
 def test_a_few_faults_of_each_kind_lose_nothing(tmp_path):
-    proc = subprocess.run([PYTHON, "-m", "dryconv", "faults", "--quick", "--work",
-                           str(tmp_path / "work"), "--out", str(tmp_path / "faults.md")],
-                          capture_output=True, text=True, env=project_env(), timeout=900)
+    proc = subprocess.run(
+        [
+            PYTHON,
+            "-m",
+            "dryconv",
+            "faults",
+            "--quick",
+            "--work",
+            str(tmp_path / "work"),
+            "--out",
+            str(tmp_path / "faults.md"),
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     results = json.loads((tmp_path / "work" / "results.json").read_text())
     faults = {k: v for k, v in results.items() if k != "solo_wall_s"}

@@ -1,4 +1,4 @@
-"""The figure and table scripts (postprocess/fig3_transients.py, case_page.py, summary_table.py)
+"""The figure and table scripts (dryconv/figures/fig3_transients.py, case_page.py, summary_table.py)
 on one real short case with heat: each writes its output, leaves an up-to-date output alone,
 and redraws it with --force."""
 
@@ -24,10 +24,25 @@ def case(tmp_path_factory):
     if not os.access(DRIVER, os.X_OK):
         pytest.fail(f"driver {DRIVER} not built: run `make build`")
     from dryconv.case import command as run_case
+
     cases = tmp_path_factory.mktemp("cases")
-    assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
-                          "--torques=none", "--warmup-strain=0.5", "--cases-dir", str(cases),
-                          "--name", "small"]) == 0
+    assert (
+        run_case.main(
+            [
+                "--I=0.1",
+                "--N=200",
+                "--strain=1",
+                "--tau=1 10 100",
+                "--torques=none",
+                "--warmup-strain=0.5",
+                "--cases-dir",
+                str(cases),
+                "--name",
+                "small",
+            ]
+        )
+        == 0
+    )
     return cases / "small"
 
 
@@ -41,7 +56,7 @@ def check_stale_logic(path, run):
     stamp = path.stat().st_mtime_ns
     assert run([]) == 0
     assert path.stat().st_mtime_ns == stamp
-    os.utime(path, ns=(stamp - 10**9, stamp - 10**9))   # so that a rewrite is seen
+    os.utime(path, ns=(stamp - 10**9, stamp - 10**9))  # so that a rewrite is seen
     assert run(["--force"]) == 0
     assert path.stat().st_mtime_ns > stamp - 10**9
 
@@ -52,8 +67,8 @@ def test_transients_are_read_with_their_names(case):
     _, fluxes = tables.read_fluxes(str(case), TAUS)
     assert len(data) >= 9 * len(fluxes)
     assert np.all(np.diff(data[:, 1]) > 0)
-    assert names[:len(layouts.flux_table_names(TAUS))] == layouts.flux_table_names(TAUS)
-    assert names[-2:] == ["dy_vy_covariance", "q_eq3_per_tau"]   # fix displacement/y's
+    assert names[: len(layouts.flux_table_names(TAUS))] == layouts.flux_table_names(TAUS)
+    assert names[-2:] == ["dy_vy_covariance", "q_eq3_per_tau"]  # fix displacement/y's
     # transients.tsv: the same table, named like fluxes.tsv
     tsv = np.loadtxt(case / "transients.tsv")
     assert (case / "transients.tsv").read_text().split("\n", 1)[0][2:].split("\t") == names
@@ -113,8 +128,9 @@ def test_case_page(case, tmp_path):
     (mech / "params.json").write_text(json.dumps(params))
     assert case_page.main(["--cases-dir", str(tmp_path), "--out", str(tmp_path / "pages")]) == 0
     assert png_ok(tmp_path / "pages" / "case_mech.png")
-    assert (tmp_path / "pages" / "case_mech.png").stat().st_size < \
-        (case / "case.png").stat().st_size
+    assert (tmp_path / "pages" / "case_mech.png").stat().st_size < (
+        case / "case.png"
+    ).stat().st_size
 
 
 def test_summary_table(case, tmp_path):
@@ -127,29 +143,34 @@ def test_summary_table(case, tmp_path):
     summary = json.loads((case / "summary.json").read_text())
     with open(out / "summary.csv") as f:
         rows = list(csv.DictReader(f))
-    assert [float(r["tau"]) for r in rows] == TAUS           # one row per tau, and no more:
-    assert all(r["case"] == "small" for r in rows)           # not the prepared/ warm-up
+    assert [float(r["tau"]) for r in rows] == TAUS  # one row per tau, and no more:
+    assert all(r["case"] == "small" for r in rows)  # not the prepared/ warm-up
     for row, heat in zip(rows, summary["heat"]):
-        for name, key in (("q_cond_qs", "q_cond"), ("q_cond_err_qs", "q_cond_err"),
-                          ("q_conv_qs", "q_conv"), ("q_conv_err_qs", "q_conv_err"),
-                          ("q_conv_eq3_qs", "q_conv_eq3"), ("Nu", "Nu"), ("Nu_err", "Nu_err"),
-                          ("std_theta_gradTd", "std_theta")):
+        for name, key in (
+            ("q_cond_qs", "q_cond"),
+            ("q_cond_err_qs", "q_cond_err"),
+            ("q_conv_qs", "q_conv"),
+            ("q_conv_err_qs", "q_conv_err"),
+            ("q_conv_eq3_qs", "q_conv_eq3"),
+            ("Nu", "Nu"),
+            ("Nu_err", "Nu_err"),
+            ("std_theta_gradTd", "std_theta"),
+        ):
             assert float(row[name]) == heat[key], name
-        assert [float(row["heat_strain_from"]), float(row["heat_strain_to"])] == \
-            heat["strain_avg"]
+        assert [float(row["heat_strain_from"]), float(row["heat_strain_to"])] == heat["strain_avg"]
         assert int(row["snapshots"]) == heat["snapshots"]
         for name in ("q_cond_transients", "q_conv_eq3_transients", "Nu_transients"):
             assert float(row[name + ("" if name.startswith("Nu") else "_qs")]) == heat[name]
         assert float(row["D_yy"]) == summary["diffusion"]["D_yy"]
-        best = heat["q_conv_eq3_transients"]   # the fraction is of the best estimates
+        best = heat["q_conv_eq3_transients"]  # the fraction is of the best estimates
         assert float(row["conv_fraction"]) == pytest.approx(
-            best / (best + heat["q_cond_transients"]), rel=1e-12)
+            best / (best + heat["q_cond_transients"]), rel=1e-12
+        )
         for key in ("I", "kappa", "mu", "mu_err", "nu", "nu_err", "z", "wall_s"):
             assert float(row[key]) == summary[key], key
         assert int(row["N"]) == summary["N"] and row["torques"] == "none"
     # numpy reads it as it is
-    table = np.genfromtxt(out / "summary.csv", delimiter=",", names=True, dtype=None,
-                          encoding=None)
+    table = np.genfromtxt(out / "summary.csv", delimiter=",", names=True, dtype=None, encoding=None)
     assert list(table["tau"]) == TAUS
     md = (out / "summary.md").read_text()
     assert md.count("\n| small |") == 3
@@ -159,34 +180,58 @@ def test_summary_table(case, tmp_path):
 def test_fig2_merges_the_seeds_of_one_point():
     from dryconv.figures import fig2_fluxes
     from dryconv.read.stats import replica_mean
-    a = {"tau": 10.0, "q_cond": 0.17, "q_cond_err": 0.001, "q_conv": 0.04, "q_conv_err": 0.002,
-         "q_conv_eq3": 0.041, "q_conv_eq3_err": 0.002}
-    b = {"tau": 10.0, "q_cond": 0.16, "q_cond_err": 0.001, "q_conv": 0.05, "q_conv_err": 0.003,
-         "q_conv_eq3": 0.049, "q_conv_eq3_err": 0.003}
+
+    a = {
+        "tau": 10.0,
+        "q_cond": 0.17,
+        "q_cond_err": 0.001,
+        "q_conv": 0.04,
+        "q_conv_err": 0.002,
+        "q_conv_eq3": 0.041,
+        "q_conv_eq3_err": 0.002,
+    }
+    b = {
+        "tau": 10.0,
+        "q_cond": 0.16,
+        "q_cond_err": 0.001,
+        "q_conv": 0.05,
+        "q_conv_err": 0.003,
+        "q_conv_eq3": 0.049,
+        "q_conv_eq3_err": 0.003,
+    }
     merged = fig2_fluxes.merge_replicas([a, b])
     assert merged["tau"] == 10.0 and merged["replicas"] == 2
-    assert "q_conv_eq3_transients" not in merged   # only what every replica holds
+    assert "q_conv_eq3_transients" not in merged  # only what every replica holds
     for key in fig2_fluxes.SNAPSHOTS:
         mean, err, _ = replica_mean([a[key], b[key]], [a[key + "_err"], b[key + "_err"]])
         assert merged[key] == mean and merged[key + "_err"] == err
     assert merged["q_cond"] == pytest.approx(0.165)
-    assert merged["q_cond_err"] == pytest.approx(0.005)   # the scatter: 0.01/sqrt(2)/sqrt(2)
+    assert merged["q_cond_err"] == pytest.approx(0.005)  # the scatter: 0.01/sqrt(2)/sqrt(2)
     assert fig2_fluxes.merge_replicas([a]) == {**{k: a[k] for k in a}, "replicas": 1}
 
 
 def test_fig2_trends_find_the_crossings_of_a_power_law():
     from dryconv.figures import fig2_fluxes
+
     tau = np.array([1.0, 10.0, 100.0, 1000.0])
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 1.0) == pytest.approx(100.0)
     assert fig2_fluxes.crossing(tau, 1e-2 * tau, 0.3) == pytest.approx(30.0)
     assert fig2_fluxes.crossing(tau, 1e-5 * tau, 1.0) is None
     # one point per tau: the best estimate (Eq. 3 on the transients) q_conv = 5e-3 tau,
     # q_cond = 0.17; Eq. (1) on the snapshots off by 3 errors at one tau
-    entries = [{"tau": t, "replicas": 1, "q_cond_transients": 0.17,
-                "q_cond_transients_err": 1e-3, "q_conv_eq3_transients": 5e-3 * t,
-                "q_conv_eq3_transients_err": 5e-4 * t,
-                "q_conv": 5e-3 * t * (1.3 if t == 10.0 else 1.0),
-                "q_conv_err": 1e-6 * t} for t in tau]
+    entries = [
+        {
+            "tau": t,
+            "replicas": 1,
+            "q_cond_transients": 0.17,
+            "q_cond_transients_err": 1e-3,
+            "q_conv_eq3_transients": 5e-3 * t,
+            "q_conv_eq3_transients_err": 5e-4 * t,
+            "q_conv": 5e-3 * t * (1.3 if t == 10.0 else 1.0),
+            "q_conv_err": 1e-6 * t,
+        }
+        for t in tau
+    ]
     row = fig2_fluxes.trends({(0.01, 5000): entries}).splitlines()[-1]
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[3].startswith("5.00e-03") and cells[4] == f"{5e-3 / 0.17:.3f}"

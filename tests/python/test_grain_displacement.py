@@ -16,11 +16,23 @@ from dryconv.inputs import packing
 from dryconv.core import params as P
 from helpers import granular_header, run_driver, thermo_rows
 
-OUTPUTS = ["dy_mean", "dy2_mean", "dy_variance", "dy2_mean_number", "dy_vy_covariance",
-           "q_eq3_per_tau"]
+OUTPUTS = [
+    "dy_mean",
+    "dy2_mean",
+    "dy_variance",
+    "dy2_mean_number",
+    "dy_vy_covariance",
+    "q_eq3_per_tau",
+]
 # thermo truncates column names to 8 characters: the outputs as thermo columns
-COLUMNS = {"dy_mean": "dymean", "dy2_mean": "dy2mean", "dy_variance": "dyvar",
-           "dy2_mean_number": "dy2num", "dy_vy_covariance": "dyvycov", "q_eq3_per_tau": "qeq3tau"}
+COLUMNS = {
+    "dy_mean": "dymean",
+    "dy2_mean": "dy2mean",
+    "dy_variance": "dyvar",
+    "dy2_mean_number": "dy2num",
+    "dy_vy_covariance": "dyvycov",
+    "q_eq3_per_tau": "qeq3tau",
+}
 
 
 def read_dump(path):
@@ -31,7 +43,7 @@ def read_dump(path):
         if lines[k].startswith("ITEM: TIMESTEP"):
             step, natoms = int(lines[k + 1]), int(lines[k + 3])
             names = lines[k + 8].split()[2:]
-            data = np.array([l.split() for l in lines[k + 9:k + 9 + natoms]], dtype=float)
+            data = np.array([ln.split() for ln in lines[k + 9 : k + 9 + natoms]], dtype=float)
             data = data[np.argsort(data[:, names.index("id")])]
             snaps[step] = {n: data[:, c] for c, n in enumerate(names)}
             k += 9 + natoms
@@ -42,16 +54,23 @@ def read_dump(path):
 
 def dump_command(name, path, every, columns):
     fmt = "%d" + "".join(" %d" if c in ("ix", "iy", "iz") else " %.17g" for c in columns)
-    return (f"dump            {name} all custom {every} {path} id {' '.join(columns)}\n"
-            f"dump_modify     {name} format \"{fmt}\"\n")
+    return (
+        f"dump            {name} all custom {every} {path} id {' '.join(columns)}\n"
+        f'dump_modify     {name} format "{fmt}"\n'
+    )
 
 
 def disp_thermo(fix_id, every, extra=""):
-    variables = "".join(f"variable        {COLUMNS[n]} equal f_{fix_id}[{k + 1}]\n"
-                        for k, n in enumerate(OUTPUTS))
-    return (variables + f"thermo_style    custom step atoms ly {extra} "
-            + " ".join(f"v_{COLUMNS[n]}" for n in OUTPUTS) + "\n"
-            f"thermo_modify   lost error norm no format float %.17g\nthermo          {every}\n")
+    variables = "".join(
+        f"variable        {COLUMNS[n]} equal f_{fix_id}[{k + 1}]\n" for k, n in enumerate(OUTPUTS)
+    )
+    return (
+        variables
+        + f"thermo_style    custom step atoms ly {extra} "
+        + " ".join(f"v_{COLUMNS[n]}" for n in OUTPUTS)
+        + "\n"
+        f"thermo_modify   lost error norm no format float %.17g\nthermo          {every}\n"
+    )
 
 
 def rows_by_step(out):
@@ -71,9 +90,9 @@ def rows_by_step(out):
 DRIFT_GRAINS = 60
 MODULI = P.CaseParameters(inertial_number=0.1, grains=P.MIN_GRAINS)  # the grains' moduli only
 DRIFT_WIDTH = 5.0
-DRIFT_DT = 2.0**-10    # with v_y = 4, dt v_y = 2^-8: every partial sum of dy is exact
+DRIFT_DT = 2.0**-10  # with v_y = 4, dt v_y = 2^-8: every partial sum of dy is exact
 DRIFT_VY = 4.0
-DRIFT_STEPS = 8192     # 32 d per part, about 3 cell heights
+DRIFT_STEPS = 8192  # 32 d per part, about 3 cell heights
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
@@ -85,28 +104,36 @@ def test_a_uniform_drift_through_the_y_boundary_gives_v_t_exactly(driver, tmp_pa
     agree: y + iy H - y_0 = dy. On 2 ranks split along y the grains migrate between ranks with
     their dy, many times."""
     case = MODULI
-    positions, diameters, box = packing.dilute_packing(DRIFT_GRAINS, DRIFT_WIDTH,
-                                                       case.polydispersity, 7)
+    positions, diameters, box = packing.dilute_packing(
+        DRIFT_GRAINS, DRIFT_WIDTH, case.polydispersity, 7
+    )
     packing.write_data_file(tmp_path / "drift.data", positions, diameters, box, P.DENSITY)
     header = granular_header("drift.data", case.youngs_modulus, DRIFT_DT)
     if ranks > 1:
-        header = header.replace("units           si",
-                                f"units           si\nprocessors      1 {ranks} 1")
+        header = header.replace(
+            "units           si", f"units           si\nprocessors      1 {ranks} 1"
+        )
     columns = ["y", "iy", "vy", "f_disp"]
-    first = header + f"""velocity        all set 0 {DRIFT_VY} 0 units box
+    first = (
+        header
+        + f"""velocity        all set 0 {DRIFT_VY} 0 units box
 fix             disp all displacement/y
 {disp_thermo("disp", DRIFT_STEPS // 8)}
 {dump_command("d", "part1.dump", DRIFT_STEPS // 2, columns)}
 run             {DRIFT_STEPS}
 write_restart   drift.restart
 """
+    )
     _, out1 = run_driver(tmp_path, first, ranks=ranks)
-    second = header.replace("read_data       drift.data", "read_restart    drift.restart") + f"""
+    second = (
+        header.replace("read_data       drift.data", "read_restart    drift.restart")
+        + f"""
 fix             disp all displacement/y
 {disp_thermo("disp", DRIFT_STEPS // 8)}
 {dump_command("d", "part2.dump", DRIFT_STEPS // 2, columns)}
 run             {DRIFT_STEPS}
 """
+    )
     _, out2 = run_driver(tmp_path, second, ranks=ranks)
     assert "Resetting per-atom state of Fix disp Style displacement/y" in out2
     rows = {**rows_by_step(out1), **rows_by_step(out2)}
@@ -122,16 +149,22 @@ run             {DRIFT_STEPS}
         assert abs(row["q_eq3_per_tau"]) <= 1e-14 * max(abs(dy) * DRIFT_VY, 1.0)
 
     snaps = {**read_dump(tmp_path / "part1.dump"), **read_dump(tmp_path / "part2.dump")}
-    assert sorted(snaps) == [0, DRIFT_STEPS // 2, DRIFT_STEPS, 3 * DRIFT_STEPS // 2,
-                             2 * DRIFT_STEPS]
+    assert sorted(snaps) == [
+        0,
+        DRIFT_STEPS // 2,
+        DRIFT_STEPS,
+        3 * DRIFT_STEPS // 2,
+        2 * DRIFT_STEPS,
+    ]
     height = rows[0]["Ly"]  # the data file's, not packing's unrounded one
     start = snaps[0]["y"]
     for step, snap in snaps.items():
         dy = DRIFT_VY * DRIFT_DT * step
         np.testing.assert_array_equal(snap["f_disp"], np.full(DRIFT_GRAINS, dy))
         np.testing.assert_array_equal(snap["vy"], np.full(DRIFT_GRAINS, DRIFT_VY))
-        np.testing.assert_allclose(snap["y"] + snap["iy"] * height - start, snap["f_disp"],
-                                   rtol=0, atol=1e-11)
+        np.testing.assert_allclose(
+            snap["y"] + snap["iy"] * height - start, snap["f_disp"], rtol=0, atol=1e-11
+        )
     wraps = snaps[2 * DRIFT_STEPS]["iy"]
     print(f"{ranks} rank(s): image flags at the end {wraps.min():g}..{wraps.max():g}")
     assert wraps.min() >= 5
@@ -139,11 +172,14 @@ run             {DRIFT_STEPS}
 
 def test_the_fix_takes_no_arguments(driver, tmp_path):
     case = MODULI
-    positions, diameters, box = packing.dilute_packing(DRIFT_GRAINS, DRIFT_WIDTH,
-                                                       case.polydispersity, 7)
+    positions, diameters, box = packing.dilute_packing(
+        DRIFT_GRAINS, DRIFT_WIDTH, case.polydispersity, 7
+    )
     packing.write_data_file(tmp_path / "drift.data", positions, diameters, box, P.DENSITY)
-    script = (granular_header("drift.data", case.youngs_modulus, DRIFT_DT)
-              + "fix             disp all displacement/y every 10\nrun 0\n")
+    script = (
+        granular_header("drift.data", case.youngs_modulus, DRIFT_DT)
+        + "fix             disp all displacement/y every 10\nrun 0\n"
+    )
     code, out = run_driver(tmp_path, script, check=False)
     assert code != 0
     assert "fix displacement/y (id disp): unknown keyword 'every'" in out
@@ -153,23 +189,28 @@ def test_the_fix_takes_no_arguments(driver, tmp_path):
 
 SHEAR_GRAINS = 400
 SHEAR_SEED = 4
-SHEAR_RATE = 0.1            # I = 0.1 (t_i = 1)
-PART_STEPS = 700            # 0.5 strain per part (a multiple of the servo's and heat's every)
-GRADIENT = 1.0              # theta = -dy then holds bit for bit but for conduction
-CAPACITIES = (1e12, 1e15)   # tau: conduction moved theta by 4e-12 and 4e-15 here (measured)
+SHEAR_RATE = 0.1  # I = 0.1 (t_i = 1)
+PART_STEPS = 700  # 0.5 strain per part (a multiple of the servo's and heat's every)
+GRADIENT = 1.0  # theta = -dy then holds bit for bit but for conduction
+CAPACITIES = (1e12, 1e15)  # tau: conduction moved theta by 4e-12 and 4e-15 here (measured)
 
 
 def compress(workdir):
     """The dilute packing closed by our servo to sigma_yy = 1 (kappa = 1e-3), damped as a
     case's compression, written by write_data (full precision)."""
-    case = P.CaseParameters(inertial_number=SHEAR_RATE, grains=SHEAR_GRAINS, kappa=1e-3,
-                            seed=SHEAR_SEED)
-    positions, diameters, box = packing.dilute_packing(SHEAR_GRAINS, case.cell_width,
-                                                       case.polydispersity, SHEAR_SEED)
+    case = P.CaseParameters(
+        inertial_number=SHEAR_RATE, grains=SHEAR_GRAINS, kappa=1e-3, seed=SHEAR_SEED
+    )
+    positions, diameters, box = packing.dilute_packing(
+        SHEAR_GRAINS, case.cell_width, case.polydispersity, SHEAR_SEED
+    )
     packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
-    steps = P.SERVO_EVERY * math.ceil((2.0 * (box[1] - box[0]) + 20.0)
-                                      / case.timestep / P.SERVO_EVERY)
-    script = granular_header("dilute.data", case.youngs_modulus, case.timestep) + f"""
+    steps = P.SERVO_EVERY * math.ceil(
+        (2.0 * (box[1] - box[0]) + 20.0) / case.timestep / P.SERVO_EVERY
+    )
+    script = (
+        granular_header("dilute.data", case.youngs_modulus, case.timestep)
+        + f"""
 fix             servo all stress/servo target 1 mass {P.SERVO_MASS} damp 1 every {P.SERVO_EVERY}
 thermo_style    custom step atoms f_servo[3]
 thermo          {steps}
@@ -178,6 +219,7 @@ thermo_style    custom step atoms
 unfix           servo
 write_data      packed.data
 """
+    )
     run_driver(workdir, script)
     return case
 
@@ -189,16 +231,25 @@ def shear_part(case, data, ranks, first):
     if not first:
         header = header.replace(f"read_data       {data}", "read_restart    part1.restart")
     if ranks > 1:  # split along y: grains cross the rank boundary with their dy and theta
-        header = header.replace("units           si",
-                                f"units           si\nprocessors      1 {ranks} 1")
-    ramp = """variable        u_half equal 0.5*{rate}*ly
+        header = header.replace(
+            "units           si", f"units           si\nprocessors      1 {ranks} 1"
+        )
+    ramp = (
+        """variable        u_half equal 0.5*{rate}*ly
 variable        y_bottom equal ylo
 variable        y_top equal yhi
 velocity        all ramp vx -${{u_half}} ${{u_half}} y ${{y_bottom}} ${{y_top}} sum yes units box
-""".format(rate=SHEAR_RATE) if first else ""
+""".format(
+            rate=SHEAR_RATE
+        )
+        if first
+        else ""
+    )
     part = 1 if first else 2
     theta = [f"f_heat_theta[{k + 1}]" for k in range(len(CAPACITIES))]
-    return header + f"""
+    return (
+        header
+        + f"""
 fix             servo all stress/servo target 1 mass {P.SERVO_MASS} shear_rate {SHEAR_RATE} &
                 every {P.SERVO_EVERY}
 variable        tilt equal f_servo[7]
@@ -214,7 +265,9 @@ variable        strain equal f_servo[9]
 {disp_thermo("disp", P.SERVO_EVERY, "v_strain v_qeq3a v_qeq3b")}
 {dump_command("d", f"part{part}.dump", PART_STEPS // 2, ["y", "iy", "mass", "f_disp", *theta])}
 run             {PART_STEPS}
-""" + ("write_restart   part1.restart\n" if first else "")
+"""
+        + ("write_restart   part1.restart\n" if first else "")
+    )
 
 
 @pytest.fixture(scope="module")
@@ -229,13 +282,19 @@ def sheared(tmp_path_factory):
         run_dir = tmp_path_factory.mktemp(f"sheared_np{ranks}")
         (run_dir / "packed.data").write_text((work / "packed.data").read_text())
         _, out1 = run_driver(run_dir, shear_part(case, "packed.data", ranks, True), ranks=ranks)
-        _, out2 = run_driver(run_dir, shear_part(case, "packed.data", ranks, False),
-                             ranks=ranks)
+        _, out2 = run_driver(run_dir, shear_part(case, "packed.data", ranks, False), ranks=ranks)
         rows1, rows2 = rows_by_step(out1), rows_by_step(out2)
         snaps = {**read_dump(run_dir / "part1.dump"), **read_dump(run_dir / "part2.dump")}
-        runs[ranks] = {"rows1": rows1, "rows2": rows2, "rows": {**rows1, **rows2},
-                       "snaps": snaps, "part1": read_dump(run_dir / "part1.dump"),
-                       "part2": read_dump(run_dir / "part2.dump"), "out2": out2, "case": case}
+        runs[ranks] = {
+            "rows1": rows1,
+            "rows2": rows2,
+            "rows": {**rows1, **rows2},
+            "snaps": snaps,
+            "part1": read_dump(run_dir / "part1.dump"),
+            "part2": read_dump(run_dir / "part2.dump"),
+            "out2": out2,
+            "case": case,
+        }
     return runs
 
 
@@ -247,8 +306,7 @@ def test_a_field_that_does_not_conduct_has_theta_minus_g_dy_per_grain(sheared, r
     std(dy) grows to ~0.3 d, and some crossed y."""
     run = sheared[ranks]
     snaps = run["snaps"]
-    assert sorted(snaps) == [0, PART_STEPS // 2, PART_STEPS, 3 * PART_STEPS // 2,
-                             2 * PART_STEPS]
+    assert sorted(snaps) == [0, PART_STEPS // 2, PART_STEPS, 3 * PART_STEPS // 2, 2 * PART_STEPS]
     worst = []
     for step, snap in snaps.items():
         dy = snap["f_disp"]
@@ -260,14 +318,20 @@ def test_a_field_that_does_not_conduct_has_theta_minus_g_dy_per_grain(sheared, r
     crossed = (end["iy"] != snaps[0]["iy"]).sum()
     # the check can fail: the unwrapped y displacement is not dy, it has the servo's rescales
     rows = run["rows"]
-    unwrapped = (end["y"] + end["iy"] * rows[2 * PART_STEPS]["Ly"]
-                 - snaps[0]["y"] - snaps[0]["iy"] * rows[0]["Ly"])
+    unwrapped = (
+        end["y"]
+        + end["iy"] * rows[2 * PART_STEPS]["Ly"]
+        - snaps[0]["y"]
+        - snaps[0]["iy"] * rows[0]["Ly"]
+    )
     remap = np.abs(unwrapped - end["f_disp"]).max()
     print(f"unwrapped y displacement - dy: up to {remap:.2e} d (the servo's rescales)")
     assert remap > 1e3 * max(w[1] for w in worst)
-    print(f"{ranks} rank(s): |theta + G dy| up to {max(w[0] for w in worst):.2e} (tau 1e15), "
-          f"{max(w[1] for w in worst):.2e} (tau 1e12); std(dy) {end['f_disp'].std():.3f} d, "
-          f"{crossed} grains crossed y")
+    print(
+        f"{ranks} rank(s): |theta + G dy| up to {max(w[0] for w in worst):.2e} (tau 1e15), "
+        f"{max(w[1] for w in worst):.2e} (tau 1e12); std(dy) {end['f_disp'].std():.3f} d, "
+        f"{crossed} grains crossed y"
+    )
     assert end["f_disp"].std() > 0.1
     assert crossed > 0
 
@@ -283,7 +347,7 @@ def test_dy_continues_from_the_restart(sheared, ranks):
     np.testing.assert_array_equal(resumed["f_disp"], last["f_disp"])
     assert np.abs(last["f_disp"]).max() > 0.1
     a, b = run["rows1"][PART_STEPS], run["rows2"][PART_STEPS]
-    assert b["dy_mean"] == pytest.approx(a["dy_mean"], rel=0, abs=1e-12 * a["dy2_mean"]**0.5)
+    assert b["dy_mean"] == pytest.approx(a["dy_mean"], rel=0, abs=1e-12 * a["dy2_mean"] ** 0.5)
     for name in OUTPUTS[1:]:
         assert b[name] == pytest.approx(a[name], rel=1e-12), name
 
@@ -299,8 +363,9 @@ def test_eq3_of_a_non_conducting_field_is_the_fix_s_covariance(sheared, ranks):
     scale = max(abs(rows[s]["q_eq3_per_tau"]) for s in steps)
     assert scale > 0
     for s in steps:
-        assert rows[s]["qeq3b"] / CAPACITIES[1] == pytest.approx(rows[s]["q_eq3_per_tau"],
-                                                                rel=1e-9, abs=1e-12 * scale)
+        assert rows[s]["qeq3b"] / CAPACITIES[1] == pytest.approx(
+            rows[s]["q_eq3_per_tau"], rel=1e-9, abs=1e-12 * scale
+        )
     var = np.array([rows[s]["dy_variance"] for s in steps])
     cov = np.array([rows[s]["dy_vy_covariance"] for s in steps])
     t = np.array(steps) * dt
@@ -322,6 +387,8 @@ def test_one_and_two_ranks_give_the_same_global_vector(sheared):
         b = np.array([two[s][name] for s in steps])
         scale = np.abs(a).max()
         assert scale > 0, name
-        print(f"{name}: largest 1-2 rank difference {np.abs(a - b).max() / scale:.2e} of its "
-              f"largest value")
+        print(
+            f"{name}: largest 1-2 rank difference {np.abs(a - b).max() / scale:.2e} of its "
+            f"largest value"
+        )
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-8 * scale, err_msg=name)

@@ -14,9 +14,23 @@ from dryconv.studies.soak_health import check
 def test_a_hard_case_runs_healthy(tmp_path, name):
     _, args = soak.CASES[name]
     from dryconv.case import command as run_case
-    assert run_case.main(args + ["--N=300", "--strain=0.6", "--warmup-strain=0.5",
-                                 "--energy-budget", "--cases-dir", str(tmp_path),
-                                 "--name", name]) == 0
+
+    assert (
+        run_case.main(
+            args
+            + [
+                "--N=300",
+                "--strain=0.6",
+                "--warmup-strain=0.5",
+                "--energy-budget",
+                "--cases-dir",
+                str(tmp_path),
+                "--name",
+                name,
+            ]
+        )
+        == 0
+    )
     failures, seen = check(tmp_path / name)
     assert not failures, (failures, seen)
     assert seen["lost_atoms"] == 0 and seen["finite"]

@@ -21,7 +21,7 @@ def read_dump(path):
     lines = path.read_text().splitlines()
     start = max(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
     names = lines[start].split()[2:]
-    data = np.array([l.split() for l in lines[start + 1:]], dtype=float)
+    data = np.array([ln.split() for ln in lines[start + 1 :]], dtype=float)
     data = data[np.argsort(data[:, names.index("id")])]
     return {n: data[:, k] for k, n in enumerate(names)}
 
@@ -29,8 +29,9 @@ def read_dump(path):
 def pair_along_y(tmp_path, d1, d2, overlap):
     gap = 0.5 * (d1 + d2) - overlap
     positions = np.array([[3.0, 3.0, 3.0], [3.0, 3.0 + gap, 3.0]])
-    packing.write_data_file(tmp_path / "pair.data", positions, np.array([d1, d2]), (8, 8, 8),
-                            P.DENSITY)
+    packing.write_data_file(
+        tmp_path / "pair.data", positions, np.array([d1, d2]), (8, 8, 8), P.DENSITY
+    )
     return gap
 
 
@@ -41,14 +42,18 @@ def test_two_grains_relax_as_the_closed_form(driver, tmp_path, capacity, steps):
     d1, d2, overlap, gradient = 0.9, 1.1, 0.02, 0.7
     gap = pair_along_y(tmp_path, d1, d2, overlap)
     header = granular_header("pair.data", YOUNGS, DT).replace(
-        "fix             integrate all nve/sphere\n", "")
-    script = header + f"""
+        "fix             integrate all nve/sphere\n", ""
+    )
+    script = (
+        header
+        + f"""
 fix             heat all heat/contact_conduction gradient {gradient} capacity {capacity}
 dump            d all custom {steps // 5} theta.dump id y mass f_heat_theta
 dump_modify     d format "%d %.17g %.17g %.17g"
 thermo_style    custom step f_heat[2]
 run             {steps}
 """
+    )
     _, out = run_driver(tmp_path, script)
     reff = 0.25 * d1 * d2 / (0.5 * (d1 + d2))
     a = math.sqrt(reff * overlap)
@@ -57,15 +62,15 @@ run             {steps}
     g = read_dump(tmp_path / "theta.dump")
     t1 = gradient * g["y"][0] + g["f_heat_theta"][0]
     t2 = gradient * g["y"][1] + g["f_heat_theta"][1]
-    start = -gradient * gap                       # T_1 - T_2 at t = 0 (theta = 0)
+    start = -gradient * gap  # T_1 - T_2 at t = 0 (theta = 0)
     expected = start * math.exp(-rate * steps * DT)
     if rate * DT < 0.01:
-        assert expected / start < 0.5                # a real decay
+        assert expected / start < 0.5  # a real decay
         assert t1 - t2 == pytest.approx(expected, rel=2e-3)  # explicit Euler, rate dt = 6e-4
     else:
         assert rate * DT > 10
         assert abs(t1 - t2) < 1e-12 * abs(start)  # relaxed, without overshoot
-        assert 0.0 <= (t1 - t2) / start          # never changed sign
+        assert 0.0 <= (t1 - t2) / start  # never changed sign
     # heat is exchanged, not made: m1 c theta1 + m2 c theta2 = 0, to the round-off of the
     # updates (the Chebyshev stages combine 2 or 3 values per stage: a few ulps per step)
     heat = m1 * g["f_heat_theta"][0] + m2 * g["f_heat_theta"][1]
@@ -80,20 +85,30 @@ def test_conduction_every_n_steps_is_euler_over_n_steps_and_survives_a_restart(d
     d1, d2, overlap, gradient, capacity, every = 0.9, 1.1, 0.02, 0.7, 0.05, 10
     gap = pair_along_y(tmp_path, d1, d2, overlap)
     header = granular_header("pair.data", YOUNGS, DT).replace(
-        "fix             integrate all nve/sphere\n", "")
-    heat = (f"fix             heat all heat/contact_conduction gradient {gradient} "
-            f"capacity {capacity} every {every}\n")
-    dump = ("dump            d all custom 1 theta.dump id y mass f_heat_theta\n"
-            'dump_modify     d format "%d %.17g %.17g %.17g"\n')
+        "fix             integrate all nve/sphere\n", ""
+    )
+    heat = (
+        f"fix             heat all heat/contact_conduction gradient {gradient} "
+        f"capacity {capacity} every {every}\n"
+    )
+    dump = (
+        "dump            d all custom 1 theta.dump id y mass f_heat_theta\n"
+        'dump_modify     d format "%d %.17g %.17g %.17g"\n'
+    )
     run_driver(tmp_path, header + heat + "run 125\nwrite_restart half.restart\n")
-    run_driver(tmp_path, header.replace("read_data       pair.data", "read_restart    half.restart")
-               + heat + dump + "run 125\n")
+    run_driver(
+        tmp_path,
+        header.replace("read_data       pair.data", "read_restart    half.restart")
+        + heat
+        + dump
+        + "run 125\n",
+    )
     g = read_dump(tmp_path / "theta.dump")
     reff = 0.25 * d1 * d2 / (0.5 * (d1 + d2))
     a = math.sqrt(reff * overlap)
     m1, m2 = P.DENSITY * math.pi / 6 * d1**3, P.DENSITY * math.pi / 6 * d2**3
     rate = 2 * a * (1 / (capacity * m1) + 1 / (capacity * m2))
-    assert rate * every * DT < 0.5                   # one sub-step per update
+    assert rate * every * DT < 0.5  # one sub-step per update
     diff = gradient * (g["y"][0] - g["y"][1]) + g["f_heat_theta"][0] - g["f_heat_theta"][1]
     start = -gradient * gap
     euler = start * (1 - rate * every * DT) ** (250 // every)
@@ -107,48 +122,65 @@ DT_CASE = P.CaseParameters(inertial_number=0.1, grains=300).timestep
 
 def sheared_cell(tmp_path, capacities, ranks=1, every_step=False, steps=400):
     """A small dense sheared cell as a case prepares it (compression, no warm-up: the 1 vs 2 rank
-    comparison needs a short trajectory), then `steps` with the heat fix. every_step: also print the total heat of each field and P_y every step
-    (budget.dat)."""
+    comparison needs a short trajectory), then `steps` with the heat fix. every_step: also print
+    the total heat of each field and P_y every step (budget.dat)."""
     from dryconv.core.options import Options
     from dryconv.inputs.liggghts_input import write_prepare
     from dryconv.run.liggghts import command
+
     case = P.CaseParameters(inertial_number=0.1, grains=300, seed=5, torques="none")
     tmp_path.mkdir(exist_ok=True)
     write_prepare(str(tmp_path), case, Options(ranks=ranks))
-    text = re.sub(r"variable        warmup_steps equal \d+", "variable        warmup_steps equal 0",
-                  (tmp_path / "in.prepare").read_text())
+    text = re.sub(
+        r"variable        warmup_steps equal \d+",
+        "variable        warmup_steps equal 0",
+        (tmp_path / "in.prepare").read_text(),
+    )
     columns = " ".join(f"f_heat_theta[{k + 1}]" for k in range(len(capacities)))
     if len(capacities) == 1:
         columns = "f_heat_theta"
-    heat = (f"fix             heat all heat/contact_conduction gradient 1.0 capacity "
-            f"{' '.join(str(c) for c in capacities)}\n"
-            f"dump            theta all custom 200 theta.dump id y vy mass {columns}\n"
-            f"dump_modify     theta format \"%d{' %.17g' * (3 + len(capacities))}\"\n"
-            "variable        heat1 equal f_heat[1]\n"
-            "thermo_style    custom step atoms v_strain v_heat1\n")
+    heat = (
+        f"fix             heat all heat/contact_conduction gradient 1.0 capacity "
+        f"{' '.join(str(c) for c in capacities)}\n"
+        f"dump            theta all custom 200 theta.dump id y vy mass {columns}\n"
+        f"dump_modify     theta format \"%d{' %.17g' * (3 + len(capacities))}\"\n"
+        "variable        heat1 equal f_heat[1]\n"
+        "thermo_style    custom step atoms v_strain v_heat1\n"
+    )
     if every_step:
         n = len(capacities)
         totals = " ".join(f"${{total{k + 1}}}" for k in range(n + 1))
-        heat += "".join(f"variable        total{k + 1} equal f_heat[{k + 1}]\n"
-                        for k in range(n))
+        heat += "".join(f"variable        total{k + 1} equal f_heat[{k + 1}]\n" for k in range(n))
         heat += f"variable        total{n + 1} equal f_heat[{n + 2}]\n"
-        heat += ("variable        py equal mass(all)*vcm(all,y)\n"
-                 f"fix             budget all print 1 \"${{step}} {totals} ${{py}}\" "
-                 "file budget.dat screen no\n")
+        heat += (
+            "variable        py equal mass(all)*vcm(all,y)\n"
+            f'fix             budget all print 1 "${{step}} {totals} ${{py}}" '
+            "file budget.dat screen no\n"
+        )
     text = text.replace("write_restart   prepared.restart\n", heat + f"run             {steps}\n")
     if ranks > 1:  # split along y: contacts across the rank boundary carry the gradient
-        text = text.replace("units           si", f"units           si\nprocessors      1 {ranks} 1")
+        text = text.replace(
+            "units           si", f"units           si\nprocessors      1 {ranks} 1"
+        )
     (tmp_path / "in.prepare").write_text(text)
     import subprocess
     from helpers import mpi_env
+
     cmd = command(ranks, "in.prepare")
-    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, errors="replace",
-                          env=mpi_env(), timeout=600)
+    proc = subprocess.run(
+        cmd,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        env=mpi_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout[-2000:]
     return read_dump(tmp_path / "theta.dump"), proc.stdout
 
 
-CAPACITIES = [1e-3, 1.0, 1e3]   # tau = c / k_s: stiff, crossover and slow fields
+CAPACITIES = [1e-3, 1.0, 1e3]  # tau = c / k_s: stiff, crossover and slow fields
 
 
 def test_several_fields_equal_single_field_runs(driver, tmp_path):
@@ -172,13 +204,13 @@ def test_heat_changes_only_by_the_advection_of_the_mean_profile(driver, tmp_path
         heat = rows[:, 1 + k]
         scale = (snap["mass"] * c * np.abs(snap[f"f_heat_theta[{k + 1}]"])).sum()
         assert scale > 0
-        np.testing.assert_allclose(heat - c * advected, heat[0] - c * advected[0], rtol=0,
-                                   atol=1e-10 * scale)
+        np.testing.assert_allclose(
+            heat - c * advected, heat[0] - c * advected[0], rtol=0, atol=1e-10 * scale
+        )
         # the imposed profile spans G H ~ 6: fluctuations stay far inside it
         assert np.abs(snap[f"f_heat_theta[{k + 1}]"]).max() < 6.0
     expected = advected[0] - 1.0 * DT_CASE * np.cumsum(py[:-1])
-    np.testing.assert_allclose(advected[1:], expected, rtol=0,
-                               atol=1e-6 * np.abs(advected).max())
+    np.testing.assert_allclose(advected[1:], expected, rtol=0, atol=1e-6 * np.abs(advected).max())
 
 
 def test_one_and_two_ranks_split_along_y_give_the_same_fields(driver, tmp_path):
@@ -198,13 +230,15 @@ def three_grains(tmp_path, ranks):
     """Grain 1 touches grain 3 directly and grain 2 through the Lees-Edwards image across the
     y boundary (box tilted by xy = 2); they move along y and do not integrate."""
     positions = np.array([[3.0, 0.45, 3.0], [5.0, 7.55, 3.0], [3.8, 0.9, 3.0]])
-    packing.write_data_file(tmp_path / "three.data", positions, np.ones(3), (8, 8, 8),
-                            P.DENSITY)
+    packing.write_data_file(tmp_path / "three.data", positions, np.ones(3), (8, 8, 8), P.DENSITY)
     text = (tmp_path / "three.data").read_text().replace("0 0 0 xy xz yz", "2 0 0 xy xz yz")
     (tmp_path / "three.data").write_text(text)
     header = granular_header("three.data", YOUNGS, DT).replace(
-        "fix             integrate all nve/sphere\n", "")
-    script = header + """
+        "fix             integrate all nve/sphere\n", ""
+    )
+    script = (
+        header
+        + """
 set             atom 1 vy 0.1
 set             atom 2 vy -0.2
 set             atom 3 vy 0.05
@@ -218,8 +252,10 @@ thermo_style    custom step v_qcond v_qconv v_qeq3 v_stdv
 thermo_modify   format float %.15g
 run             1
 """
+    )
     _, out = run_driver(tmp_path, script, ranks=ranks)
     from helpers import thermo_rows
+
     return thermo_rows(out)[-1]
 
 
@@ -232,13 +268,15 @@ def test_flux_sums_equal_a_hand_computation_over_three_grains(driver, tmp_path, 
     y = np.array([0.45, 7.55, 0.9])
     vy = np.array([0.1, -0.2, 0.05])
     theta = -gradient * vy * DT
-    g12 = 2 * math.sqrt(0.25 * 0.1)                     # 2 k a, overlap 0.1 (image contact)
+    g12 = 2 * math.sqrt(0.25 * 0.1)  # 2 k a, overlap 0.1 (image contact)
     g13 = 2 * math.sqrt(0.25 * (1.0 - math.hypot(0.8, 0.45)))
     # contact (1, image of 2): y_j - y_i = -0.9; contact (1, 3): +0.45
-    terms = [g12 * (gradient * -0.9 + theta[1] - theta[0]) * 0.9,
-             g13 * (gradient * 0.45 + theta[2] - theta[0]) * -0.45]
+    terms = [
+        g12 * (gradient * -0.9 + theta[1] - theta[0]) * 0.9,
+        g13 * (gradient * 0.45 + theta[2] - theta[0]) * -0.45,
+    ]
     assert row["qcond"] == pytest.approx(sum(terms) / volume / -gradient, rel=1e-9)
-    temperature = gradient * (y - 4.0) + theta           # y_c = 4; m = 1
+    temperature = gradient * (y - 4.0) + theta  # y_c = 4; m = 1
     conv = capacity * (temperature * vy).sum()
     assert row["qconv"] == pytest.approx(conv / volume / -gradient, rel=1e-9)
     eq3 = capacity * ((theta - theta.mean()) * (vy - vy.mean())).sum()
@@ -249,8 +287,11 @@ def test_flux_sums_equal_a_hand_computation_over_three_grains(driver, tmp_path, 
 def test_a_static_packing_carries_no_convection(driver, tmp_path):
     positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
     packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
-    script = granular_header("p.data", YOUNGS, DT).replace(
-        "fix             integrate all nve/sphere\n", "") + """
+    script = (
+        granular_header("p.data", YOUNGS, DT).replace(
+            "fix             integrate all nve/sphere\n", ""
+        )
+        + """
 fix             heat all heat/contact_conduction gradient 1.0 capacity 1.0
 compute         flux all heat/fluxes heat
 variable        qconv equal c_flux[2]
@@ -258,8 +299,10 @@ variable        qeq3 equal c_flux[3]
 thermo_style    custom step v_qconv v_qeq3
 run             10
 """
+    )
     _, out = run_driver(tmp_path, script)
     from helpers import thermo_rows
+
     row = thermo_rows(out)[-1]
     assert row["qconv"] == 0.0 and row["qeq3"] == 0.0
 
@@ -267,25 +310,49 @@ run             10
 def test_a_case_with_thermal_numbers_writes_fluxes_and_their_averages(tmp_path):
     import json
     from dryconv.case import command as run_case
+
     taus = [1.0, 100.0]
-    assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 100", "--torques=none",
-                          "--cases-dir", str(tmp_path), "--name", "heat"]) == 0
+    assert (
+        run_case.main(
+            [
+                "--I=0.1",
+                "--N=200",
+                "--strain=1",
+                "--tau=1 100",
+                "--torques=none",
+                "--cases-dir",
+                str(tmp_path),
+                "--name",
+                "heat",
+            ]
+        )
+        == 0
+    )
     case = tmp_path / "heat"
     header = (case / "fluxes.tsv").read_text().splitlines()[0][2:].split("\t")
     assert header[:3] == ["step", "strain", "q_cond_tau1"] and header[-1] == "std_vy"
-    table = np.loadtxt(case / "fluxes.tsv", ndmin=2)          # '#' lines: names and units
-    assert table.shape[1] == len(header) and len(table) >= 9   # a row every 0.1 strain
+    table = np.loadtxt(case / "fluxes.tsv", ndmin=2)  # '#' lines: names and units
+    assert table.shape[1] == len(header) and len(table) >= 9  # a row every 0.1 strain
     heat = json.loads((case / "summary.json").read_text())["heat"]
     assert [h["tau"] for h in heat] == taus
     for h in heat:
-        for key in ("q_cond", "q_conv", "q_conv_eq3", "Nu", "std_theta", "q_cond_transients",
-                    "q_conv_eq3_transients", "Nu_transients"):
+        for key in (
+            "q_cond",
+            "q_conv",
+            "q_conv_eq3",
+            "Nu",
+            "std_theta",
+            "q_cond_transients",
+            "q_conv_eq3_transients",
+            "Nu_transients",
+        ):
             assert math.isfinite(h[key]) and math.isfinite(h[key + "_err"])
-        assert 0.0 < h["q_cond"] < 1.0            # bounded by the continuous solid's q_s
+        assert 0.0 < h["q_cond"] < 1.0  # bounded by the continuous solid's q_s
     # the VTK grains carry the fields
     last = max((case / "post").glob("grains_[0-9]*.vtk"), key=lambda p: int(p.stem.split("_")[1]))
     assert "heat_theta" in last.read_text()
     # Figure 2 from this real (short) run
     from dryconv.figures import fig2_fluxes
+
     assert fig2_fluxes.main([str(tmp_path), str(tmp_path / "figures")]) == 0
     assert (tmp_path / "figures" / "fig2.png").stat().st_size > 10000

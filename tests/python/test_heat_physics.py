@@ -19,19 +19,32 @@ import math
 import numpy as np
 import pytest
 
-from helpers import (CHEBYSHEV_PEAK, Network, chebyshev_stages, copy_packing, dump_command,
-                     euler_evolution, euler_substeps, frozen_header, mass_norm, read_snapshots,
-                     run_driver, thermo_rows, update_factor)
+from helpers import (
+    CHEBYSHEV_PEAK,
+    Network,
+    chebyshev_stages,
+    copy_packing,
+    dump_command,
+    euler_evolution,
+    euler_substeps,
+    frozen_header,
+    mass_norm,
+    read_snapshots,
+    run_driver,
+    thermo_rows,
+    update_factor,
+)
 
 GRADIENT = 1.0
 
 
 CAPACITY_STATIC = 0.1
-STEADY_DECAY = 1e-13   # the slowest mode's remnant at the end of the static run
+STEADY_DECAY = 1e-13  # the slowest mode's remnant at the end of the static run
 
 
 def test_static_packing_reaches_a_uniform_flux_equal_to_the_heat_crossing_planes(
-        driver, tmp_path, packings):
+    driver, tmp_path, packings
+):
     """Static packing, one field, G = 1, c = 0.1, from theta = 0.
 
     Invariant: in a steady state every grain's heat balance is zero, so the heat Q(y) crossing a
@@ -64,7 +77,9 @@ def test_static_packing_reaches_a_uniform_flux_equal_to_the_heat_crossing_planes
     steps = int(math.ceil(math.log(1.0 / STEADY_DECAY) / (slowest * dt)))
     every = steps // 10
     columns = ["x", "y", "z", "radius", "mass", "f_heat_theta"]
-    script = frozen_header(pack, dt) + f"""
+    script = (
+        frozen_header(pack, dt)
+        + f"""
 fix             heat all heat/contact_conduction gradient {GRADIENT} capacity {c}
 compute         flux all heat/fluxes heat
 variable        substeps equal f_heat[2]
@@ -80,38 +95,43 @@ run             {steps - 1}
 {dump_command("late", "late.dump", 1, columns)}
 run             1
 """
+    )
     _, out = run_driver(tmp_path, script)
     rows = {int(r["Step"]): r for r in thermo_rows(out)}
     assert all(r["substeps"] == 1 for s, r in rows.items() if s > 0)
     assert all(r["qconv"] == 0.0 for r in rows.values())
     early = read_snapshots(tmp_path / "early.dump", pack["grains"])
     late = read_snapshots(tmp_path / "late.dump", pack["grains"])
-    assert [s["step"] for s in early] == [0, 1] and [s["step"] for s in late] == [steps,
-                                                                                   steps + 1]
+    assert [s["step"] for s in early] == [0, 1] and [s["step"] for s in late] == [steps, steps + 1]
     net = Network(late[-1])
     assert len(net.g) == len(net0.g) and net.g.sum() == pytest.approx(net0.g.sum(), rel=1e-12)
     mass = late[-1]["mass"]
     theta = late[-1]["f_heat_theta"]
-    scale = -1.0 * GRADIENT * net.area       # heat per time -> q / q_s
+    scale = -1.0 * GRADIENT * net.area  # heat per time -> q / q_s
 
-    def imbalance(pair):   # sum_i m_i c |dtheta_i/dt|, heat per unit time
-        return float((mass * c * np.abs(pair[1]["f_heat_theta"] - pair[0]["f_heat_theta"]))
-                     .sum() / dt)
+    def imbalance(pair):  # sum_i m_i c |dtheta_i/dt|, heat per unit time
+        return float(
+            (mass * c * np.abs(pair[1]["f_heat_theta"] - pair[0]["f_heat_theta"])).sum() / dt
+        )
 
     planes = net.lo[1] + np.concatenate([[0.0], np.arange(8) + 0.5]) * net.height / 8
     q_planes = np.array([net.plane_heat_rate(theta, GRADIENT, y0) for y0 in planes]) / scale
     q_cond = rows[steps + 1]["qcond"]
     q_tol = imbalance(late) / abs(scale)
-    print(f"q_cond {q_cond:.12g}, planes {q_planes}, imbalance/A {q_tol:.3g}, "
-          f"{steps} steps of {dt:.4g}")
+    print(
+        f"q_cond {q_cond:.12g}, planes {q_planes}, imbalance/A {q_tol:.3g}, "
+        f"{steps} steps of {dt:.4g}"
+    )
 
     # the network here is the fix's: q_cond at theta = 0 (step 0) is sum_c g dy_c^2 / (V k),
     # and at step 1 it is the volume average of the fluxes computed here
-    assert rows[0]["qcond"] == pytest.approx((net.g * net.d[:, 1]**2).sum() / net.volume,
-                                             rel=1e-12)
+    assert rows[0]["qcond"] == pytest.approx(
+        (net.g * net.d[:, 1] ** 2).sum() / net.volume, rel=1e-12
+    )
     jump1 = net.temperature_jump(early[1]["f_heat_theta"], GRADIENT)
     assert rows[1]["qcond"] == pytest.approx(
-        (net.g * jump1 * -net.d[:, 1]).sum() / net.volume / (-1.0 * GRADIENT), rel=1e-12)
+        (net.g * jump1 * -net.d[:, 1]).sum() / net.volume / (-1.0 * GRADIENT), rel=1e-12
+    )
     # (a) steady: the heat stored per unit time is negligible against the flux
     assert q_tol < 1e-7 * q_cond
     assert q_tol < 1e-9 * imbalance(early) / abs(scale)
@@ -147,8 +167,10 @@ run             1
 # --- 3. stiff fields: sub-steps, boundedness, time-step convergence ----------------------------
 
 STIFF_CAPACITIES = [1e-3, 1e-2]
-STIFF_SPAN = 32      # mechanical steps of the comparison
-STIFF_EVERY = 4      # mechanical steps between compared snapshots
+STIFF_SPAN = 32  # mechanical steps of the comparison
+STIFF_EVERY = 4  # mechanical steps between compared snapshots
+
+
 def test_chebyshev_factor_stays_in_zero_one_and_is_first_order():
     """The polynomial of the stages, from its closed form: in [0, 1] on [0, beta_s], 1 - z to
     first order, below PEAK beyond its first zero, and about 0.66 s^2 wide (8 stages where
@@ -159,8 +181,9 @@ def test_chebyshev_factor_stays_in_zero_one_and_is_first_order():
         p = update_factor("chebyshev", z, stiffness)
         assert p.min() >= -1e-12 and p.max() <= 1.0 + 1e-12
         eps = 1e-6
-        assert (1.0 - update_factor("chebyshev", eps, stiffness)) / eps == \
-            pytest.approx(1.0, rel=1e-5)
+        assert (1.0 - update_factor("chebyshev", eps, stiffness)) / eps == pytest.approx(
+            1.0, rel=1e-5
+        )
         first_zero = np.argmax(p < 1e-9) if (p < 1e-9).any() else len(p)
         assert p[first_zero:].max(initial=0.0) <= CHEBYSHEV_PEAK + 1e-9
     assert chebyshev_stages(35.0)[0] == 8 and euler_substeps(35.0 / 2, 1.0) == 35
@@ -168,8 +191,9 @@ def test_chebyshev_factor_stays_in_zero_one_and_is_first_order():
 
 
 @pytest.mark.parametrize("method", ["chebyshev", "euler"])
-def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_path, packings,
-                                                                   method):
+def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(
+    driver, tmp_path, packings, method
+):
     """tau = 1e-3 and 1e-2 on the frozen packing (G = 1, theta = 0 at t = 0), run for the same
     32 mechanical steps at the case's dt and for 320 steps at dt / 10, with each method.
 
@@ -195,7 +219,9 @@ def test_stiff_fields_stay_bounded_and_converge_with_the_time_step(driver, tmp_p
         work = tmp_path / f"dt{refine}"
         work.mkdir()
         copy_packing(pack, work)
-        script = frozen_header(pack, dt0 / refine) + f"""
+        script = (
+            frozen_header(pack, dt0 / refine)
+            + f"""
 fix             heat all heat/contact_conduction gradient {GRADIENT} capacity \
 {' '.join(str(c) for c in STIFF_CAPACITIES)} method {method}
 variable        substeps equal f_heat[3]
@@ -204,6 +230,7 @@ thermo          {STIFF_EVERY * refine}
 {dump_command("d", "theta.dump", STIFF_EVERY * refine, columns)}
 run             {STIFF_SPAN * refine}
 """
+        )
         _, out = run_driver(work, script)
         substeps = {r["substeps"] for r in thermo_rows(out) if r["Step"] > 0}
         runs[refine] = (read_snapshots(work / "theta.dump", pack["grains"]), substeps)
@@ -215,12 +242,19 @@ run             {STIFF_SPAN * refine}
     steady = net.steady_theta(GRADIENT)
     norm_steady = mass_norm(steady, mass)
     rate = net.max_rate()
-    stiffness = {(c, refine): 2.0 * dt0 / refine * rate / c
-                 for c in STIFF_CAPACITIES for refine in (1, 10)}
+    stiffness = {
+        (c, refine): 2.0 * dt0 / refine * rate / c for c in STIFF_CAPACITIES for refine in (1, 10)
+    }
     # the fix sub-cycles as its law says (Euler: 38 and 4 sub-steps for tau = 1e-3; Chebyshev:
     # 8 and 3 stages)
-    count = {key: (euler_substeps(dt0 / key[1], rate / key[0]) if method == "euler"
-                   else chebyshev_stages(value)[0]) for key, value in stiffness.items()}
+    count = {
+        key: (
+            euler_substeps(dt0 / key[1], rate / key[0])
+            if method == "euler"
+            else chebyshev_stages(value)[0]
+        )
+        for key, value in stiffness.items()
+    }
     for refine in (1, 10):
         assert runs[refine][1] == {max(count[(c, refine)] for c in STIFF_CAPACITIES)}
     assert count[(1e-3, 1)] > 5
@@ -251,11 +285,13 @@ run             {STIFF_SPAN * refine}
                 assert norm <= previous[refine] * (1 + 1e-12)
                 previous[refine] = norm
             z = {r: grid * lam_max * dt[r] / c for r in dt}
-            amp = {r: update_factor(method, z[r], stiffness[(c, r)])**(t / dt[r]) for r in dt}
+            amp = {r: update_factor(method, z[r], stiffness[(c, r)]) ** (t / dt[r]) for r in dt}
             tolerance = np.abs(amp[1] - amp[10]).max() * norm_steady
             diff = mass_norm(snap_a[key] - snap_b[key], mass)
-            print(f"{method} tau {c:g} t {t:.4f}: |theta_dt - theta_dt/10|_M {diff:.3e} <= "
-                  f"{tolerance:.3e}; relaxed {previous[1] / norm_steady:.3e}")
+            print(
+                f"{method} tau {c:g} t {t:.4f}: |theta_dt - theta_dt/10|_M {diff:.3e} <= "
+                f"{tolerance:.3e}; relaxed {previous[1] / norm_steady:.3e}"
+            )
             assert diff <= tolerance * (1 + 1e-6) + 1e-12 * norm_steady
 
 
@@ -273,21 +309,22 @@ def lens_conductance(net, k_stock):
     return 4.0 * k_stock * k_stock / (2.0 * k_stock) * np.sqrt(area)
 
 
-
 def stock_comparison(workdir, pack):
     """Our fix (G = 0) and the stock one side by side on the frozen packing, both from
     T = sin(2 pi (y - ylo) / H), for about one decay time of that profile."""
     copy_packing(pack, workdir)
     net0 = pack["network"]
     c = STOCK_CAPACITY
-    dt = 0.2 * c / net0.max_rate()          # h r = 0.2: no sub-steps, the stock fix is stable
+    dt = 0.2 * c / net0.max_rate()  # h r = 0.2: no sub-steps, the stock fix is stable
     y = net0.y
     u = np.sin(2 * math.pi * (y - net0.lo[1]) / net0.height)
     rayleigh = (u @ net0.laplacian() @ u) / (c * (net0.mass * u * u).sum())
     steps = int(round(1.0 / (rayleigh * dt)))
     k_stock = 1.0 / math.sqrt(2 * math.pi)
     columns = ["x", "y", "z", "radius", "mass", "f_Temp", "f_ours_theta"]
-    script = frozen_header(pack, dt) + f"""
+    script = (
+        frozen_header(pack, dt)
+        + f"""
 fix             ftco all property/global thermalConductivity peratomtype {k_stock:.17g}
 fix             ftca all property/global thermalCapacity peratomtype {c}
 fix             heattransfer all heat/gran/conduction initial_temperature 0.0
@@ -302,14 +339,14 @@ thermo          {steps}
 {dump_command("d", "temp.dump", steps, columns)}
 run             {steps}
 """
+    )
     _, out = run_driver(workdir, script)
     assert {r["substeps"] for r in thermo_rows(out) if r["Step"] > 0} == {1}
     first, last = read_snapshots(workdir / "temp.dump", pack["grains"])
     return first, last, dt, steps, k_stock
 
 
-def test_matches_the_stock_heat_gran_conduction_to_order_delta_over_r(driver, tmp_path,
-                                                                       packings):
+def test_matches_the_stock_heat_gran_conduction_to_order_delta_over_r(driver, tmp_path, packings):
     """LIGGGHTS's fix heat/gran/conduction has conductance 2 k sqrt(A) (equal k), A = pi rho^2
     the geometric lens of the two overlapping spheres, rho^2 = (S^2 - r^2)(r^2 - (Ri - Rj)^2) /
     (4 r^2) with S = Ri + Rj, r = S - delta: rho^2 = 2 R* delta (1 + O(delta/R)), twice the
@@ -353,16 +390,21 @@ def test_matches_the_stock_heat_gran_conduction_to_order_delta_over_r(driver, tm
         assert mass_norm(last["f_Temp"] - stock_pred, mass) < 1e-10 * spread
         diff = mass_norm(last["f_Temp"] - last["f_ours_theta"], mass)
         lam_max = net.modes()[0][-1] / STOCK_CAPACITY
-        bound = eps_max / math.sqrt(1 - eps_max) * (
-            math.pi / (2 * math.e) + 2 * math.sqrt(h * lam_max / (2 * math.e * (steps - 1))))
+        bound = (
+            eps_max
+            / math.sqrt(1 - eps_max)
+            * (math.pi / (2 * math.e) + 2 * math.sqrt(h * lam_max / (2 * math.e * (steps - 1))))
+        )
         decayed = mass_norm(last["f_ours_theta"] - (mass * u0).sum() / mass.sum(), mass)
         measured[kappa] = (diff / spread, float(-eps.mean()))
-        print(f"kappa {kappa:g}: {len(eps)} contacts, delta/d mean {net.overlap.mean():.4f} "
-              f"max {net.overlap.max():.4f}; eps mean {eps.mean():.3e} max |eps| {eps_max:.3e} "
-              f"(leading order off by {np.abs(eps - eps_lead).max():.1e}); "
-              f"|T_stock - T_ours|_M / |u0| = {diff / spread:.3e} <= bound {bound:.3e}; "
-              f"profile decayed to {decayed / spread:.3f}; {steps} steps of {h:.4g}")
-        assert bound < 0.05                        # the order: a few delta/R
+        print(
+            f"kappa {kappa:g}: {len(eps)} contacts, delta/d mean {net.overlap.mean():.4f} "
+            f"max {net.overlap.max():.4f}; eps mean {eps.mean():.3e} max |eps| {eps_max:.3e} "
+            f"(leading order off by {np.abs(eps - eps_lead).max():.1e}); "
+            f"|T_stock - T_ours|_M / |u0| = {diff / spread:.3e} <= bound {bound:.3e}; "
+            f"profile decayed to {decayed / spread:.3f}; {steps} steps of {h:.4g}"
+        )
+        assert bound < 0.05  # the order: a few delta/R
         assert diff / spread <= bound
         assert np.all(eps < 0)
         # eps is first order in delta/R: the remainder is second order (-eps^2/2 for equal

@@ -8,8 +8,14 @@ import numpy as np
 import pytest
 
 from dryconv.core import params as P
-from helpers import (copy_packing, dump_command, granular_header, read_snapshots, run_driver,
-                     thermo_rows)
+from helpers import (
+    copy_packing,
+    dump_command,
+    granular_header,
+    read_snapshots,
+    run_driver,
+    thermo_rows,
+)
 
 GRADIENT = 1.0
 
@@ -17,11 +23,11 @@ GRADIENT = 1.0
 # --- 2. a sheared cell at large tau ------------------------------------------------------------
 
 SHEAR_GRAINS = 1000
-SHEAR_RATE = 0.1          # I = 0.1 (t_i = 1)
+SHEAR_RATE = 0.1  # I = 0.1 (t_i = 1)
 WARMUP_STRAIN = 1.0
 HEAT_STRAIN = 2.0
 TAU_SLOW = 1e4
-PURE_ADVECTION = 1e15     # a second field whose conduction is nil (theta moves < 1e-13 by it)
+PURE_ADVECTION = 1e15  # a second field whose conduction is nil (theta moves < 1e-13 by it)
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +45,9 @@ def sheared(tmp_path_factory, packings):
     warm = P.SERVO_EVERY * int(round(WARMUP_STRAIN / (SHEAR_RATE * dt) / P.SERVO_EVERY))
     heat = int(round(HEAT_STRAIN / WARMUP_STRAIN)) * warm
     columns = ["y", "iy", "radius", "mass", "f_heat_theta[1]", "f_heat_theta[2]"]
-    script = granular_header(pack["data"].name, case.youngs_modulus, dt) + f"""
+    script = (
+        granular_header(pack["data"].name, case.youngs_modulus, dt)
+        + f"""
 fix             servo all stress/servo target 1 mass {P.SERVO_MASS} shear_rate {SHEAR_RATE} &
                 every {P.SERVO_EVERY}
 variable        tilt equal f_servo[7]
@@ -62,18 +70,24 @@ fix             heat all heat/contact_conduction gradient {GRADIENT} capacity {T
 {dump_command("p", "path.dump", P.SERVO_EVERY, ["y", "iy", "vy", "fy"])}
 run             {heat}
 """
+    )
     _, out = run_driver(work, script)
     rows = {int(r["Step"]): r for r in thermo_rows(out) if "Ly" in r}
     snaps = read_snapshots(work / "theta.dump")
     assert [s["step"] for s in snaps] == [warm, 2 * warm, warm + heat]
     assert rows[warm + heat]["Atoms"] == SHEAR_GRAINS
-    assert rows[warm + heat]["strain"] == pytest.approx((warm + heat) * SHEAR_RATE * dt,
-                                                        rel=1e-9)
+    assert rows[warm + heat]["strain"] == pytest.approx((warm + heat) * SHEAR_RATE * dt, rel=1e-9)
     path = read_snapshots(work / "path.dump")
     assert [p["step"] for p in path] == list(range(warm, warm + heat + 1, P.SERVO_EVERY))
     centre = 0.5 * (pack["grains"]["lo"][1] + pack["grains"]["hi"][1])
-    return {"start": snaps[0], "end": snaps[-1], "path": path, "rows": rows, "dt": dt,
-            "centre": centre}
+    return {
+        "start": snaps[0],
+        "end": snaps[-1],
+        "path": path,
+        "rows": rows,
+        "dt": dt,
+        "centre": centre,
+    }
 
 
 def test_sheared_cell_at_large_tau_keeps_the_imposed_linear_profile(driver, sheared):
@@ -92,8 +106,8 @@ def test_sheared_cell_at_large_tau_keeps_the_imposed_linear_profile(driver, shea
     height = sheared["rows"][end["step"]]["Ly"]
     theta = end["f_heat_theta[1]"]
     advected = end["f_heat_theta[2]"]
-    assert np.abs(theta - advected).max() < 0.1 * theta.std()    # tau = 1e4: barely conducts
-    assert theta.std() > 0.1 * GRADIENT                          # the grains did move
+    assert np.abs(theta - advected).max() < 0.1 * theta.std()  # tau = 1e4: barely conducts
+    assert theta.std() > 0.1 * GRADIENT  # the grains did move
     temperature = GRADIENT * y + theta
     ylo = sheared["centre"] - 0.5 * height
     bins = np.clip(((y - ylo) / height * 8).astype(int), 0, 7)
@@ -101,9 +115,11 @@ def test_sheared_cell_at_large_tau_keeps_the_imposed_linear_profile(driver, shea
     t_bin = np.array([temperature[bins == b].mean() for b in range(8)])
     slope = np.polyfit(y_bin, t_bin, 1)[0]
     error = theta.std() / math.sqrt(len(y)) / y.std()
-    print(f"binned slope {slope / GRADIENT:.4f} G (random error ~{error:.4f}), "
-          f"std(theta) {theta.std():.3f} G d, conduction moved theta by up to "
-          f"{np.abs(theta - advected).max():.2e} G d")
+    print(
+        f"binned slope {slope / GRADIENT:.4f} G (random error ~{error:.4f}), "
+        f"std(theta) {theta.std():.3f} G d, conduction moved theta by up to "
+        f"{np.abs(theta - advected).max():.2e} G d"
+    )
     assert slope == pytest.approx(GRADIENT, rel=0.02)
 
 
@@ -144,8 +160,10 @@ def test_sheared_cell_advection_keeps_each_grains_temperature(driver, sheared):
     residual, wraps = advection_residual(sheared)
     expected = GRADIENT * remap_displacement(sheared)
     stayed = wraps == 0
-    print(f"{stayed.sum()} grains never crossed y; |residual| up to {np.abs(residual).max():.3e}"
-          f" G d, after the remap {np.abs(residual - expected)[stayed].max():.3e}")
+    print(
+        f"{stayed.sum()} grains never crossed y; |residual| up to {np.abs(residual).max():.3e}"
+        f" G d, after the remap {np.abs(residual - expected)[stayed].max():.3e}"
+    )
     assert stayed.sum() > 0.5 * SHEAR_GRAINS
     assert np.abs(residual - expected)[stayed].max() < 1e-10 * GRADIENT
     # the check can fail: the remap is a real, resolved part of the residual

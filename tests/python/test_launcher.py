@@ -19,8 +19,13 @@ from dryconv.run.liggghts import command
 def test_the_three_forms_of_a_launcher():
     assert launcher_words("mpirun", 4) == ["mpirun", "-np", "4", "--oversubscribe"]
     assert launcher_words("srun --mpi=pmix", 4) == ["srun", "--mpi=pmix", "-n", "4"]
-    assert launcher_words("mpiexec -n {np} --bind-to core", 3) == \
-        ["mpiexec", "-n", "3", "--bind-to", "core"]
+    assert launcher_words("mpiexec -n {np} --bind-to core", 3) == [
+        "mpiexec",
+        "-n",
+        "3",
+        "--bind-to",
+        "core",
+    ]
     for bad in ("", "mpirun -np 2", "custom", "srun 'unclosed"):
         with pytest.raises(CaseError, match="LAUNCHER="):
             launcher_words(bad, 2)
@@ -28,7 +33,7 @@ def test_the_three_forms_of_a_launcher():
 
 def test_command_starts_several_ranks_under_the_launcher_in_effect(monkeypatch, driver):
     monkeypatch.delenv(ENVIRONMENT, raising=False)
-    assert command(1, "in.x", launcher="srun --mpi=pmix")[0] == driver   # one rank: directly
+    assert command(1, "in.x", launcher="srun --mpi=pmix")[0] == driver  # one rank: directly
     assert command(2, "in.x")[:4] == ["mpirun", "-np", "2", "--oversubscribe"]
     monkeypatch.setenv(ENVIRONMENT, "srun --mpi=pmix")
     assert command(2, "in.x")[:5] == ["srun", "--mpi=pmix", "-n", "2", driver]
@@ -46,9 +51,21 @@ def test_the_launcher_is_not_a_case_parameter(monkeypatch):
 
 
 def test_an_unknown_launcher_is_refused_before_any_work(tmp_path):
-    proc = subprocess.run([*CASE_COMMAND, "--I=0.1", "--N=200", "--np=2", "--launcher=custom",
-                           f"--cases-dir={tmp_path}"], capture_output=True, text=True,
-                          env=project_env(), cwd=ROOT, timeout=60)
+    proc = subprocess.run(
+        [
+            *CASE_COMMAND,
+            "--I=0.1",
+            "--N=200",
+            "--np=2",
+            "--launcher=custom",
+            f"--cases-dir={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        cwd=ROOT,
+        timeout=60,
+    )
     assert proc.returncode == 2
     assert "LAUNCHER='custom' is not known" in proc.stderr and "{np}" in proc.stderr
     assert os.listdir(tmp_path) == []

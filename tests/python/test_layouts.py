@@ -11,7 +11,7 @@ from dryconv.inputs import packing
 from dryconv.core import params as P
 from helpers import granular_header, run_driver, thermo_rows
 
-CAPACITIES = (0.5, 2.0)   # two heat fields: the per-field layouts repeat
+CAPACITIES = (0.5, 2.0)  # two heat fields: the per-field layouts repeat
 
 
 def layouts(driver):
@@ -41,17 +41,23 @@ def test_the_layouts_parse_and_are_written_beside_the_driver(driver):
     data = layouts(driver)
     assert data["schema_version"] == 1
     styles = data["styles"]
-    assert set(styles) == {"stress/servo", "contact/torques", "energy/budget",
-                           "heat/contact_conduction", "heat/fluxes", "displacement/y",
-                           "coordination"}
+    assert set(styles) == {
+        "stress/servo",
+        "contact/torques",
+        "energy/budget",
+        "heat/contact_conduction",
+        "heat/fluxes",
+        "displacement/y",
+        "coordination",
+    }
     assert len(styles["energy/budget"]["columns"]) == 28
     assert index(styles["energy/budget"], "W_in") == 16
     heat = styles["heat/contact_conduction"]
     assert index(heat, "heat", field=2, fields=3) == 2
-    assert index(heat, "advected", fields=3) == 5      # f_heat[n+2]
+    assert index(heat, "advected", fields=3) == 5  # f_heat[n+2]
     fluxes = styles["heat/fluxes"]
     assert index(fluxes, "q_conv", field=2, fields=2) == 6
-    assert index(fluxes, "std_vy", fields=2) == 9      # c_fluxes[4n+1]
+    assert index(fluxes, "std_vy", fields=2) == 9  # c_fluxes[4n+1]
     assert styles["coordination"] == {"kind": "compute", "scalar": "coordination"}
     written = os.path.join(os.path.dirname(driver), "layouts.json")
     if os.path.exists(written):
@@ -60,16 +66,23 @@ def test_the_layouts_parse_and_are_written_beside_the_driver(driver):
 
 
 # The style's ID in the input below, per style with a vector.
-IDS = {"stress/servo": "f_servo", "contact/torques": "f_torques", "energy/budget": "f_eb",
-       "heat/contact_conduction": "f_heat", "heat/fluxes": "c_fluxes",
-       "displacement/y": "f_dy"}
+IDS = {
+    "stress/servo": "f_servo",
+    "contact/torques": "f_torques",
+    "energy/budget": "f_eb",
+    "heat/contact_conduction": "f_heat",
+    "heat/fluxes": "c_fluxes",
+    "displacement/y": "f_dy",
+}
 
 
 def every_style(tmp_path, columns):
     positions, diameters, box = packing.dilute_packing(200, 6.0, 0.2, 1)
     packing.write_data_file(tmp_path / "p.data", positions, diameters, box, P.DENSITY)
     capacities = " ".join(str(c) for c in CAPACITIES)
-    script = granular_header("p.data", 341.25, 1e-3) + f"""
+    script = (
+        granular_header("p.data", 341.25, 1e-3)
+        + f"""
 fix             torques all contact/torques
 fix             servo all stress/servo target 1 mass 1
 fix             eb all energy/budget
@@ -80,6 +93,7 @@ compute         z all coordination
 thermo_style    custom step c_z {" ".join(columns)}
 run             0
 """
+    )
     return run_driver(tmp_path, script, check=False)
 
 

@@ -29,25 +29,45 @@ def case(tmp_path_factory):
     if not os.access(DRIVER, os.X_OK):
         pytest.fail(f"driver {DRIVER} not built: run `make build`")
     cases = tmp_path_factory.mktemp("cases")
-    folder = dryconv.run_case(I=0.1, tau=TAUS, N=200, strain=0.6, checkpoint_strain=0.3,
-                              warmup_strain=0.3, energy_budget=True, cases_dir=cases,
-                              name="small")
+    folder = dryconv.run_case(
+        I=0.1,
+        tau=TAUS,
+        N=200,
+        strain=0.6,
+        checkpoint_strain=0.3,
+        warmup_strain=0.3,
+        energy_budget=True,
+        cases_dir=cases,
+        name="small",
+    )
     assert folder == str(cases / "small")
     return cases / "small"
 
 
 def tables_of(case_dir):
-    return sorted(p for p in glob.glob(os.path.join(case_dir, "*.dat")) +
-                  glob.glob(os.path.join(case_dir, "*.tsv"))
-                  if os.path.basename(p) not in NOT_FLAT)
+    return sorted(
+        p
+        for p in glob.glob(os.path.join(case_dir, "*.dat"))
+        + glob.glob(os.path.join(case_dir, "*.tsv"))
+        if os.path.basename(p) not in NOT_FLAT
+    )
 
 
 def test_every_table_loads_by_name_and_states_its_units(case):
     paths = tables_of(case)
     names = {os.path.basename(p) for p in paths}
-    assert {"timeseries.dat", "timeseries.prepare.dat", "fluxes.dat", "transients.dat",
-            "budget.dat", "energy_budget.1.dat", "energy_budget.2.dat", "fluxes.tsv",
-            "transients.tsv", "profile.tsv"} <= names, names
+    assert {
+        "timeseries.dat",
+        "timeseries.prepare.dat",
+        "fluxes.dat",
+        "transients.dat",
+        "budget.dat",
+        "energy_budget.1.dat",
+        "energy_budget.2.dat",
+        "fluxes.tsv",
+        "transients.tsv",
+        "profile.tsv",
+    } <= names, names
     for path in paths:
         table = np.genfromtxt(path, names=True)
         lines = open(path).read().splitlines()
@@ -63,7 +83,8 @@ def test_every_table_loads_by_name_and_states_its_units(case):
         assert sum(line.startswith("# " + header[0]) for line in lines) == 1, path
     # np.loadtxt reads the rows as they are, every '#' line skipped
     assert np.loadtxt(case / "fluxes.tsv").shape[1] == len(
-        open(case / "fluxes.tsv").readline()[2:].split("\t"))
+        open(case / "fluxes.tsv").readline()[2:].split("\t")
+    )
 
 
 def test_records_say_what_produced_them(case):
@@ -82,7 +103,8 @@ def test_records_say_what_produced_them(case):
     assert np.diff(snapshots) == pytest.approx(intervals["flux"], rel=1e-9)
     assert intervals["transient"] != pytest.approx(0.01, rel=0.05)
     assert intervals["flux"] / intervals["series"] == pytest.approx(
-        round(intervals["flux"] / intervals["series"]), rel=1e-9)
+        round(intervals["flux"] / intervals["series"]), rel=1e-9
+    )
 
 
 def example():
@@ -96,8 +118,14 @@ def test_the_documented_example_runs_as_written(case, tmp_path):
     assert len(code.strip().splitlines()) <= 5 and 'load_case("cases/<name>")' in code
     (tmp_path / "cases").mkdir()
     os.symlink(case, tmp_path / "cases" / "small")
-    proc = subprocess.run([PYTHON, "-c", code.replace("<name>", "small")], cwd=tmp_path,
-                          capture_output=True, text=True, env=project_env(), timeout=120)
+    proc = subprocess.run(
+        [PYTHON, "-c", code.replace("<name>", "small")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((case / "summary.json").read_text())
     assert proc.stdout.split()[0] == str(summary["mu"])
@@ -107,12 +135,18 @@ def test_the_documented_example_runs_as_written(case, tmp_path):
     assert loaded.units["q_conv_eq3_tau10000"].startswith("q_s")
     assert loaded.units["dy_vy_covariance"] == "d^2 / t_i"
     assert loaded.fluxes["strain"][0] == pytest.approx(
-        np.genfromtxt(case / "fluxes.dat", names=True)["strain"][0], rel=0, abs=0)
+        np.genfromtxt(case / "fluxes.dat", names=True)["strain"][0], rel=0, abs=0
+    )
 
 
 def test_importing_dryconv_imports_no_numpy():
-    proc = subprocess.run([PYTHON, "-c", "import sys, dryconv; print('numpy' in sys.modules)"],
-                          capture_output=True, text=True, env=project_env(), timeout=60)
+    proc = subprocess.run(
+        [PYTHON, "-c", "import sys, dryconv; print('numpy' in sys.modules)"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=60,
+    )
     assert proc.stdout.strip() == "False", proc.stderr
 
 
@@ -122,10 +156,11 @@ def test_dy_starts_with_heat_and_continues_across_parts(case):
     # the first row is one transient interval after heat started: dy^2 ~ (v_y t)^2, not the
     # warm-up's displacement (fix displacement/y defined in part 1 starts at 0)
     interval_time = params["intervals_strain"]["transient"] / params["shear_rate"]
-    assert rows["dy2_mean"][0] < 25 * (rows["std_vy"][0] * interval_time)**2
+    assert rows["dy2_mean"][0] < 25 * (rows["std_vy"][0] * interval_time) ** 2
     steps = rows["step"][0] - params["start_step"]
     assert steps * params["shear_rate"] * params["timestep"] == pytest.approx(
-        params["intervals_strain"]["transient"], rel=1e-9)
+        params["intervals_strain"]["transient"], rel=1e-9
+    )
     # across the restart between the two parts: no jump back to 0
     assert np.all(np.diff(rows["dy_variance"])[5:] > -0.2 * np.abs(rows["dy_variance"][5:-1]))
     assert rows["dy_variance"][-1] > 3 * rows["dy_variance"][len(rows) // 2 - 5]
@@ -134,8 +169,7 @@ def test_dy_starts_with_heat_and_continues_across_parts(case):
 def test_summary_keys_of_the_diffusion(case):
     summary = json.loads((case / "summary.json").read_text())
     d = summary["diffusion"]
-    for key in ("D_yy", "D_yy_err", "D_yy_slope", "D_yy_slope_err", "identity",
-                "identity_err"):
+    for key in ("D_yy", "D_yy_err", "D_yy_slope", "D_yy_slope_err", "identity", "identity_err"):
         assert math.isfinite(d[key]), key
     assert d["D_yy"] > 0 and d["identity_tau"] == max(TAUS)
     heat = summary["heat"][0]
@@ -145,11 +179,14 @@ def test_summary_keys_of_the_diffusion(case):
 def test_the_large_tau_identity_holds_on_a_short_case(tmp_path):
     """Eq. (3) at tau = 1e4 over (6 nu/pi) D_yy I, D_yy from the covariance estimator, on 300
     grains at I = 0.1 over 1 strain: within 1 % (the field barely conducts over the run)."""
-    folder = dryconv.run_case(I=0.1, tau=[1e4], N=300, strain=1, cases_dir=tmp_path,
-                              name="identity")
+    folder = dryconv.run_case(
+        I=0.1, tau=[1e4], N=300, strain=1, cases_dir=tmp_path, name="identity"
+    )
     d = json.loads(open(os.path.join(folder, "summary.json")).read())["diffusion"]
-    print(f"identity {d['identity']:.6f} +/- {d['identity_err']:.2e}; D_yy {d['D_yy']:.4f} "
-          f"+/- {d['D_yy_err']:.4f} (slope: {d['D_yy_slope']:.4f} +/- {d['D_yy_slope_err']:.4f})")
+    print(
+        f"identity {d['identity']:.6f} +/- {d['identity_err']:.2e}; D_yy {d['D_yy']:.4f} "
+        f"+/- {d['D_yy_err']:.4f} (slope: {d['D_yy_slope']:.4f} +/- {d['D_yy_slope_err']:.4f})"
+    )
     assert d["identity"] == pytest.approx(1.0, abs=0.01)
     # the slope estimator measures the same diffusivity, within its (larger) error
     assert abs(d["D_yy_slope"] - d["D_yy"]) < 3 * math.hypot(d["D_yy_slope_err"], d["D_yy_err"])
@@ -157,6 +194,7 @@ def test_the_large_tau_identity_holds_on_a_short_case(tmp_path):
 
 def test_tables_of_older_cases_are_read_by_position(tmp_path):
     from dryconv.read import tables
+
     row = " ".join(str(float(k)) for k in range(len(tables.LEGACY_SERIES)))
     (tmp_path / "old.dat").write_text("# Fix print output for fix series\n" + row + "\n")
     assert tables.read_timeseries(tmp_path / "old.dat")["mu"][0] == 6.0

@@ -9,7 +9,7 @@ from helpers import ROOT
 
 # Low to high: a module imports from its own layer or below, never above.
 LAYERS = ["core", "inputs", "run", "read", "summary", "figures", "case", "studies", "cli"]
-MAX_LINES = 450   # "about 400": a file that needs a table of contents is two
+MAX_LINES = 450  # "about 400": a file that needs a table of contents is two
 PACKAGE = os.path.join(ROOT, "dryconv")
 
 
@@ -23,8 +23,7 @@ def python_files(*tops):
 def layer_of(module):
     """dryconv.X.y -> the layer of X; dryconv.cli, dryconv.__main__ -> the top."""
     parts = module.split(".")
-    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else \
-        LAYERS.index("cli")
+    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else LAYERS.index("cli")
 
 
 def imports_of(path):
@@ -38,10 +37,12 @@ def imports_of(path):
 
 
 def test_no_sys_path_edits_anywhere():
-    found = [f"{os.path.relpath(p, ROOT)}:{n}" for p in python_files("dryconv", "tests", "cases",
-                                                                    "postprocess", "tools")
-             for n, line in enumerate(open(p), 1) if "sys.path" in line
-             and not line.lstrip().startswith("#") and p != __file__]
+    found = [
+        f"{os.path.relpath(p, ROOT)}:{n}"
+        for p in python_files("dryconv", "tests", "cases", "postprocess", "tools")
+        for n, line in enumerate(open(p), 1)
+        if "sys.path" in line and not line.lstrip().startswith("#") and p != __file__
+    ]
     assert not found, found
 
 
@@ -61,8 +62,11 @@ def test_layers_only_look_down():
 
 
 def test_every_module_fits_one_job():
-    long = {os.path.relpath(p, ROOT): n for p in python_files("dryconv", "tests")
-            if (n := sum(1 for _ in open(p))) > MAX_LINES}
+    long = {
+        os.path.relpath(p, ROOT): n
+        for p in python_files("dryconv", "tests")
+        if (n := sum(1 for _ in open(p))) > MAX_LINES
+    }
     assert not long, long
 
 
@@ -71,13 +75,30 @@ def test_help_works_without_numpy(tmp_path):
     env = dict(os.environ, PYTHONPATH=ROOT, PYTHONNOUSERSITE="1")
     bare = subprocess.run(["python3", "-c", "import numpy"], capture_output=True, env=env)
     interpreter = "python3" if bare.returncode != 0 else "/usr/bin/python3"
-    for command in (["--help"], ["case", "--help"], ["campaign", "--help"], ["bench", "--help"],
-                    ["soak", "--help"], ["version"]):
-        proc = subprocess.run([interpreter, "-m", "dryconv", *command], capture_output=True,
-                              text=True, env=env, cwd=tmp_path, timeout=60)
+    for command in (
+        ["--help"],
+        ["case", "--help"],
+        ["campaign", "--help"],
+        ["bench", "--help"],
+        ["soak", "--help"],
+        ["version"],
+    ):
+        proc = subprocess.run(
+            [interpreter, "-m", "dryconv", *command],
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=tmp_path,
+            timeout=60,
+        )
         assert proc.returncode == 0, (command, proc.stderr)
-    case_help = subprocess.run([interpreter, "-m", "dryconv", "case", "--help"],
-                               capture_output=True, text=True, env=env, timeout=60).stdout
+    case_help = subprocess.run(
+        [interpreter, "-m", "dryconv", "case", "--help"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    ).stdout
     assert "(default: 1e-3)" in case_help and "--heat-method" in case_help
 
 
@@ -85,10 +106,21 @@ def test_unknown_arguments_are_refused_by_every_command(tmp_path):
     """A tool that does not know an argument says so and does nothing (bench used to start its
     18-minute run on --help or anything else)."""
     env = dict(os.environ, PYTHONPATH=ROOT)
-    for command in (["bench", "--no-such"], ["case", "--I=0.1", "--no-such"],
-                    ["campaign", "list", "--no-such"], ["soak", "--no-such"],
-                    ["figures", "--no-such"], ["no-such-command"]):
-        proc = subprocess.run(["/usr/bin/python3", "-m", "dryconv", *command], capture_output=True,
-                              text=True, env=env, cwd=tmp_path, timeout=60)
+    for command in (
+        ["bench", "--no-such"],
+        ["case", "--I=0.1", "--no-such"],
+        ["campaign", "list", "--no-such"],
+        ["soak", "--no-such"],
+        ["figures", "--no-such"],
+        ["no-such-command"],
+    ):
+        proc = subprocess.run(
+            ["/usr/bin/python3", "-m", "dryconv", *command],
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=tmp_path,
+            timeout=60,
+        )
         assert proc.returncode == 2, (command, proc.stdout, proc.stderr)
         assert os.listdir(tmp_path) == []

@@ -37,16 +37,19 @@ def test_mean_cube_diameter_of_the_uniform_distribution():
     assert P.mean_cube_diameter(0.2) == pytest.approx(total, rel=1e-9)
 
 
-@pytest.mark.parametrize("kwargs, word", [
-    (dict(inertial_number=0.0), "I must be"),
-    (dict(inertial_number=-1e-2), "I must be"),
-    (dict(inertial_number=1e-2, kappa=0.5), "KAPPA"),
-    (dict(inertial_number=1e-2, kappa=0.0), "KAPPA"),
-    (dict(inertial_number=1e-2, grains=50), "N must be"),
-    (dict(inertial_number=1e-2, strain=0.0), "STRAIN"),
-    (dict(inertial_number=float("nan")), "finite number"),
-    (dict(inertial_number=1e-2, tau=[-1.0]), "tau must be > 0"),
-])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        (dict(inertial_number=0.0), "I must be"),
+        (dict(inertial_number=-1e-2), "I must be"),
+        (dict(inertial_number=1e-2, kappa=0.5), "KAPPA"),
+        (dict(inertial_number=1e-2, kappa=0.0), "KAPPA"),
+        (dict(inertial_number=1e-2, grains=50), "N must be"),
+        (dict(inertial_number=1e-2, strain=0.0), "STRAIN"),
+        (dict(inertial_number=float("nan")), "finite number"),
+        (dict(inertial_number=1e-2, tau=[-1.0]), "tau must be > 0"),
+    ],
+)
 def test_out_of_range_parameters_are_refused_with_their_name(kwargs, word):
     with pytest.raises(P.ParameterError, match=word):
         P.CaseParameters(**kwargs)

@@ -23,8 +23,16 @@ from dryconv.read.tables import read_timeseries
 
 TAUS = [1.0, 10.0, 100.0]
 # 2 parts of 0.5 strain, a dump every 0.3: the ends of the parts are off the dump interval
-CASE = ["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100", "--torques=none",
-        "--checkpoint-strain=0.5", "--vtk-strain=0.3", "--warmup-strain=0.3"]
+CASE = [
+    "--I=0.1",
+    "--N=200",
+    "--strain=1",
+    "--tau=1 10 100",
+    "--torques=none",
+    "--checkpoint-strain=0.5",
+    "--vtk-strain=0.3",
+    "--warmup-strain=0.3",
+]
 KINDS = ("grains", "contacts", "cell")
 
 
@@ -33,8 +41,13 @@ def case(tmp_path_factory):
     if not os.access(DRIVER, os.X_OK):
         pytest.fail(f"driver {DRIVER} not built: run `make build`")
     cases = tmp_path_factory.mktemp("paraview")
-    proc = subprocess.run([*CASE_COMMAND, *CASE, "--cases-dir", str(cases), "--name", "pv"],
-                          capture_output=True, text=True, env=project_env(), timeout=600)
+    proc = subprocess.run(
+        [*CASE_COMMAND, *CASE, "--cases-dir", str(cases), "--name", "pv"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     folder = cases / "pv"
     assert paraview_export.export(str(folder)) == str(folder / "paraview")
@@ -55,9 +68,11 @@ def part_ends(folder):
 def test_the_series_files_give_the_strain_of_every_dump_as_time(case):
     steps = dump_steps(str(case))
     ends = part_ends(case)
-    assert len(ends) == 2 and set(ends) <= set(steps)           # the end of each part is dumped
-    assert any(end % int(re.search(r"vtk_every equal (\d+)", (case / "in.part1").read_text())
-                         .group(1)) for end in ends)            # not just by the interval
+    assert len(ends) == 2 and set(ends) <= set(steps)  # the end of each part is dumped
+    assert any(
+        end % int(re.search(r"vtk_every equal (\d+)", (case / "in.part1").read_text()).group(1))
+        for end in ends
+    )  # not just by the interval
     series = read_timeseries(case / "timeseries.dat")
     strain = dict(zip(series["step"].astype(int), series["strain"]))
     for kind in KINDS:
@@ -77,7 +92,7 @@ def test_one_named_scalar_per_tau_and_the_velocity_fluctuation_as_one_vector(cas
     raw = vtk_legacy.read(case / "post" / f"grains_{step}.vtk")
     raw_cols = vtk_legacy.columns(raw.point_data)
     text = (case / "paraview" / f"grains_{step}.vtk").read_text()
-    assert "[" not in "".join(ours.point_data)                 # nothing packed
+    assert "[" not in "".join(ours.point_data)  # nothing packed
     for k, tag in enumerate(["1", "10", "100"], start=1):
         assert f"SCALARS theta_tau{tag} double 1" in text
         theta = ours.point_data[f"theta_tau{tag}"]
@@ -91,8 +106,13 @@ def test_one_named_scalar_per_tau_and_the_velocity_fluctuation_as_one_vector(cas
     assert np.allclose(ours.point_data["velocity"][:, 0], raw_cols["vx"])
     assert sorted(ours.point_data["id"]) == list(range(1, 201))
     assert ours.field_data["step"][0] == step
-    assert [paraview_export.tau_tag(t) for t in (0.01, 0.3, 100, 1e5, 1e6)] == \
-        ["0p01", "0p3", "100", "100000", "1e06"]
+    assert [paraview_export.tau_tag(t) for t in (0.01, 0.3, 100, 1e5, 1e6)] == [
+        "0p01",
+        "0p3",
+        "100",
+        "100000",
+        "1e06",
+    ]
 
 
 def test_no_contact_line_is_longer_than_its_contact(case):
@@ -105,42 +125,61 @@ def test_no_contact_line_is_longer_than_its_contact(case):
         radius = dict(zip(grains.point_data["id"], grains.point_data["radius"]))
         ends = np.array(contacts.cells["LINES"])
         length = np.linalg.norm(contacts.points[ends[:, 1]] - contacts.points[ends[:, 0]], axis=1)
-        reach = np.array([radius[i] + radius[j] for i, j in
-                          zip(contacts.cell_data["id1"], contacts.cell_data["id2"])])
-        assert np.all(length <= reach + 1e-4)                  # printed positions: 6 digits
+        reach = np.array(
+            [
+                radius[i] + radius[j]
+                for i, j in zip(contacts.cell_data["id1"], contacts.cell_data["id2"])
+            ]
+        )
+        assert np.all(length <= reach + 1e-4)  # printed positions: 6 digits
         # each line starts at the centre of its grain id1
         centre = dict(zip(grains.point_data["id"], grains.points))
-        assert np.allclose(contacts.points[ends[:, 0]],
-                           [centre[i] for i in contacts.cell_data["id1"]])
+        assert np.allclose(
+            contacts.points[ends[:, 0]], [centre[i] for i in contacts.cell_data["id1"]]
+        )
         fn = contacts.cell_data["normal_force"]
         assert np.all(fn > 0) and np.isclose(contacts.cell_data["normal_force_rel"].mean(), 1)
         crossing += contacts.cell_data["crosses_boundary"].sum()
-    assert crossing > 0                                         # some did cross the boundary
+    assert crossing > 0  # some did cross the boundary
 
 
 def digests(folder):
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.iterdir()) if p.is_file()}
+    return {
+        p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.iterdir())
+        if p.is_file()
+    }
 
 
 def test_the_export_is_idempotent_and_drops_steps_no_longer_dumped(case):
     out = case / "paraview"
     before = digests(out)
     (out / "grains_1.vtk").write_text("stale")
-    proc = subprocess.run([PYTHON, "-m", "dryconv", "paraview-export", str(case)],
-                          capture_output=True, text=True, env=project_env(), timeout=300)
+    proc = subprocess.run(
+        [PYTHON, "-m", "dryconv", "paraview-export", str(case)],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert digests(out) == before
 
 
-@pytest.mark.skipif(shutil.which("pvbatch") is None or shutil.which("xvfb-run") is None,
-                    reason="Debian's pvbatch and xvfb-run are not installed "
-                           "(bash tools/install_deps.sh paraview, as root, installs them)")
+@pytest.mark.skipif(
+    shutil.which("pvbatch") is None or shutil.which("xvfb-run") is None,
+    reason="Debian's pvbatch and xvfb-run are not installed "
+    "(bash tools/install_deps.sh paraview, as root, installs them)",
+)
 def test_pvbatch_renders_the_three_pictures_and_a_state_file(case, tmp_path):
     out = tmp_path / "figures"
-    proc = subprocess.run([PYTHON, "-m", "dryconv", "paraview", str(case), "--out", str(out),
-                           "--prefix", "pv"], capture_output=True, text=True,
-                          env=project_env(), timeout=600)
+    proc = subprocess.run(
+        [PYTHON, "-m", "dryconv", "paraview", str(case), "--out", str(out), "--prefix", "pv"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     for name in ("fig1b_contacts", "fig1c_velocity", "fig4a_cooler"):
         png = out / f"pv_{name}.png"

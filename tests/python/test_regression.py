@@ -14,10 +14,33 @@ import subprocess
 from helpers import CASE_COMMAND, ROOT, project_env
 
 REFERENCE = os.path.join(ROOT, "tests", "data", "reference_case.json")
-CASE = ["--I", "0.1", "--N", "300", "--strain", "0.6", "--tau", "0.01 1 100", "--seed", "4",
-        "--checkpoint-strain", "0.3", "--warmup-strain", "0.3", "--energy-budget"]
-TABLES = ("timeseries.dat", "profile.dat", "fluxes.dat", "transients.dat", "budget.dat",
-          "energy_budget.1.dat", "energy_budget.2.dat", "timeseries.prepare.dat")
+CASE = [
+    "--I",
+    "0.1",
+    "--N",
+    "300",
+    "--strain",
+    "0.6",
+    "--tau",
+    "0.01 1 100",
+    "--seed",
+    "4",
+    "--checkpoint-strain",
+    "0.3",
+    "--warmup-strain",
+    "0.3",
+    "--energy-budget",
+]
+TABLES = (
+    "timeseries.dat",
+    "profile.dat",
+    "fluxes.dat",
+    "transients.dat",
+    "budget.dat",
+    "energy_budget.1.dat",
+    "energy_budget.2.dat",
+    "timeseries.prepare.dat",
+)
 
 
 def data_rows_digest(path):
@@ -31,8 +54,13 @@ def data_rows_digest(path):
 
 
 def test_a_short_case_gives_the_reference_bits(tmp_path):
-    proc = subprocess.run([*CASE_COMMAND, *CASE, "--cases-dir", str(tmp_path), "--name", "ref"],
-                          capture_output=True, text=True, env=project_env(), timeout=600)
+    proc = subprocess.run(
+        [*CASE_COMMAND, *CASE, "--cases-dir", str(tmp_path), "--name", "ref"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     digests = {name: data_rows_digest(tmp_path / "ref" / name) for name in TABLES}
     if os.environ.get("DRYCONV_REGENERATE") == "1":

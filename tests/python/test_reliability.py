@@ -34,9 +34,12 @@ def test_1_a_second_writer_on_a_case_is_refused_at_once(tmp_path):
     assert work.exists()
     out, _ = first.communicate(timeout=300)
     assert first.returncode == 0, out
-    rows = [l for l in (tmp_path / "c" / "timeseries.dat").read_text().splitlines()
-            if not l.startswith("#")]
-    assert len(rows) == 30   # 3 profile windows of 10 rows
+    rows = [
+        ln
+        for ln in (tmp_path / "c" / "timeseries.dat").read_text().splitlines()
+        if not ln.startswith("#")
+    ]
+    assert len(rows) == 30  # 3 profile windows of 10 rows
     assert not list((tmp_path / "c").glob("part*"))
 
 
@@ -61,7 +64,7 @@ def test_2_a_damaged_restart_is_detected_in_one_line_never_a_hang(tmp_path, dama
 
 def test_2_a_flipped_byte_in_a_shared_warm_up_is_detected(tmp_path):
     assert small_case(tmp_path).returncode == 0
-    restart, = (tmp_path / "prepared").glob("*/prepared.restart")
+    (restart,) = (tmp_path / "prepared").glob("*/prepared.restart")
     data = bytearray(restart.read_bytes())
     data[len(data) // 2] ^= 0x01
     restart.write_bytes(bytes(data))
@@ -78,12 +81,16 @@ def tmpfs(tmp_path):
     def mount(kilobytes):
         path = tmp_path / f"disk{len(mounted)}"
         path.mkdir()
-        proc = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={kilobytes}k", "tmpfs",
-                               str(path)], capture_output=True, text=True)
+        proc = subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", f"size={kilobytes}k", "tmpfs", str(path)],
+            capture_output=True,
+            text=True,
+        )
         if proc.returncode != 0:
             pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.strip()}")
         mounted.append(path)
         return path
+
     yield mount
     for path in mounted:
         subprocess.run(["umount", "-l", str(path)], capture_output=True)
@@ -122,9 +129,21 @@ def test_3_a_full_disk_is_never_done_and_resumes_once_space_is_freed(tmp_path, t
 
 
 def test_4_a_run_shorter_than_one_flux_snapshot_is_refused_before_it_starts(tmp_path):
-    proc = subprocess.run([*CASE_COMMAND, "--I=0.1", "--tau=1", "--N=200", "--strain=0.05",
-                           "--cases-dir", str(tmp_path)], capture_output=True, text=True,
-                          env=project_env(), timeout=60)
+    proc = subprocess.run(
+        [
+            *CASE_COMMAND,
+            "--I=0.1",
+            "--tau=1",
+            "--N=200",
+            "--strain=0.05",
+            "--cases-dir",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=60,
+    )
     assert proc.returncode == 2, proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "STRAIN" in lines[0] and "at least" in lines[0], proc.stderr
@@ -139,21 +158,38 @@ def test_4_a_kill_inside_the_finish_leaves_a_case_the_same_command_finishes(tmp_
     assert again.returncode == 0, again.stdout + again.stderr
     solo = tmp_path / "solo"
     assert small_case(solo).returncode == 0
-    for name in ("timeseries.dat", "fluxes.dat", "transients.dat", "profile.dat",
-                 "sheared.restart"):
+    for name in (
+        "timeseries.dat",
+        "fluxes.dat",
+        "transients.dat",
+        "profile.dat",
+        "sheared.restart",
+    ):
         assert (tmp_path / "c" / name).read_bytes() == (solo / "c" / name).read_bytes(), name
     assert not list((tmp_path / "c").glob("part*"))
 
 
 def test_5_a_tau_beyond_the_stage_cap_is_refused_naming_the_smallest_that_runs(tmp_path):
     for method in ("euler", "chebyshev"):
-        proc = subprocess.run([*CASE_COMMAND, "--I=0.1", "--tau=1e-10", "--N=200",
-                               "--strain=0.5", f"--heat-method={method}",
-                               "--cases-dir", str(tmp_path)], capture_output=True, text=True,
-                              env=project_env(), timeout=60)
+        proc = subprocess.run(
+            [
+                *CASE_COMMAND,
+                "--I=0.1",
+                "--tau=1e-10",
+                "--N=200",
+                "--strain=0.5",
+                f"--heat-method={method}",
+                "--cases-dir",
+                str(tmp_path),
+            ],
+            capture_output=True,
+            text=True,
+            env=project_env(),
+            timeout=60,
+        )
         assert proc.returncode == 2, proc.stdout + proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and "tau=1e-10" in lines[0] and "smallest tau" in lines[0]
         assert os.listdir(tmp_path) == []
     record = json.loads(open(os.path.join(ROOT, "tests", "data", "reference_case.json")).read())
-    assert "0.01" in " ".join(record["case"])   # the reference's stiff tau still runs
+    assert "0.01" in " ".join(record["case"])  # the reference's stiff tau still runs

@@ -11,12 +11,17 @@ import time
 
 import pytest
 
-from helpers import (CASE_COMMAND, PYTHON, ROOT, project_env, small_case)
+from helpers import CASE_COMMAND, PYTHON, ROOT, project_env, small_case
 
 
 def case(tmp_path, *args, timeout=60):
-    return subprocess.run([*CASE_COMMAND, *args, "--cases-dir", str(tmp_path)],
-                          capture_output=True, text=True, env=project_env(), timeout=timeout)
+    return subprocess.run(
+        [*CASE_COMMAND, *args, "--cases-dir", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=timeout,
+    )
 
 
 def one_line(proc, *words):
@@ -82,9 +87,9 @@ def test_8_a_damaged_record_or_a_deleted_warm_up_is_one_line(tmp_path, damage):
         (work / "params.json").write_text(text[: len(text) // 2])
         one_line(small_case(tmp_path), "params.json")
     else:
-        restart, = (tmp_path / "prepared").glob("*/prepared.restart")
+        (restart,) = (tmp_path / "prepared").glob("*/prepared.restart")
         restart.unlink()
-        again = small_case(tmp_path)   # the partial case no longer needs its warm-up
+        again = small_case(tmp_path)  # the partial case no longer needs its warm-up
         assert again.returncode == 0, again.stdout + again.stderr
 
 
@@ -100,18 +105,28 @@ def test_8_an_unwritable_cases_folder_is_one_line(tmp_path):
 
 
 def test_9_the_estimate_is_printed_and_a_long_case_asks_for_force(tmp_path):
-    line = one_line(case(tmp_path, "--I=1e-5", "--N=5000", "--strain=10"), "core-hours",
-                    "FORCE=yes")
+    line = one_line(
+        case(tmp_path, "--I=1e-5", "--N=5000", "--strain=10"), "core-hours", "FORCE=yes"
+    )
     assert "steps" in line and os.listdir(tmp_path) == []
 
 
-@pytest.mark.parametrize("args, word", [
-    (["--I=1e-12"], "I"), (["--I=1e-300"], "I"), (["--kappa=1e-300"], "KAPPA"),
-    (["--I=1"], "I"), (["--kappa=0.09"], "KAPPA"), (["--servo-mass=1e-9"], "M"),
-])
+@pytest.mark.parametrize(
+    "args, word",
+    [
+        (["--I=1e-12"], "I"),
+        (["--I=1e-300"], "I"),
+        (["--kappa=1e-300"], "KAPPA"),
+        (["--I=1"], "I"),
+        (["--kappa=0.09"], "KAPPA"),
+        (["--servo-mass=1e-9"], "M"),
+    ],
+)
 def test_9_values_that_do_not_run_are_refused_naming_the_parameter(tmp_path, args, word):
-    line = one_line(case(tmp_path, "--N=200", *(["--I=0.1"] if "--I" not in args[0] else []),
-                         *args, "--force"), word)
+    line = one_line(
+        case(tmp_path, "--N=200", *(["--I=0.1"] if "--I" not in args[0] else []), *args, "--force"),
+        word,
+    )
     assert "must be" in line
 
 
@@ -124,14 +139,32 @@ def test_9_the_strain_that_runs_is_stated_and_recorded(tmp_path):
 
 
 def test_9_make_knows_name_and_force_and_keeps_a_cases_dir_with_a_space():
-    proc = subprocess.run(["make", "-n", "-s", "-C", ROOT, "case", "I=0.1", "NAME=x y",
-                           "FORCE=yes", "CASES_DIR=my runs"], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(
+        [
+            "make",
+            "-n",
+            "-s",
+            "-C",
+            ROOT,
+            "case",
+            "I=0.1",
+            "NAME=x y",
+            "FORCE=yes",
+            "CASES_DIR=my runs",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "--name='x y'" in proc.stdout and "--force='yes'" in proc.stdout
     assert "--cases-dir='my runs'" in proc.stdout
-    proc = subprocess.run(["make", "-n", "-s", "-C", ROOT, "campaign-runs", "CASES_DIR=my runs"],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        ["make", "-n", "-s", "-C", ROOT, "campaign-runs", "CASES_DIR=my runs"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "my runs" in proc.stdout and "--cases-dir='" in proc.stdout
     assert "/my' 'runs" not in proc.stdout and "my runs'" in proc.stdout
@@ -140,10 +173,21 @@ def test_9_make_knows_name_and_force_and_keeps_a_cases_dir_with_a_space():
 def test_10_a_tool_given_help_or_an_unknown_argument_runs_nothing(tmp_path):
     for args in (["--help"], ["--bogus"]):
         start = time.time()
-        proc = subprocess.run([PYTHON, "-m", "dryconv", "bench", *args], capture_output=True,
-                              text=True, env=project_env(), timeout=60, cwd=tmp_path)
+        proc = subprocess.run(
+            [PYTHON, "-m", "dryconv", "bench", *args],
+            capture_output=True,
+            text=True,
+            env=project_env(),
+            timeout=60,
+            cwd=tmp_path,
+        )
         assert time.time() - start < 20 and proc.returncode in (0, 2)
         assert not os.path.exists(os.path.join(ROOT, "bench", "work", "in.stock"))
-    proc = subprocess.run([PYTHON, "-m", "dryconv", "faults", "--bogus"], capture_output=True,
-                          text=True, env=project_env(), timeout=60)
+    proc = subprocess.run(
+        [PYTHON, "-m", "dryconv", "faults", "--bogus"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=60,
+    )
     assert proc.returncode == 2 and "unrecognized arguments" in proc.stderr

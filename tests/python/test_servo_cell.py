@@ -12,15 +12,31 @@ from dryconv.read.stats import block_standard_error
 
 # The cell's own mechanics, without contact torques (tested in test_contact_torques.py).
 # A short warm-up: the 1 vs 2 rank comparison needs the early, round-off-close trajectory.
-CASE = ["--I", "0.1", "--N", "300", "--strain", "10", "--seed", "3", "--torques", "none",
-        "--warmup-strain", "0"]
+CASE = [
+    "--I",
+    "0.1",
+    "--N",
+    "300",
+    "--strain",
+    "10",
+    "--seed",
+    "3",
+    "--torques",
+    "none",
+    "--warmup-strain",
+    "0",
+]
 
 
 def run_case(tmp_path, ranks, case=CASE):
     out_dir = tmp_path / f"np{ranks}"
-    proc = subprocess.run([*CASE_COMMAND, *case,
-                           "--np", str(ranks), "--cases-dir", str(out_dir), "--name", "small"],
-                          capture_output=True, text=True, env=project_env(), timeout=600)
+    proc = subprocess.run(
+        [*CASE_COMMAND, *case, "--np", str(ranks), "--cases-dir", str(out_dir), "--name", "small"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return out_dir / "small"
 
@@ -34,8 +50,8 @@ def test_compression_settles_on_the_target_stress(one_rank):
     rows = thermo_rows((one_rank / "stdout.prepare.txt").read_text())
     compression = [r for r in rows if "servo[3]" in r]
     last = compression[-1]
-    assert last["servo[3]"] == pytest.approx(1.0, abs=5e-3)   # sigma_yy / sigma_target
-    assert last["servo[6]"] < 1e-3 * 300                      # grains nearly at rest
+    assert last["servo[3]"] == pytest.approx(1.0, abs=5e-3)  # sigma_yy / sigma_target
+    assert last["servo[6]"] < 1e-3 * 300  # grains nearly at rest
 
 
 def test_servo_holds_the_normal_stress_while_shearing(one_rank):

@@ -21,8 +21,14 @@ import pytest
 
 from helpers import ROOT, project_env
 
-GRID = ["CAMPAIGN_I=0.1 0.05", "CAMPAIGN_TAU=1 100", "N=200", "STRAIN=0.5",
-        "CAMPAIGN_PRESET=quick", "HEAT_METHOD=euler"]
+GRID = [
+    "CAMPAIGN_I=0.1 0.05",
+    "CAMPAIGN_TAU=1 100",
+    "N=200",
+    "STRAIN=0.5",
+    "CAMPAIGN_PRESET=quick",
+    "HEAT_METHOD=euler",
+]
 DAEMONS = ("/usr/sbin/munged", "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/bin/sbatch")
 # What differs between two runs of the same case: wall times and the outputs that print them.
 TIMED = re.compile(r"^(stdout.*\.txt|log\..*|case\.png|summary\.json)$")
@@ -89,37 +95,58 @@ class Cluster:
         for sub in ("munge", "state", "spool", "log"):
             os.makedirs(os.path.join(self.dir, sub))
         shutil.chown(munge, "munge", "munge")
-        key = os.path.join(munge, "munge.key")   # a key of this cluster's own
+        key = os.path.join(munge, "munge.key")  # a key of this cluster's own
         with open(key, "wb") as f:
             f.write(os.urandom(1024))
         shutil.chown(key, "munge", "munge")
         os.chmod(key, 0o600)
-        self.spawn(["/usr/sbin/munged", "-F", f"--key-file={key}",
-                    f"--socket={munge}/munge.socket", f"--pid-file={munge}/munged.pid",
-                    f"--log-file={munge}/munged.log", f"--seed-file={munge}/munged.seed"],
-                   "munged", user="munge", group="munge", extra_groups=[])
+        self.spawn(
+            [
+                "/usr/sbin/munged",
+                "-F",
+                f"--key-file={key}",
+                f"--socket={munge}/munge.socket",
+                f"--pid-file={munge}/munged.pid",
+                f"--log-file={munge}/munged.log",
+                f"--seed-file={munge}/munged.seed",
+            ],
+            "munged",
+            user="munge",
+            group="munge",
+            extra_groups=[],
+        )
         wait_for("no munge socket", lambda: os.path.exists(f"{munge}/munge.socket"), 10)
         host = socket.gethostname().split(".")[0]
-        node = subprocess.run(["/usr/sbin/slurmd", "-C"], capture_output=True, text=True,
-                              timeout=30).stdout.splitlines()[0]
+        node = subprocess.run(
+            ["/usr/sbin/slurmd", "-C"], capture_output=True, text=True, timeout=30
+        ).stdout.splitlines()[0]
         ctld_port, d_port = free_ports(2)
         with open(self.env["SLURM_CONF"], "w") as f:
-            f.write(SLURM_CONF.format(host=host, ctld_port=ctld_port, d_port=d_port,
-                                      dir=self.dir, node=node))
+            f.write(
+                SLURM_CONF.format(
+                    host=host, ctld_port=ctld_port, d_port=d_port, dir=self.dir, node=node
+                )
+            )
         self.spawn(["/usr/sbin/slurmctld", "-D"], "slurmctld")
         self.spawn(["/usr/sbin/slurmd", "-D"], "slurmd")
-        wait_for("the node is not idle", lambda: self.run(
-            "sinfo", "-h", "-o", "%T").stdout.strip() == "idle", 30)
+        wait_for(
+            "the node is not idle",
+            lambda: self.run("sinfo", "-h", "-o", "%T").stdout.strip() == "idle",
+            30,
+        )
 
     def spawn(self, cmd, name, **user):
         log = open(os.path.join(self.dir, "log", f"{name}.out"), "w")
-        self.daemons.append((name, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                                    env=self.env, **user)))
+        self.daemons.append(
+            (
+                name,
+                subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env, **user),
+            )
+        )
         log.close()
 
     def run(self, *cmd, **kw):
-        return subprocess.run(cmd, capture_output=True, text=True, env=self.env, timeout=60,
-                              **kw)
+        return subprocess.run(cmd, capture_output=True, text=True, env=self.env, timeout=60, **kw)
 
     def logs(self):
         text = []
@@ -156,17 +183,23 @@ class Cluster:
 @pytest.fixture(scope="module")
 def slurm():
     if os.geteuid() != 0:
-        pytest.skip("a real Slurm needs root here (munged as the munge user, slurmctld and "
-                    "slurmd as root, SlurmUser=root); run the suite as root, as in CI")
+        pytest.skip(
+            "a real Slurm needs root here (munged as the munge user, slurmctld and "
+            "slurmd as root, SlurmUser=root); run the suite as root, as in CI"
+        )
     if not all(os.path.exists(p) for p in DAEMONS):
-        subprocess.run(["bash", os.path.join(ROOT, "tools", "install_deps.sh"), "slurm-wlm",
-                        "munge"], timeout=900)
+        subprocess.run(
+            ["bash", os.path.join(ROOT, "tools", "install_deps.sh"), "slurm-wlm", "munge"],
+            timeout=900,
+        )
     missing = [p for p in DAEMONS if not os.path.exists(p)]
     if missing:
-        pytest.skip(f"{', '.join(missing)} missing and not installed (Debian's slurm-wlm and "
-                    "munge; DEPS=no, or not Debian)")
+        pytest.skip(
+            f"{', '.join(missing)} missing and not installed (Debian's slurm-wlm and "
+            "munge; DEPS=no, or not Debian)"
+        )
     folder = tempfile.mkdtemp(prefix="dryconv-slurm-")
-    os.chmod(folder, 0o755)   # the munge user reaches its socket folder through it
+    os.chmod(folder, 0o755)  # the munge user reaches its socket folder through it
     cluster = Cluster(folder)
     try:
         cluster.start()
@@ -177,8 +210,14 @@ def slurm():
 
 
 def make(*args, cwd=ROOT):
-    return subprocess.run(["make", "-s", "-C", ROOT, *args], capture_output=True, text=True,
-                          env=project_env(), cwd=cwd, timeout=600)
+    return subprocess.run(
+        ["make", "-s", "-C", ROOT, *args],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        cwd=cwd,
+        timeout=600,
+    )
 
 
 def case_files(case_dir):
@@ -207,8 +246,9 @@ def reference(slurm, tmp_path_factory):
     return cases, names
 
 
-def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm, reference,
-                                                                          tmp_path):
+def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(
+    slurm, reference, tmp_path
+):
     started = time.time()
     reference, names = reference
 
@@ -217,8 +257,14 @@ def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm
     cases, script, elsewhere = tmp_path / "slurm" / "cases", tmp_path / "a.sbatch", tmp_path
     written = make("campaign-slurm", *GRID, f"CASES_DIR={cases}", f"SLURM_SCRIPT={script}")
     assert written.returncode == 0, written.stderr
-    sbatch = subprocess.Popen(["sbatch", "-W", str(script)], stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True, env=slurm.env, cwd=elsewhere)
+    sbatch = subprocess.Popen(
+        ["sbatch", "-W", str(script)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=slurm.env,
+        cwd=elsewhere,
+    )
     try:
         job = re.match(r"Submitted batch job (\d+)", sbatch.stdout.readline()).group(1)
         # task 1 (I = 0.1) is requeued once its case is under way: warmed up, part 1 running
@@ -228,8 +274,12 @@ def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm
         warmed = prepared.stat().st_mtime_ns
         assert slurm.run("scontrol", "requeue", f"{job}_1").returncode == 0
         # a requeued job waits ~120 s (BeginTime) before it may run again: release it now
-        wait_for("the requeued task could not be released", lambda: slurm.run(
-            "scontrol", "update", f"jobid={job}_1", "starttime=now").returncode == 0, 60)
+        wait_for(
+            "the requeued task could not be released",
+            lambda: slurm.run("scontrol", "update", f"jobid={job}_1", "starttime=now").returncode
+            == 0,
+            60,
+        )
         out, err = sbatch.communicate(timeout=240)
     finally:
         if sbatch.poll() is None:
@@ -256,19 +306,22 @@ def test_the_array_on_a_real_slurm_equals_make_and_resumes_a_requeued_task(slurm
     print(f"the array with its requeue: {time.time() - started:.0f} s")
 
 
-def test_srun_with_pmix_starts_one_run_of_two_ranks_with_the_bits_of_mpirun(slurm, reference,
-                                                                             tmp_path):
+def test_srun_with_pmix_starts_one_run_of_two_ranks_with_the_bits_of_mpirun(
+    slurm, reference, tmp_path
+):
     """A measured part of the I = 0.1 case on 2 ranks, started by command() under mpirun here
     and under LAUNCHER="srun --mpi=pmix" in a job: one 2-rank run each, the same outputs."""
     started = time.time()
     cases, names = reference
     case = cases / names[1]
     prepared = next((cases / "prepared").glob("I0.1_*"))
-    run = ("import subprocess, sys\n"
-           "from dryconv.run.liggghts import command, mpi_environment\n"
-           "with open('stdout.txt', 'w') as out:\n"
-           "    sys.exit(subprocess.call(command(2, 'in.part1', 'log.part1'), stdout=out,\n"
-           "                             stderr=subprocess.STDOUT, env=mpi_environment()))\n")
+    run = (
+        "import subprocess, sys\n"
+        "from dryconv.run.liggghts import command, mpi_environment\n"
+        "with open('stdout.txt', 'w') as out:\n"
+        "    sys.exit(subprocess.call(command(2, 'in.part1', 'log.part1'), stdout=out,\n"
+        "                             stderr=subprocess.STDOUT, env=mpi_environment()))\n"
+    )
     outputs = {}
     for how in ("mpirun", "srun --mpi=pmix"):
         work = tmp_path / how.split()[0]
@@ -279,18 +332,35 @@ def test_srun_with_pmix_starts_one_run_of_two_ranks_with_the_bits_of_mpirun(slur
         env = dict(slurm.env, DRYCONV_LAUNCHER=how, PYTHONPATH=ROOT)
         python = ["/usr/bin/python3", str(work / "run.py")]
         if how == "mpirun":
-            done = subprocess.run(python, cwd=work, env=env, capture_output=True, text=True,
-                                  timeout=300)
+            done = subprocess.run(
+                python, cwd=work, env=env, capture_output=True, text=True, timeout=300
+            )
         else:
-            done = subprocess.run(["sbatch", "-W", "--nodes=1", "--ntasks=2",
-                                   f"--output={work}/job.out", f"--chdir={work}",
-                                   "--wrap", " ".join(python)], cwd=work, env=env,
-                                  capture_output=True, text=True, timeout=300)
+            done = subprocess.run(
+                [
+                    "sbatch",
+                    "-W",
+                    "--nodes=1",
+                    "--ntasks=2",
+                    f"--output={work}/job.out",
+                    f"--chdir={work}",
+                    "--wrap",
+                    " ".join(python),
+                ],
+                cwd=work,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=300,
+            )
         stdout = (work / "stdout.txt").read_text() if (work / "stdout.txt").exists() else ""
         assert done.returncode == 0, f"{how}: {done.stdout}{done.stderr}{stdout[-2000:]}"
         assert "on 2 procs" in stdout and "on 1 procs" not in stdout, (how, stdout[-2000:])
-        outputs[how] = {rel: data for rel, data in case_files(work).items()
-                        if rel.endswith((".dat", ".data", ".vtk"))}
+        outputs[how] = {
+            rel: data
+            for rel, data in case_files(work).items()
+            if rel.endswith((".dat", ".data", ".vtk"))
+        }
     assert len(outputs["mpirun"]) >= 5
     assert outputs["mpirun"] == outputs["srun --mpi=pmix"]
     print(f"mpirun and srun, 2 ranks: {time.time() - started:.0f} s")

@@ -64,7 +64,7 @@ def test_replica_error_takes_the_scatter_when_block_errors_are_too_small():
 
 def test_replica_error_keeps_the_block_errors_when_replicas_agree_by_chance():
     mean, err, _ = replica_mean([2.0, 2.0], [0.3, 0.4])
-    assert mean == 2.0 and err == pytest.approx(0.25)   # sqrt(0.09 + 0.16) / 2
+    assert mean == 2.0 and err == pytest.approx(0.25)  # sqrt(0.09 + 0.16) / 2
 
 
 def test_replica_error_covers_the_truth_although_each_block_error_is_2_6_times_too_small():

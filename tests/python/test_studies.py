@@ -31,17 +31,36 @@ def test_the_study_knobs_reach_the_cases(tmp_path):
     assert max(s["N"] for s in grids.study("sizes", with_largest=True)) == 80000
     kappas = {parse(grids.arguments(s, str(tmp_path)))[0].kappa for s in grids.study("stiffness")}
     assert kappas == {1e-6, 1e-5, 1e-4, 1e-3, 1e-2}
-    models = {(c.torques, c.rolling_friction, c.restitution) for c in
-              (parse(grids.arguments(s, str(tmp_path)))[0] for s in grids.study("sensitivity"))}
-    assert models == {("none", 0.4, 0.8), ("rolling", 0.4, 0.8), ("rolling_twisting", 0.4, 0.8),
-                      ("rolling_twisting", 0.1, 0.8), ("rolling_twisting", 0.4, 0.5)}
+    models = {
+        (c.torques, c.rolling_friction, c.restitution)
+        for c in (parse(grids.arguments(s, str(tmp_path)))[0] for s in grids.study("sensitivity"))
+    }
+    assert models == {
+        ("none", 0.4, 0.8),
+        ("rolling", 0.4, 0.8),
+        ("rolling_twisting", 0.4, 0.8),
+        ("rolling_twisting", 0.1, 0.8),
+        ("rolling_twisting", 0.4, 0.5),
+    }
 
 
 def test_a_study_as_a_slurm_array(tmp_path):
     script = tmp_path / "s.sbatch"
-    out = subprocess.run(["make", "-s", "-C", ROOT, "stiffness-slurm", f"CASES_DIR={tmp_path}",
-                          "SLURM_SETUP=module load openmpi"], capture_output=True, text=True,
-                         env=project_env(), timeout=60)
+    out = subprocess.run(
+        [
+            "make",
+            "-s",
+            "-C",
+            ROOT,
+            "stiffness-slurm",
+            f"CASES_DIR={tmp_path}",
+            "SLURM_SETUP=module load openmpi",
+        ],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=60,
+    )
     assert out.returncode == 0, out.stderr
     path = out.stdout.split("wrote ")[1].split(":")[0]
     text = open(path).read()
@@ -49,7 +68,7 @@ def test_a_study_as_a_slurm_array(tmp_path):
     script.write_text(text)
     assert "#SBATCH --array=0-9" in text and "module load openmpi" in text
     assert f"--output={tmp_path}/stiffness/study-stiffness-%A_%a.out" in text
-    assert "study stiffness run \"$SLURM_ARRAY_TASK_ID\"" in text
+    assert 'study stiffness run "$SLURM_ARRAY_TASK_ID"' in text
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
 
 
@@ -58,10 +77,23 @@ def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
     beyond their errors, and the figure."""
     from dryconv.case import command
     from dryconv.studies.grid_report import report
+
     for torques in ("none", "rolling_twisting"):
-        assert command.main(["--I=0.1", "--N=200", "--strain=0.6", "--tau=1 1e4",
-                             f"--torques={torques}", "--cases-dir", str(tmp_path / "cases"),
-                             "--vtk-strain=0.3"]) == 0
+        assert (
+            command.main(
+                [
+                    "--I=0.1",
+                    "--N=200",
+                    "--strain=0.6",
+                    "--tau=1 1e4",
+                    f"--torques={torques}",
+                    "--cases-dir",
+                    str(tmp_path / "cases"),
+                    "--vtk-strain=0.3",
+                ]
+            )
+            == 0
+        )
     md = report("sensitivity", str(tmp_path / "cases"), str(tmp_path / "out"))
     text = open(md).read()
     assert text.count("| 0.1 | 1 |") == 2 and "D_yy" in text

@@ -1,5 +1,5 @@
-"""The legacy-VTK reader and the snapshot pictures (postprocess/fig_vtk_views.py), first on small
-hand-written files of both layouts, then on the dumps of a real short case."""
+"""The legacy-VTK reader and the snapshot pictures (dryconv/figures/fig_vtk_views.py), first on
+small hand-written files of both layouts, then on the dumps of a real short case."""
 
 import os
 import re
@@ -76,11 +76,14 @@ def test_the_reader_reads_version_4_layout_scalars_and_vectors():
     assert data.point_data["radius"].tolist() == [0.5, 0.5, 0.4, 0.6]
 
 
-@pytest.mark.parametrize("broken, message", [
-    (V51.replace("0 2 0.5\n", "0 2\n"), "values expected"),       # a point short
-    (V51.replace("ASCII", "BINARY"), "only ASCII"),
-    (V51.replace("POINT_DATA 3", "POINT_DATUM 3"), "unexpected"),
-])
+@pytest.mark.parametrize(
+    "broken, message",
+    [
+        (V51.replace("0 2 0.5\n", "0 2\n"), "values expected"),  # a point short
+        (V51.replace("ASCII", "BINARY"), "only ASCII"),
+        (V51.replace("POINT_DATA 3", "POINT_DATUM 3"), "unexpected"),
+    ],
+)
 def test_the_reader_refuses_what_it_cannot_read(broken, message):
     with pytest.raises(ValueError, match=message):
         vtk_legacy.parse(broken)
@@ -96,9 +99,24 @@ def test_the_minimum_image_folds_contacts_across_the_tilted_cell():
 
 def test_views_of_a_real_short_case(tmp_path, driver):
     from dryconv.case import command as run_case
+
     taus = [1.0, 10.0, 100.0]
-    assert run_case.main(["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100",
-                          "--torques=none", "--cases-dir", str(tmp_path), "--name", "views"]) == 0
+    assert (
+        run_case.main(
+            [
+                "--I=0.1",
+                "--N=200",
+                "--strain=1",
+                "--tau=1 10 100",
+                "--torques=none",
+                "--cases-dir",
+                str(tmp_path),
+                "--name",
+                "views",
+            ]
+        )
+        == 0
+    )
     case = tmp_path / "views"
     step = dumps.dump_steps(case)[-1]
     data = fig_vtk_views.load(str(case))
@@ -109,24 +127,26 @@ def test_views_of_a_real_short_case(tmp_path, driver):
     contacts_text = (case / "post" / f"contacts_{step}.vtk").read_text()
     n_points = int(re.search(r"^POINTS (\d+)", grains_text, re.M).group(1))
     assert len(data["pos"]) == n_points == 200
-    assert sorted(vtk_legacy.read(case / "post" / f"grains_{step}.vtk").point_data["id"]) \
-        == list(range(1, 201))
+    assert sorted(vtk_legacy.read(case / "post" / f"grains_{step}.vtk").point_data["id"]) == list(
+        range(1, 201)
+    )
     n_pairs = int(re.search(r"^POINTS (\d+)", contacts_text, re.M).group(1)) // 2
     n_cells = int(re.search(r"^CELL_DATA (\d+)", contacts_text, re.M).group(1))
-    assert len(data["fn"]) == n_pairs == n_cells > 200        # coordination number > 2
+    assert len(data["fn"]) == n_pairs == n_cells > 200  # coordination number > 2
     assert np.all(data["fn"] > 0)
-    assert 0.4 <= data["radius"].min() and data["radius"].max() <= 0.6   # polydispersity 0.2
+    assert 0.4 <= data["radius"].min() and data["radius"].max() <= 0.6  # polydispersity 0.2
     # the dumped v_vfx is vx - gammadot (y - y_c), y_c the middle of the cell
     box = data["box"]
     y_c = box.lo[1] + 0.5 * box.ly
     shear = data["params"]["shear_rate"]
-    assert np.allclose(data["v"]["vfx"], data["v"]["vx"] - shear * (data["pos"][:, 1] - y_c),
-                       atol=1e-3 * shear)
+    assert np.allclose(
+        data["v"]["vfx"], data["v"]["vx"] - shear * (data["pos"][:, 1] - y_c), atol=1e-3 * shear
+    )
     # folded across the periodic, tilted cell every contact is no longer than r_i + r_j
     c = data["contacts"]
     length = np.linalg.norm(c["sep"], axis=1)
     assert not c["long"].any() and length.max() <= 2 * 0.6 + 1e-3
-    assert c["folded"].any()                                  # some did cross the boundary
+    assert c["folded"].any()  # some did cross the boundary
     # T < <T> picks about half the grains, for every field
     for tau in taus:
         assert 0.35 < fig_vtk_views.cooler(data, tau).mean() < 0.65

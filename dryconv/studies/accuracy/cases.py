@@ -30,13 +30,17 @@ class Case:
         names, data = read_fluxes(self.dir, TAUS)
         self.fluxes = {name: data[:, k] for k, name in enumerate(names)}
         self.start_strain = self.params["start_strain"]
-        self.strain = self.params["production_steps"] * self.params["timestep"] * \
-            self.params["shear_rate"]
+        self.strain = (
+            self.params["production_steps"] * self.params["timestep"] * self.params["shear_rate"]
+        )
         with open(os.path.join(self.dir, "stdout.txt")) as f:
             text = f.read()
         self.loops = loop_times(text)
-        self.builds = sum(int(line.split()[-1]) for line in text.splitlines()
-                          if line.startswith("Neighbor list builds"))
+        self.builds = sum(
+            int(line.split()[-1])
+            for line in text.splitlines()
+            if line.startswith("Neighbor list builds")
+        )
 
     def wall_at(self, strain):
         """Production wall time of the first `strain` (the parts' loop times, pro rata)."""
@@ -49,8 +53,11 @@ class Case:
         """The production (or its first `strain`) at the speed of its fastest part: the cost
         with less of the slowdown from whatever ran beside it."""
         rate = min(t / n for t, n in self.loops)
-        steps = self.params["production_steps"] if strain is None else \
-            strain / (self.params["timestep"] * self.params["shear_rate"])
+        steps = (
+            self.params["production_steps"]
+            if strain is None
+            else strain / (self.params["timestep"] * self.params["shear_rate"])
+        )
         return rate * steps
 
     def mechanics_start(self):
@@ -58,8 +65,10 @@ class Case:
 
     def heat_starts(self):
         """Per tau, the strain where the runner's MSER-5 window on q_conv starts."""
-        return [self.fluxes["strain"][mser_truncation(self.fluxes[per_tau_name("q_conv", tau)])]
-                for tau in TAUS]
+        return [
+            self.fluxes["strain"][mser_truncation(self.fluxes[per_tau_name("q_conv", tau)])]
+            for tau in TAUS
+        ]
 
     def averages(self, strain_max=None, heat_starts=None):
         """{(output, tau): (value, error)} as the runner averages them (MSER-5 window, block
@@ -89,4 +98,3 @@ class Case:
             nu = qv / qc
             out[("Nu", tau)] = (nu, abs(nu) * float(np.hypot(ec / qc, ev / qv)))
         return out
-

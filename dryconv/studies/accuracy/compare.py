@@ -7,10 +7,19 @@ import os
 import numpy as np
 
 from dryconv.studies.accuracy.cases import Case
-from dryconv.studies.accuracy.design import (KNOBS, OUTPUTS, PAPER_N, PAPER_STRAIN, STUDY, TAUS,
-                                             paper_strain,
-                                             case_spec, reference_setting, spec_key,
-                                             study_cases)
+from dryconv.studies.accuracy.design import (
+    KNOBS,
+    OUTPUTS,
+    PAPER_N,
+    PAPER_STRAIN,
+    STUDY,
+    TAUS,
+    paper_strain,
+    case_spec,
+    reference_setting,
+    spec_key,
+    study_cases,
+)
 
 
 def output_label(out):
@@ -23,12 +32,26 @@ def knob_points(inertial, knob, knobs, cases):
     if knob == "window":
         ref_n = STUDY[inertial]["grains"][-1]
         case = cases[spec_key(case_spec(inertial, N=ref_n, strain=paper_strain(inertial, ref_n)))]
-        points = [dict(setting=w, wall=case.wall_at(w), best=case.best_wall(w),
-                       prep=case.prepared_wall,
-                       values=case.averages(strain_max=w)) for w in STUDY[inertial]["windows"]]
-        points.append(dict(setting="full", wall=case.wall, best=case.best_wall(),
-                           prep=case.prepared_wall,
-                           values=case.averages(), strain=case.strain))
+        points = [
+            dict(
+                setting=w,
+                wall=case.wall_at(w),
+                best=case.best_wall(w),
+                prep=case.prepared_wall,
+                values=case.averages(strain_max=w),
+            )
+            for w in STUDY[inertial]["windows"]
+        ]
+        points.append(
+            dict(
+                setting="full",
+                wall=case.wall,
+                best=case.best_wall(),
+                prep=case.prepared_wall,
+                values=case.averages(),
+                strain=case.strain,
+            )
+        )
         for p in points[:-1]:
             p["strain"] = p["setting"]
     else:
@@ -37,18 +60,32 @@ def knob_points(inertial, knob, knobs, cases):
         ref_case = dict(members)[ref_setting]
         # the strides share one trajectory: average their heat on the reference's window
         starts = ref_case.heat_starts() if knob == "stride" else None
-        points = [dict(setting=s, wall=c.wall, best=c.best_wall(), prep=c.prepared_wall,
-                       steps_per_build=c.params["production_steps"] / max(c.builds, 1),
-                       values=c.averages(heat_starts=starts), strain=c.strain)
-                  for s, c in members]
+        points = [
+            dict(
+                setting=s,
+                wall=c.wall,
+                best=c.best_wall(),
+                prep=c.prepared_wall,
+                steps_per_build=c.params["production_steps"] / max(c.builds, 1),
+                values=c.averages(heat_starts=starts),
+                strain=c.strain,
+            )
+            for s, c in members
+        ]
     ref = [p for p in points if p["setting"] == reference_setting(inertial, knob)][0]
     for p in points:
         p["ref"] = p is ref
         p["cmp"] = {}
         for out in OUTPUTS:
             (v, e), (r, er) = p["values"][out], ref["values"][out]
-            p["cmp"][out] = dict(value=v, err=e, ref=r, ref_err=er, sys=v - r,
-                                 stat=e if p is ref else math.hypot(e, er))
+            p["cmp"][out] = dict(
+                value=v,
+                err=e,
+                ref=r,
+                ref_err=er,
+                sys=v - r,
+                stat=e if p is ref else math.hypot(e, er),
+            )
     return points
 
 
@@ -70,8 +107,13 @@ def calibration(reps):
         vals = np.array([c.averages()[o][0] for c in reps])
         errs = np.array([c.averages()[o][1] for c in reps])
         std = float(vals.std(ddof=1))
-        out[o] = dict(values=vals, mean=float(vals.mean()), std=std, err=float(errs.mean()),
-                      factor=max(1.0, std / float(errs.mean())))
+        out[o] = dict(
+            values=vals,
+            mean=float(vals.mean()),
+            std=std,
+            err=float(errs.mean()),
+            factor=max(1.0, std / float(errs.mean())),
+        )
     return out
 
 
@@ -88,15 +130,24 @@ def analyse():
         paper_vals = paper.averages()
         reps = [cases[spec_key(spec)] for _, spec in knobs[(inertial, "replica")]]
         calib = calibration(reps)
-        entry = {"paper": paper_vals, "paper_case": paper, "knobs": {}, "calib": calib,
-                 "replicas": reps}
+        entry = {
+            "paper": paper_vals,
+            "paper_case": paper,
+            "knobs": {},
+            "calib": calib,
+            "replicas": reps,
+        }
         for knob in ("stride", "dt", "N", "window", "skin"):
             points = knob_points(inertial, knob, knobs, cases)
             for p in points:
-                p["verdict"] = {out: ("ref" if p["ref"] else
-                                      verdict(knob, p["cmp"][out], paper_vals[out][1],
-                                              calib[out]["factor"]))
-                                for out in OUTPUTS}
+                p["verdict"] = {
+                    out: (
+                        "ref"
+                        if p["ref"]
+                        else verdict(knob, p["cmp"][out], paper_vals[out][1], calib[out]["factor"])
+                    )
+                    for out in OUTPUTS
+                }
             entry["knobs"][knob] = points
         # the strides: one trajectory, bit for bit
         stride_cases = [cases[spec_key(spec)] for _, spec in knobs[(inertial, "stride")]]
@@ -104,14 +155,20 @@ def analyse():
         entry["stride_identical"] = all(t == texts[0] for t in texts)
         entry["stride_mu"] = [c.summary["mu"] for c in stride_cases]
         # the runner's summary against our recomputation (same procedure, same window)
-        entry["check"] = max(abs(c.averages()[("q_conv", TAUS[-1])][0] -
-                                 c.summary["heat"][-1]["q_conv"]) +
-                             abs(c.averages()[("mu", None)][0] - c.summary["mu"])
-                             for c in cases.values() if c.spec["I"] == inertial)
-        entry["lost"] = sum(c.summary.get("lost_atoms", 0) for c in cases.values()
-                            if c.spec["I"] == inertial)
-        entry["unsteady"] = [os.path.basename(c.dir) for c in cases.values()
-                             if c.spec["I"] == inertial and not c.summary.get("steady", True)]
+        entry["check"] = max(
+            abs(c.averages()[("q_conv", TAUS[-1])][0] - c.summary["heat"][-1]["q_conv"])
+            + abs(c.averages()[("mu", None)][0] - c.summary["mu"])
+            for c in cases.values()
+            if c.spec["I"] == inertial
+        )
+        entry["lost"] = sum(
+            c.summary.get("lost_atoms", 0) for c in cases.values() if c.spec["I"] == inertial
+        )
+        entry["unsteady"] = [
+            os.path.basename(c.dir)
+            for c in cases.values()
+            if c.spec["I"] == inertial and not c.summary.get("steady", True)
+        ]
         result[inertial] = entry
     return result, cases
 
@@ -120,8 +177,12 @@ def recommend(result):
     """Per knob, the cheapest setting whose outputs are all 'ok' at every I (or, failing
     that, none '!'), with the worst |sys| / paper error."""
     rec = {}
-    for knob, choices in (("stride", KNOBS["stride"][1]), ("dt", KNOBS["dt"][1]),
-                          ("skin", KNOBS["skin"][1]), ("N", (1000, 2000, 5000))):
+    for knob, choices in (
+        ("stride", KNOBS["stride"][1]),
+        ("dt", KNOBS["dt"][1]),
+        ("skin", KNOBS["skin"][1]),
+        ("N", (1000, 2000, 5000)),
+    ):
         rows = []
         for s in choices:
             verdicts, ratio, wall = [], 0.0, 0.0
@@ -133,12 +194,20 @@ def recommend(result):
                             v = p["verdict"][out]
                             verdicts.append(v)
                             if not p["ref"]:
-                                ratio = max(ratio, abs(p["cmp"][out]["sys"]) /
-                                            entry["paper"][out][1])
-            rows.append(dict(setting=s, wall=wall, all_ok=all(v in ("ok", "ref") for v in verdicts),
-                             none_bad="!" not in verdicts, ratio=ratio,
-                             unresolved=verdicts.count("?"), bad=verdicts.count("!")))
+                                ratio = max(
+                                    ratio, abs(p["cmp"][out]["sys"]) / entry["paper"][out][1]
+                                )
+            rows.append(
+                dict(
+                    setting=s,
+                    wall=wall,
+                    all_ok=all(v in ("ok", "ref") for v in verdicts),
+                    none_bad="!" not in verdicts,
+                    ratio=ratio,
+                    unresolved=verdicts.count("?"),
+                    bad=verdicts.count("!"),
+                )
+            )
         ok = [r for r in rows if r["all_ok"]] or [r for r in rows if r["none_bad"]]
         rec[knob] = dict(rows=rows, best=min(ok, key=lambda r: r["wall"]) if ok else None)
     return rec
-

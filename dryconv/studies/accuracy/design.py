@@ -16,22 +16,31 @@ PAPER_N, PAPER_STRAIN = 5000, 10.0
 DEFAULTS = dict(N=2000, spc=50, every=10, skin=0.1, seed=1)
 # Chaos replicas of the default case: the skins (same statistics, other roundoff) and two more
 # seeds of the initial packing; their scatter calibrates the block-averaging error bars.
-REPLICAS = (("skin 0.1, seed 1", {}), ("skin 0.05", dict(skin=0.05)), ("skin 0.2", dict(skin=0.2)),
-            ("seed 2", dict(seed=2)), ("seed 3", dict(seed=3)))
+REPLICAS = (
+    ("skin 0.1, seed 1", {}),
+    ("skin 0.05", dict(skin=0.05)),
+    ("skin 0.2", dict(skin=0.2)),
+    ("seed 2", dict(seed=2)),
+    ("seed 3", dict(seed=3)),
+)
 # Per inertial number: the production strain of the knob cases, the grain counts of the N knob
 # (the last one is the reference, and runs PAPER_STRAIN if it is PAPER_N), the sub-windows.
 STUDY = {
     0.01: dict(strain=5.0, grains=(1000, 2000, 5000), windows=(1.0, 2.5, 5.0)),
     0.1: dict(strain=10.0, grains=(1000, 2000, 5000, 10000), windows=(1.0, 2.5, 5.0)),
 }
-KNOBS = {   # knob: (case key, settings, reference)
+KNOBS = {  # knob: (case key, settings, reference)
     "stride": ("every", (1, 5, 10, 25, 50), 1),
     "dt": ("spc", (25, 50, 100), 100),
     "skin": ("skin", (0.05, 0.1, 0.2), 0.1),
 }
-KNOB_LABEL = {"stride": "heat stride (--heat-every)", "dt": "time step (--steps-per-contact)",
-              "N": "grains (--N)", "window": "averaging window (strain)",
-              "skin": "neighbour skin (--skin, d)"}
+KNOB_LABEL = {
+    "stride": "heat stride (--heat-every)",
+    "dt": "time step (--steps-per-contact)",
+    "N": "grains (--N)",
+    "window": "averaging window (strain)",
+    "skin": "neighbour skin (--skin, d)",
+}
 
 
 def case_spec(inertial, **kw):
@@ -45,8 +54,11 @@ def spec_key(spec):
 
 
 def paper_strain(inertial, grains):
-    return max(STUDY[inertial]["strain"], PAPER_STRAIN) if grains == PAPER_N else \
-        STUDY[inertial]["strain"]
+    return (
+        max(STUDY[inertial]["strain"], PAPER_STRAIN)
+        if grains == PAPER_N
+        else STUDY[inertial]["strain"]
+    )
 
 
 def study_cases():
@@ -55,9 +67,12 @@ def study_cases():
     for inertial, study in STUDY.items():
         for knob, (key, settings, _) in KNOBS.items():
             knobs[(inertial, knob)] = [(s, case_spec(inertial, **{key: s})) for s in settings]
-        knobs[(inertial, "N")] = [(n, case_spec(inertial, N=n, strain=paper_strain(inertial, n)))
-                                  for n in study["grains"]]
-        knobs[(inertial, "replica")] = [(label, case_spec(inertial, **kw)) for label, kw in REPLICAS]
+        knobs[(inertial, "N")] = [
+            (n, case_spec(inertial, N=n, strain=paper_strain(inertial, n))) for n in study["grains"]
+        ]
+        knobs[(inertial, "replica")] = [
+            (label, case_spec(inertial, **kw)) for label, kw in REPLICAS
+        ]
     return knobs
 
 
@@ -70,16 +85,33 @@ def reference_setting(inertial, knob):
 
 
 def arguments(spec):
-    return ["--I", f"{spec['I']:g}", "--N", str(spec["N"]), "--strain", f"{spec['strain']:g}",
-            "--tau", " ".join(f"{t:g}" for t in TAUS), "--cases-dir", CASES_DIR,
-            "--steps-per-contact", f"{spec['spc']:g}", "--heat-every", str(spec["every"]),
-            "--skin", f"{spec['skin']:g}", "--seed", str(spec["seed"]), "--np", "1"]
+    return [
+        "--I",
+        f"{spec['I']:g}",
+        "--N",
+        str(spec["N"]),
+        "--strain",
+        f"{spec['strain']:g}",
+        "--tau",
+        " ".join(f"{t:g}" for t in TAUS),
+        "--cases-dir",
+        CASES_DIR,
+        "--steps-per-contact",
+        f"{spec['spc']:g}",
+        "--heat-every",
+        str(spec["every"]),
+        "--skin",
+        f"{spec['skin']:g}",
+        "--seed",
+        str(spec["seed"]),
+        "--np",
+        "1",
+    ]
 
 
 def cost(spec):
     """Relative cost (grain-steps) of a case, to start the longest first."""
     return spec["N"] * spec["strain"] * spec["spc"] / spec["I"]
-
 
 
 def case_dir(spec):

@@ -34,9 +34,11 @@ def read_csv(path):
 
 def plot(csv_path, png):
     import matplotlib
+
     matplotlib.use("agg")
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
+
     table = read_csv(csv_path)
     outputs = list(table)
     ncol = 4
@@ -54,27 +56,49 @@ def plot(csv_path, png):
             for knob, rows in knobs.items():
                 x = [float(r["best_part_wall_s"]) for r in rows]
                 y = [pct(float(r["sys"]), float(r["ref_value"])) for r in rows]
-                e = [pct(float(r["stat"]), float(r["ref_value"])) if r["reference"] == "0"
-                     else 0.0 for r in rows]
-                ax.errorbar(x, y, yerr=e, color=COLORS[knob], ls=style, lw=1.2, marker="o",
-                            ms=3.5, capsize=2, elinewidth=0.8)
+                e = [
+                    pct(float(r["stat"]), float(r["ref_value"])) if r["reference"] == "0" else 0.0
+                    for r in rows
+                ]
+                ax.errorbar(
+                    x,
+                    y,
+                    yerr=e,
+                    color=COLORS[knob],
+                    ls=style,
+                    lw=1.2,
+                    marker="o",
+                    ms=3.5,
+                    capsize=2,
+                    elinewidth=0.8,
+                )
         ax.axhline(0.0, color="0.3", lw=0.6)
         ax.set_xscale("log")
         ax.set_title(out, fontsize=10)
         ax.set_xlabel("cost: production wall time (s, 1 core)", fontsize=8)
         ax.set_ylabel("value - reference (% of reference)", fontsize=8)
         ax.tick_params(labelsize=8)
-    for ax in list(axes.flat)[len(outputs):]:
+    for ax in list(axes.flat)[len(outputs) :]:
         ax.axis("off")
-    handles = [Line2D([], [], color=COLORS[k], lw=1.4, marker="o", ms=4, label=KNOB_LABEL[k])
-               for k in COLORS]
-    handles += [Line2D([], [], color="k", ls=LINESTYLES[n], lw=1.2, label=f"I = {i:g}")
-                for n, i in enumerate(inertials)]
-    handles.append(matplotlib.patches.Patch(color="0.85", label="paper protocol's statistical "
-                                            "error (5000 grains, 10 strain)"))
+    handles = [
+        Line2D([], [], color=COLORS[k], lw=1.4, marker="o", ms=4, label=KNOB_LABEL[k])
+        for k in COLORS
+    ]
+    handles += [
+        Line2D([], [], color="k", ls=LINESTYLES[n], lw=1.2, label=f"I = {i:g}")
+        for n, i in enumerate(inertials)
+    ]
+    handles.append(
+        matplotlib.patches.Patch(
+            color="0.85", label="paper protocol's statistical " "error (5000 grains, 10 strain)"
+        )
+    )
     fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle("What accuracy costs: each knob's systematic error against its cost, with its "
-                 "statistical error", fontsize=11)
+    fig.suptitle(
+        "What accuracy costs: each knob's systematic error against its cost, with its "
+        "statistical error",
+        fontsize=11,
+    )
     fig.tight_layout(rect=(0, 0.07, 1, 0.97))
     fig.savefig(png, dpi=110)
     plt.close(fig)

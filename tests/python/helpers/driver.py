@@ -1,0 +1,138 @@
+"""Running the driver on a small input or a case, and reading its thermo output."""
+
+import os
+import subprocess
+import time
+
+from dryconv.core.paths import ROOT, driver  # noqa: F401
+
+# The granular set-up of the small test inputs (the paper's grains, dryconv/core/params.py).
+from dryconv.inputs.granular import granular_setup as granular_header  # noqa: F401
+
+# The environment in which our cases start mpirun (lets Open MPI run as root, as here).
+from dryconv.run.liggghts import mpi_environment as mpi_env  # noqa: F401
+
+DRIVER = driver()
+PYTHON = "/usr/bin/python3"
+# `python3 -m dryconv case ...` as a user runs it, in a process of its own
+CASE_COMMAND = [PYTHON, "-m", "dryconv", "case"]
+CAMPAIGN_COMMAND = [PYTHON, "-m", "dryconv", "campaign"]
+
+
+def project_env(extra=None):
+    """The environment of a dryconv command run from anywhere: the checkout on PYTHONPATH."""
+    env = mpi_env()
+    env["PYTHONPATH"] = ROOT + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env.update(extra or {})
+    return env
+
+
+def run_driver(workdir, script, ranks=1, extra=(), check=True):
+    """Run the driver on `script` (text) in `workdir`; return (exit code, output)."""
+    with open(os.path.join(workdir, "in.test"), "w") as f:
+        f.write(script)
+    cmd = [DRIVER, "-in", "in.test", "-log", "none", *extra]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"] + cmd
+    proc = subprocess.run(
+        cmd,
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        env=mpi_env(),
+        timeout=600,
+    )
+    out = proc.stdout + proc.stderr
+    if check and proc.returncode != 0:
+        raise AssertionError(f"driver failed ({proc.returncode}):\n{out[-3000:]}")
+    return proc.returncode, out
+
+
+def thermo_rows(output, first_column="Step"):
+    """Rows of every thermo table in the output, as dicts keyed by the column headers.
+
+    A table ends at the first line that is neither a row nor a LIGGGHTS warning.
+    """
+    rows, header = [], None
+    for line in output.splitlines():
+        words = line.split()
+        if words and words[0] == first_column:
+            header = words
+        elif header and words and words[0].startswith("WARNING"):
+            continue
+        elif header and len(words) == len(header):
+            try:
+                rows.append(dict(zip(header, (float(w) for w in words))))
+            except ValueError:
+                header = None
+        else:
+            header = None
+    return rows
+
+
+# --- a small sheared case's warm-up input -------------------------------------------------------
+
+RESTART = "write_restart   prepared.restart\n"
+
+
+def sheared_input(tmp_path, torques):
+    """The warm-up input of a small sheared case (run once by run_case) without its final
+    write_restart, with its packing in tmp_path."""
+    import glob
+    from dryconv.case import command as run_case
+
+    assert (
+        run_case.main(
+            [
+                "--I=0.1",
+                "--N=300",
+                "--strain=0.01",
+                f"--torques={torques}",
+                "--warmup-strain=0",
+                "--seed=3",
+                "--cases-dir",
+                str(tmp_path),
+                "--name",
+                "c",
+            ]
+        )
+        == 0
+    )
+    (prepared,) = glob.glob(str(tmp_path / "prepared" / "*" / "packing.data"))
+    (tmp_path / "packing.data").write_text(open(prepared).read())
+    warmup = (tmp_path / "c" / "in.prepare").read_text()
+    assert warmup.endswith(RESTART)
+    return warmup[: -len(RESTART)]
+
+
+SMALL_CASE = [
+    "--I=0.1",
+    "--N=200",
+    "--strain=0.2",
+    "--tau=1",
+    "--checkpoint-strain=0.1",
+    "--warmup-strain=0.1",
+    "--seed=5",
+]
+
+
+def small_case(cases_dir, *extra, name="c", env=None, start=False, kill_at=None, **run):
+    """The tiny case: run, started (start=True), or SIGKILLed once `kill_at` is in its .partial."""
+    cmd = [*CASE_COMMAND, *SMALL_CASE, *extra, "--cases-dir", str(cases_dir), "--name", name]
+    if not (start or kill_at):
+        return subprocess.run(cmd, capture_output=True, text=True, env=project_env(env), **run)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=project_env(env),
+        start_new_session=True,
+    )
+    work = cases_dir / f"{name}.partial"
+    while kill_at and proc.poll() is None and not (work / kill_at).exists():
+        time.sleep(0.02)
+    if kill_at:
+        os.killpg(proc.pid, 9), proc.communicate()
+    return work if kill_at else proc
