@@ -24,164 +24,26 @@ references) and prints the ratios, writing nothing: for a quick look while chang
 import argparse
 import datetime
 import os
-import platform
-import re
-import shutil
-import subprocess
 import sys
 
-from dryconv.case import command
 from dryconv.core import params as P
-from dryconv.core.paths import ROOT, driver
-from dryconv.inputs.granular import granular_setup
-from dryconv.run.liggghts import loop_times, mpi_environment
+from dryconv.core.paths import ROOT
 from dryconv.studies import campaign
-
-WORK = os.path.join(ROOT, "bench", "work")
-GRAINS = 5000
-STEPS = 4000
-REPEATS = 3
-STOCK = "/usr/bin/liggghts"
-CASE = P.CaseParameters(inertial_number=1e-2, grains=GRAINS, strain=0.5, torques="none")
-
-SHEAR = "fix shear all deform 1 xy erate {rate} remap v flip yes\n"
-ROLLING = "fix torques all contact/torques twisting no\n"
-TORQUES = "fix torques all contact/torques\n"
-STOCK_HEAT = """fix ftco all property/global thermalConductivity peratomtype 1.0
-fix ftca all property/global thermalCapacity peratomtype 100.0
-fix stockheat all heat/gran/conduction initial_temperature 0.0
-"""
-SERVO = """fix servo all stress/servo target 1 mass {mass} shear_rate {rate} every {every}
-variable tilt equal f_servo[7]
-variable tilt_rate equal f_servo[8]
-fix shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
-"""
-
-
-def prepare():
-    """A sheared steady state of 5000 grains, as triclinic and orthogonal data files."""
-    prep_data = os.path.join(WORK, "prep", "sheared.data")
-    if not os.path.exists(prep_data):
-        print("bench: preparing a sheared state of 5000 grains (one-off)", flush=True)
-        code = command.main(
-            [
-                f"--I={CASE.inertial_number}",
-                f"--N={GRAINS}",
-                f"--strain={CASE.strain}",
-                "--torques=none",
-                "--cases-dir",
-                WORK,
-                "--name",
-                "prep",
-            ]
-        )
-        if code != 0:
-            sys.exit("bench: the preparation run failed")
-    shutil.copy(prep_data, os.path.join(WORK, "sheared_tri.data"))
-    with open(os.path.join(WORK, "sheared_tri.data")) as f:
-        text = f.read()
-    # Same grains, same box lengths, no tilt line: an orthogonal box.
-    ortho = re.sub(r"^.*xy xz yz\s*\n", "", text, flags=re.M)
-    with open(os.path.join(WORK, "sheared_ortho.data"), "w") as f:
-        f.write(ortho)
-
-
-def inputs():
-    setup = "thermo 1000\n"
-    ortho = (
-        granular_setup("sheared_ortho.data", CASE.youngs_modulus, CASE.timestep)
-        + setup
-        + f"run {STEPS}\n"
-    )
-    tri = granular_setup("sheared_tri.data", CASE.youngs_modulus, CASE.timestep) + setup
-    runs = {
-        "stock": (STOCK, ortho),
-        "driver": (driver(), ortho),
-        "shear": (driver(), tri + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"),
-        "servo": (
-            driver(),
-            tri
-            + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=1)
-            + f"run {STEPS}\n",
-        ),
-        "servo10": (
-            driver(),
-            tri
-            + SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10)
-            + f"run {STEPS}\n",
-        ),
-        "rolling": (
-            driver(),
-            tri + ROLLING + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
-        ),
-        "torques": (
-            driver(),
-            tri + TORQUES + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
-        ),
-        "stockheat": (
-            driver(),
-            tri + STOCK_HEAT + SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n",
-        ),
-    }
-    shear = SHEAR.format(rate=CASE.shear_rate) + f"run {STEPS}\n"
-    heated = {}
-    # heatN: N fields, tau = 0.01, 0.1, ... (the smallest need stages), conduction every
-    # HEAT_EVERY steps as the cases run it; heat8_every1: every step; slow8: tau = 1 ... 1e7;
-    # heat8_euler: heat8 with the Euler sub-steps instead of the Chebyshev stages
-    for name, fields, first, every in (
-        ("heat1", 1, -2, P.HEAT_EVERY),
-        ("heat4", 4, -2, P.HEAT_EVERY),
-        ("heat8", 8, -2, P.HEAT_EVERY),
-        ("heat8_euler", 8, -2, P.HEAT_EVERY),
-        ("heat8_every1", 8, -2, 1),
-        ("slow8", 8, 0, P.HEAT_EVERY),
-        ("heat15", 15, -2, P.HEAT_EVERY),
-    ):
-        exponents = (
-            [first + k for k in range(fields)] if fields < 15 else [-2 + k / 2 for k in range(15)]
-        )  # the campaign's grid, two per decade
-        capacities = " ".join(f"{10.0 ** e:.6g}" for e in exponents)
-        method = "euler" if name.endswith("_euler") else "chebyshev"
-        heat = (
-            f"fix heat all heat/contact_conduction gradient 1 capacity {capacities} "
-            f"every {every} method {method}\n"
-        )
-        runs[name] = (driver(), tri + heat + shear)
-        if name == "heat1":
-            runs["fluxes"] = (
-                driver(),
-                tri + heat + "compute fluxes all heat/fluxes heat\n" + shear,
-            )
-        if name in ("heat8", "heat15"):
-            heated[name] = heat
-    # case: the mechanics the cases run (torques on, servo every 10 steps); case_heatN: plus
-    # the same heat fields, so their cost is read against the mechanics a user actually pays
-    servo10 = SERVO.format(mass=CASE.servo_mass, rate=CASE.shear_rate, every=10) + f"run {STEPS}\n"
-    runs["case"] = (driver(), tri + TORQUES + servo10)
-    for name, heat in heated.items():
-        runs[f"case_{name}"] = (driver(), tri + TORQUES + heat + servo10)
-    return runs
-
-
-def reference(name):
-    """The configuration a ratio is taken against."""
-    if name in ("stock", "driver"):
-        return "stock"
-    return "case" if name.startswith("case_") else "shear"
-
-
-def time_one(name, binary, script, ranks):
-    path = os.path.join(WORK, f"in.{name}")
-    with open(path, "w") as f:
-        f.write(script)
-    cmd = [binary, "-in", path, "-log", "none"]
-    if ranks > 1:
-        cmd = ["mpirun", "-np", str(ranks)] + cmd
-    out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True, env=mpi_environment())
-    loops = loop_times(out.stdout)
-    if out.returncode != 0 or not loops:
-        sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
-    return loops[0][0]
+from dryconv.studies.bench_against import AGAINST_TITLE, against, against_instructions
+from dryconv.studies.bench_common import (
+    CAMPAIGN_TITLE,
+    CASE,
+    GRAINS,
+    REPEATS,
+    STEPS,
+    WORK,
+    inputs,
+    kept_section,
+    machine,
+    prepare,
+    reference,
+    time_one,
+)
 
 
 def compare(names, ranks):
@@ -205,42 +67,6 @@ def compare(names, ranks):
             f"bench: {name:12s} {ranks} rank(s): {STEPS / best[name]:6.0f} steps/s, "
             f"time / {ref} {best[name] / best[ref]:.3f}"
         )
-
-
-def against(names, baseline, ranks):
-    """Our driver against another build of it (e.g. the last release's), the same inputs run
-    interleaved REPEATS times: the ratio of their best times says whether a change slowed a
-    configuration down, with the machine's noise shared by both."""
-    if not os.access(baseline, os.X_OK):
-        sys.exit(f"bench: the baseline driver {baseline} is not an executable")
-    os.makedirs(WORK, exist_ok=True)
-    prepare()
-    runs = inputs()
-    best = {}
-    for _ in range(REPEATS):
-        for name in names:
-            _, script = runs[name]
-            for label, binary in (("new", driver()), ("baseline", baseline)):
-                t = time_one(f"{name}_{label}", binary, script, ranks)
-                best[(name, label)] = min(best.get((name, label), t), t)
-    for name in names:
-        ratio = best[(name, "new")] / best[(name, "baseline")]
-        print(
-            f"bench: {name:12s} {ranks} rank(s): new {STEPS / best[(name, 'new')]:6.0f} "
-            f"steps/s, baseline {STEPS / best[(name, 'baseline')]:6.0f} steps/s, "
-            f"time new / baseline {ratio:.3f}"
-        )
-
-
-def machine():
-    model = "unknown CPU"
-    if os.path.exists("/proc/cpuinfo"):
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
 def run_all():
@@ -339,13 +165,10 @@ def run_all():
         f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | " f"{cost('stockheat')} |",
         "",
     ]
-    lines += campaign_section()
+    lines += kept_section(AGAINST_TITLE) + campaign_section()
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))
-
-
-CAMPAIGN_TITLE = "## The paper campaign"
 
 
 def campaign_section():
@@ -395,6 +218,12 @@ def main(argv):
         "configurations with this other build of the driver instead of their "
         "references (interleaved), to see a change's cost",
     )
+    ap.add_argument(
+        "--instructions",
+        action="store_true",
+        help="with --baseline: count "
+        "instructions (callgrind) instead of timing, and write them to BENCHMARKS.md",
+    )
     ap.add_argument("--ranks", type=int, default=1, help="MPI ranks of --compare")
     a = ap.parse_args(argv)
     if a.campaign_only:
@@ -404,7 +233,9 @@ def main(argv):
         unknown = [n for n in a.compare.split(",") if n not in known]
         if unknown:
             ap.error(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(known)}")
-        if a.baseline:
+        if a.baseline and a.instructions:
+            against_instructions(a.compare.split(","), a.baseline)
+        elif a.baseline:
             against(a.compare.split(","), a.baseline, a.ranks)
         else:
             compare(a.compare.split(","), a.ranks)
