@@ -11,7 +11,7 @@ JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 # no root); by default it runs only when a tool the build needs is missing.
 DEPS   ?= auto
 # LIGGGHTS_ROOT=/path: a LIGGGHTS 3.8 built from source (its prefix or source tree) instead of
-# Debian's (docs/clusters-notes.md).
+# Debian's (docs/clusters.md).
 LIGGGHTS_ROOT ?=
 
 # Case parameters (README.md, docs/running.md): inertial number, thermal number(s), preset

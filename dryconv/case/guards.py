@@ -23,9 +23,11 @@ FORCE_CORE_HOURS = 4.0
 INT_MAX = 2**31 - 1
 # Memory: LIGGGHTS's atoms, neighbour lists and contact histories plus the packing's arrays.
 BYTES_PER_GRAIN = 4096
-# The heat fix's stages per update of one field (fixes/heat_conduction_law.h) are refused above
-# this: 1e4 stages every HEAT_EVERY steps cost some hundred times the mechanics.
-MAX_STAGES = 10_000
+# The heat fix's caps of the stages per update of one field, per method: the fix refuses a field
+# beyond them in its setup (fixes/heat_conduction_law.h, MAX_EULER_SUBSTEPS and
+# MAX_CHEBYSHEV_STAGES; tests/python/test_heat_guards.py holds the two equal), this estimate
+# before the warm-up.
+MAX_STAGES = {"euler": 10_000, "chebyshev": 1_000}
 # Stiffness 2 dt_h max_i(sum_j g_ij / m_i) / tau per unit of dt_h / tau at kappa = 1e-3: 35 at
 # tau = 0.01, dt_h = 10 steps of 0.007255 (heat_conduction_law.h); it scales as the contact
 # radius, kappa^(1/3). Twice that covers the grains whose contacts conduct most.
@@ -62,14 +64,15 @@ def stages(method, stiff):
 
 
 def check_stages(case, opts):
-    cap = MAX_STAGES if opts.heat_method == "euler" else CHEBYSHEV_GROWTH * MAX_STAGES**2
+    most = MAX_STAGES[opts.heat_method]
+    cap = most if opts.heat_method == "euler" else CHEBYSHEV_GROWTH * most**2
     for tau in case.tau:
         s = stages(opts.heat_method, stiffness(case, opts, tau))
-        if s > MAX_STAGES:
+        if s > most:
             smallest = tau * stiffness(case, opts, tau) / cap
             raise CaseError(
                 f"tau={tau:g} needs about {s:.3g} {opts.heat_method} stages per heat "
-                f"update, beyond the cap of {MAX_STAGES}: the smallest tau that runs "
+                f"update, beyond the cap of {most}: the smallest tau that runs "
                 f"at this I, KAPPA and HEAT_METHOD is about {smallest:.2g}"
             )
 

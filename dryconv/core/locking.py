@@ -7,7 +7,7 @@ file system must pass flock between the hosts that share it. Local disks and NFS
 emulated by POSIX byte-range locks there), Lustre only when mounted with `-o flock` (not
 `localflock`, which locks per node), GPFS does; on NFSv3 without lockd, or Lustre `noflock`,
 flock fails (we then stop, saying so) or locks one host only (two hosts could both write).
-docs/reliability-notes.md says the same for a cluster.
+docs/reliability.md says the same for a cluster.
 """
 
 import contextlib
@@ -49,7 +49,7 @@ def exclusive(path, what, wait=False, waiting=None):
             if err.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
                 raise CaseError(
                     f"cannot lock {path} ({err.strerror}): this file system does "
-                    "not support flock; see docs/reliability-notes.md"
+                    "not support flock; see docs/reliability.md"
                 ) from None
             if not wait:
                 raise Busy(

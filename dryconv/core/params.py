@@ -56,7 +56,7 @@ TORQUES = ("none", "rolling", "rolling_twisting")
 
 
 # The ranges that run, measured with 200-grain cases (0.5 strain of warm-up, 0.5 measured;
-# docs/reliability-notes.md): I = 0.7 runs and I = 1 makes the servo explode (at M = 0.1 and
+# docs/reliability.md): I = 0.7 runs and I = 1 makes the servo explode (at M = 0.1 and
 # M = 1); KAPPA = 0.01 runs and 0.02 overlaps by half a diameter while compressing; at KAPPA =
 # 0.01, I = 0.5 overlaps too; M = 0.1 ... 10 runs, M = 0.01 diverges at I = 3e-3 (1e-3 at
 # I = 0.1) and M = 100 at I = 0.1.

@@ -122,3 +122,19 @@ def test_conductivity_is_accepted_and_scales_as_the_capacity(driver, tmp_path):
     scaled = heat("capacity 0.02 conductivity 2")
     assert [(2.0 * h, n) for h, n in default] == scaled
     assert any(h != 0.0 for h, _ in default)
+
+
+def test_the_case_runners_stage_caps_are_the_heat_fixs():
+    """The estimate that refuses a tiny tau before the warm-up uses the fix's own caps."""
+    import os
+    import re
+
+    from dryconv.case.guards import MAX_STAGES
+    from helpers import ROOT
+
+    law = open(os.path.join(ROOT, "fixes", "heat_conduction_law.h")).read()
+    caps = {
+        m: int(re.search(rf"MAX_{name} = (\d+);", law).group(1))
+        for m, name in (("euler", "EULER_SUBSTEPS"), ("chebyshev", "CHEBYSHEV_STAGES"))
+    }
+    assert MAX_STAGES == caps

@@ -107,14 +107,18 @@ def test_records_say_what_produced_them(case):
     )
 
 
-def example():
-    """The Python example of docs/outputs-notes.md, as it is written there."""
-    text = open(os.path.join(ROOT, "docs", "outputs-notes.md")).read()
-    return re.search(r"```python\n(import dryconv\n.*?)```", text, re.S).group(1)
+def examples():
+    """The Python examples of README.md and docs/outputs.md, as they are written there."""
+    out = []
+    for path in ("README.md", os.path.join("docs", "outputs.md")):
+        text = open(os.path.join(ROOT, path)).read()
+        out.append(re.search(r"```(?:python)?\n(import dryconv\n.*?)```", text, re.S).group(1))
+    return out
 
 
-def test_the_documented_example_runs_as_written(case, tmp_path):
-    code = example()
+@pytest.mark.parametrize("where", [0, 1], ids=["README", "docs/outputs.md"])
+def test_the_documented_example_runs_as_written(case, tmp_path, where):
+    code = examples()[where]
     assert len(code.strip().splitlines()) <= 5 and 'load_case("cases/<name>")' in code
     (tmp_path / "cases").mkdir()
     os.symlink(case, tmp_path / "cases" / "small")
