@@ -20,6 +20,7 @@ TABLES = {
     "fluxes": "fluxes.dat",
     "transients": "transients.dat",
     "budget": "budget.dat",
+    "diffusion": "diffusion.dat",  # mechanics-only cases (heat cases: in transients)
 }
 
 
@@ -35,7 +36,7 @@ def structured(names, data):
 
 class Case:
     """A finished case folder: .summary and .params (dicts), .timeseries, .fluxes,
-    .transients, .budget (numpy structured arrays, None where the case has no such table),
+    .transients, .budget, .diffusion (numpy structured arrays, None where the case has no such table),
     .units ({field or unit kind: unit}) and .path."""
 
     def __init__(self, path):

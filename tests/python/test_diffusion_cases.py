@@ -33,6 +33,11 @@ def test_a_mechanics_case_books_the_same_displacements_as_a_heat_case(tmp_path):
     assert len(dry["step"]) == len(wet["step"]) > 20
     for name in ("step", "dy_mean", "dy2_mean", "dy_variance", "dy_vy_covariance"):
         assert np.array_equal(dry[name], wet[name]), name
+    import dryconv
+
+    loaded = dryconv.load_case(str(mech))
+    assert np.array_equal(loaded.diffusion["dy_variance"], dry["dy_variance"])
+    assert loaded.transients is None and dryconv.load_case(str(heat)).diffusion is None
     summary = json.loads((mech / "summary.json").read_text())["diffusion"]
     assert summary["D_yy"] > 0 and summary["D_yy_err"] < summary["D_yy"]
     assert np.isfinite(summary["D_yy_slope"])
