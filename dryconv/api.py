@@ -36,7 +36,8 @@ def structured(names, data):
 
 class Case:
     """A finished case folder: .summary and .params (dicts), .timeseries, .fluxes,
-    .transients, .budget, .diffusion (numpy structured arrays, None where the case has no such table),
+    .transients, .budget, .diffusion (numpy structured arrays, None where the case has no such
+    table),
     .units ({field or unit kind: unit}) and .path."""
 
     def __init__(self, path):
