@@ -216,10 +216,13 @@ sizes-slurm stiffness-slurm sensitivity-slurm:
 	@$(DRYCONV) study $(@:-slurm=) slurm --strain=$(call quote,$(STUDY_STRAIN)) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(@:-slurm=)) \
 	  --hours=$(call quote,$(or $(HOURS),24)) --partition=$(call quote,$(SLURM_PARTITION)) \
-	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON))
+	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON)) \
+	  --launcher=$(call quote,$(LAUNCHER)) \
+	  $(if $(SLURM_SCRIPT),--script=$(call quote,$(abspath $(SLURM_SCRIPT))))
 
 $(STUDY_RUNS): study/%:
 	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \
+	  --launcher=$(call quote,$(LAUNCHER)) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(STUDY))
 
 ## accuracy: what accuracy costs in time (table and plot in postprocess/figures)

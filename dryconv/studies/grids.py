@@ -127,6 +127,11 @@ def options(argv):
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
     ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
+    ap.add_argument(
+        "--launcher",
+        default="",
+        help="how several ranks start (the case's " "--launcher; empty: its default)",
+    )
     ap.add_argument("--out", default=FIGURES, help="where `report` writes NAME.md and NAME.png")
     ap.add_argument(
         "--with-largest", action="store_true", help="sizes: also 80000 grains on 2 ranks"
@@ -155,8 +160,10 @@ def main(argv):
         cases_dir = os.path.abspath(cases_dir)
         a.script = a.script or os.path.join(ROOT, f"{a.name}.sbatch")
         ranks = max(spec.get("np", 1) for spec in cases)
-        tail = [f"--cases-dir={cases_dir}", f"--strain={a.strain:g}"] + (
-            ["--with-largest"] if a.with_largest else []
+        tail = (
+            [f"--cases-dir={cases_dir}", f"--strain={a.strain:g}"]
+            + ([f"--launcher={a.launcher}"] if a.launcher else [])
+            + (["--with-largest"] if a.with_largest else [])
         )
         text = slurm.array_script(
             a,
@@ -188,4 +195,5 @@ def main(argv):
         return 2
     from dryconv.case import command
 
-    return command.main(arguments(cases[a.index], cases_dir, a.strain))
+    launch = [f"--launcher={a.launcher}"] if a.launcher else []
+    return command.main(arguments(cases[a.index], cases_dir, a.strain) + launch)
