@@ -23,6 +23,8 @@ The tolerance, 1e-3, is 7 to 11 times the measured closure.
 import numpy as np
 import pytest
 
+from dryconv.core.layouts import vector_names
+
 from dryconv.core import params as P
 from helpers import granular_header, run_driver, thermo_rows
 from helpers import Network, compress, frozen_header, read_data_file, total_energy
@@ -35,36 +37,7 @@ TOL_NO_SERVO = 1e-3
 TOL_SERVO = 1e-3
 TOL_ELASTIC = 1e-3  # frictionless elastic grains: Verlet's energy error only
 
-NAMES = [
-    "W_shear",
-    "W_dil",
-    "W_remap",
-    "W_image",
-    "K",
-    "U_n",
-    "U_t",
-    "U_r",
-    "D_n",
-    "D_t",
-    "D_slide",
-    "D_proj",
-    "S_kt",
-    "D_r",
-    "residual",
-    "W_in",
-    "dE",
-    "D",
-    "force_err",
-    "spring_err",
-    "torques",
-    "W_dil_exact",
-    "spring_grains",
-    "spring_pair",
-    "normal_grains",
-    "U_n0",
-    "W_lag",
-    "atom_power",
-]
+NAMES = vector_names("energy/budget")  # f_eb[1..28], by name (fixes/output_layouts.h)
 SEEDS = (15485863, 32452843, 49979687)
 
 

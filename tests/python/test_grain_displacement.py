@@ -7,23 +7,23 @@ Global vector of the fix (f_ID[1..6]): <dy>, <dy^2>, <dy^2> - <dy>^2 (mass-weigh
 (number-weighted), Cov(dy, v_y) (mass-weighted) and (M/V) Cov(dy, v_y); per-atom f_ID = dy.
 """
 
-import math
 
 import numpy as np
 import pytest
 
 from dryconv.inputs import packing
 from dryconv.core import params as P
-from helpers import granular_header, run_driver, thermo_rows
+from dryconv.core.layouts import vector_names
+from helpers import (
+    compress,
+    dump_command,
+    granular_header,
+    read_snapshots,
+    run_driver,
+    thermo_rows,
+)
 
-OUTPUTS = [
-    "dy_mean",
-    "dy2_mean",
-    "dy_variance",
-    "dy2_mean_number",
-    "dy_vy_covariance",
-    "q_eq3_per_tau",
-]
+OUTPUTS = vector_names("displacement/y")  # f_ID[1..6], by name (fixes/output_layouts.h)
 # thermo truncates column names to 8 characters: the outputs as thermo columns
 COLUMNS = {
     "dy_mean": "dymean",
@@ -37,27 +37,10 @@ COLUMNS = {
 
 def read_dump(path):
     """The snapshots of a `dump custom` file: {step: {column: array sorted by id}}."""
-    lines = path.read_text().splitlines()
-    snaps, k = {}, 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            step, natoms = int(lines[k + 1]), int(lines[k + 3])
-            names = lines[k + 8].split()[2:]
-            data = np.array([ln.split() for ln in lines[k + 9 : k + 9 + natoms]], dtype=float)
-            data = data[np.argsort(data[:, names.index("id")])]
-            snaps[step] = {n: data[:, c] for c, n in enumerate(names)}
-            k += 9 + natoms
-        else:
-            k += 1
-    return snaps
-
-
-def dump_command(name, path, every, columns):
-    fmt = "%d" + "".join(" %d" if c in ("ix", "iy", "iz") else " %.17g" for c in columns)
-    return (
-        f"dump            {name} all custom {every} {path} id {' '.join(columns)}\n"
-        f'dump_modify     {name} format "{fmt}"\n'
-    )
+    return {
+        snap["step"]: {k: v for k, v in snap.items() if k not in ("step", "lo", "hi", "tilt")}
+        for snap in read_snapshots(path)
+    }
 
 
 def disp_thermo(fix_id, every, extra=""):
@@ -195,35 +178,6 @@ GRADIENT = 1.0  # theta = -dy then holds bit for bit but for conduction
 CAPACITIES = (1e12, 1e15)  # tau: conduction moved theta by 4e-12 and 4e-15 here (measured)
 
 
-def compress(workdir):
-    """The dilute packing closed by our servo to sigma_yy = 1 (kappa = 1e-3), damped as a
-    case's compression, written by write_data (full precision)."""
-    case = P.CaseParameters(
-        inertial_number=SHEAR_RATE, grains=SHEAR_GRAINS, kappa=1e-3, seed=SHEAR_SEED
-    )
-    positions, diameters, box = packing.dilute_packing(
-        SHEAR_GRAINS, case.cell_width, case.polydispersity, SHEAR_SEED
-    )
-    packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
-    steps = P.SERVO_EVERY * math.ceil(
-        (2.0 * (box[1] - box[0]) + 20.0) / case.timestep / P.SERVO_EVERY
-    )
-    script = (
-        granular_header("dilute.data", case.youngs_modulus, case.timestep)
-        + f"""
-fix             servo all stress/servo target 1 mass {P.SERVO_MASS} damp 1 every {P.SERVO_EVERY}
-thermo_style    custom step atoms f_servo[3]
-thermo          {steps}
-run             {steps}
-thermo_style    custom step atoms
-unfix           servo
-write_data      packed.data
-"""
-    )
-    run_driver(workdir, script)
-    return case
-
-
 def shear_part(case, data, ranks, first):
     """The input of one part of the sheared run: from packed.data (first part: velocity ramp,
     the fixes start at dy = theta = 0) or from the previous part's restart."""
@@ -276,7 +230,7 @@ def sheared(tmp_path_factory):
     (servo + Lees-Edwards, as a case), the second from the first's restart, with
     fix displacement/y and two heat fields that do not conduct, on 1 and on 2 ranks."""
     work = tmp_path_factory.mktemp("packing")
-    case = compress(work)
+    case = compress(work, 1e-3, SHEAR_GRAINS, seed=SHEAR_SEED)["case"]
     runs = {}
     for ranks in (1, 2):
         run_dir = tmp_path_factory.mktemp(f"sheared_np{ranks}")

@@ -5,6 +5,7 @@ import subprocess
 import time
 
 from dryconv.core.paths import ROOT, driver  # noqa: F401
+from dryconv.studies.faults import CASE as FAULT_CASE
 
 # The granular set-up of the small test inputs (the paper's grains, dryconv/core/params.py).
 from dryconv.inputs.granular import granular_setup as granular_header  # noqa: F401
@@ -106,15 +107,8 @@ def sheared_input(tmp_path, torques):
     return warmup[: -len(RESTART)]
 
 
-SMALL_CASE = [
-    "--I=0.1",
-    "--N=200",
-    "--strain=0.2",
-    "--tau=1",
-    "--checkpoint-strain=0.1",
-    "--warmup-strain=0.1",
-    "--seed=5",
-]
+# the tiny case of the fault campaign (dryconv/studies/faults.py)
+SMALL_CASE = FAULT_CASE
 
 
 def small_case(cases_dir, *extra, name="c", env=None, start=False, kill_at=None, **run):

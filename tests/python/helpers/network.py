@@ -204,7 +204,7 @@ PACKING_GRAINS = 500
 NO_INTEGRATION = "fix             integrate all nve/sphere\n"
 
 
-def compress(workdir, kappa, grains, polydispersity=P.POLYDISPERSITY):
+def compress(workdir, kappa, grains, polydispersity=P.POLYDISPERSITY, seed=PACKING_SEED):
     """A dilute packing of `grains` grains closed by our servo to sigma_yy = 1 at stiffness kappa
     and damped as a case's compression (2 (H0 - W) / damp + 20 t_i), written by write_data
     (full precision)."""
@@ -212,11 +212,11 @@ def compress(workdir, kappa, grains, polydispersity=P.POLYDISPERSITY):
         inertial_number=0.1,
         grains=grains,
         kappa=kappa,
-        seed=PACKING_SEED,
+        seed=seed,
         polydispersity=polydispersity,
     )
     positions, diameters, box = packing.dilute_packing(
-        grains, case.cell_width, case.polydispersity, PACKING_SEED
+        grains, case.cell_width, case.polydispersity, seed
     )
     packing.write_data_file(workdir / "dilute.data", positions, diameters, box, P.DENSITY)
     steps = P.SERVO_EVERY * math.ceil(
