@@ -30,6 +30,7 @@ from dryconv.core import params as P
 from dryconv.core.paths import ROOT
 from dryconv.studies import campaign
 from dryconv.studies.bench_against import AGAINST_TITLE, against, against_instructions
+from dryconv.studies.bench_common import RUNNER_TITLE
 from dryconv.studies.bench_common import (
     CAMPAIGN_TITLE,
     CASE,
@@ -165,7 +166,7 @@ def run_all():
         f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | " f"{cost('stockheat')} |",
         "",
     ]
-    lines += kept_section(AGAINST_TITLE) + campaign_section()
+    lines += kept_section(AGAINST_TITLE) + kept_section(RUNNER_TITLE) + campaign_section()
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))

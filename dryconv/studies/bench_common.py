@@ -174,6 +174,8 @@ def machine():
 
 
 CAMPAIGN_TITLE = "## The paper campaign"
+# A section measured by hand (its text says how) that a full bench keeps.
+RUNNER_TITLE = "## What the case runner adds to a case"
 
 
 def replace_section(title, lines):
