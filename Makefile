@@ -21,7 +21,8 @@ LIGGGHTS_ROOT ?=
 # heat method, cases folder, and how several ranks start (mpirun, "srun --mpi=pmix", or a
 # command with {np}; empty: $DRYCONV_LAUNCHER, else mpirun; not a case parameter).
 I          ?= 1e-2
-tau        ?=
+# the default case carries the three thermal numbers of Fig. 3; tau= (empty) runs mechanics only
+tau        ?= 1 100 1e4
 PRESET     ?= quick
 N          ?=
 STRAIN     ?=
@@ -251,7 +252,7 @@ paraview:
 	@test -n $(call quote,$(CASE)) || { echo "make paraview: give CASE=<a case folder>" >&2; exit 2; }
 	@DEPS=$(call quote,$(DEPS)) bash tools/install_deps.sh paraview
 	@$(DRYCONV) paraview $(call quote,$(CASE)) $(if $(OUT),--out=$(call quote,$(OUT))) \
-	  $(if $(tau),--tau=$(call quote,$(tau)))
+	  $(if $(filter command line,$(origin tau)),--tau=$(call quote,$(tau)))
 
 ## clean: remove the build tree (case folders under cases/ are kept)
 clean:
