@@ -47,6 +47,17 @@ def check_name(name):
     return None
 
 
+def short_label(inertial, grains, seed, taus):
+    """A case in a few words for a picture's title: I, N, seed and its tau (range x count)."""
+    if not taus:
+        tau = ""
+    elif len(taus) == 1:
+        tau = f" tau {taus[0]:g}"
+    else:
+        tau = f" tau {compact(min(taus))}-{compact(max(taus))} x{len(taus)}"
+    return f"I{inertial:g} N{grains} seed{seed}{tau}"
+
+
 def mechanics_name(case, opts):
     """Name of the mechanics alone: the prepared state is shared by the cases with this name."""
     extra = ""

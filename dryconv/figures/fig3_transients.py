@@ -37,6 +37,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from PIL import Image  # noqa: E402  (matplotlib's own PNG dependency)
 
 from dryconv.core.layouts import per_tau_name  # noqa: E402
+from dryconv.core.naming import short_label  # noqa: E402
 from dryconv.core.paths import CASES, FIGURES  # noqa: E402
 from dryconv.core.schema import heat_start_strain  # noqa: E402
 from dryconv.figures.staleness import newer_than  # noqa: E402
@@ -103,9 +104,8 @@ def field(case, name, tau):
 
 
 def short_name(summary, taus):
-    """A case in a few words for a title: I, N, seed and its tau (first-last x count)."""
-    tau = f"{taus[0]:g}" if len(taus) == 1 else f"{min(taus):g}-{max(taus):g} x{len(taus)}"
-    return f"I{summary['I']:g} N{summary['N']} seed{summary.get('seed', 1)} tau {tau}"
+    """A case in a few words for a title (dryconv/core/naming.py)."""
+    return short_label(summary["I"], summary["N"], summary.get("seed", 1), taus)
 
 
 def heat_entry(case, tau):

@@ -35,6 +35,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
+from dryconv.core.naming import short_label  # noqa: E402
 from dryconv.core.paths import CASES, FIGURES  # noqa: E402
 from dryconv.figures.staleness import newer_than  # noqa: E402
 from dryconv.read import dumps, vtk_legacy  # noqa: E402
@@ -332,7 +333,7 @@ def plot(data, path, taus, thickness=SLAB):
     p = data["params"]
     strain = f", shear strain {data['strain']:.2f}" if data["strain"] is not None else ""
     lines = [
-        data["case"],
+        short_label(p["inertial_number"], p["grains"], p.get("seed", 1), data["taus"]),
         f"step {data['step']}{strain}; I = {p.get('inertial_number')}, N = {len(data['pos'])}"
         f"; seen along z (shear along x, gradient along y), grains of the slab "
         f"|z - z_mid| < {thickness / 2:g} d, d = {data['d']:.3g} the mean diameter",
