@@ -48,7 +48,8 @@ set(PYTHON_TESTS
   test_reliability
   test_reliability_cli
   test_faults
-  test_diffusion_cases)
+  test_diffusion_cases
+  test_box_tilt)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
