@@ -25,4 +25,4 @@ def tilted_input(tmp_path, tilt_fraction):
 def test_the_cases_read_a_cell_tilted_beyond_half_its_length(driver, tmp_path):
     code, out = run_driver(tmp_path, tilted_input(tmp_path, 0.55), check=False)
     assert code == 0, out[-1500:]
-    assert "Triclinic box skew is large" in out   # the condition was met, and only warned of
+    assert "Triclinic box skew is large" in out  # the condition was met, and only warned of
