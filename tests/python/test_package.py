@@ -102,6 +102,21 @@ def test_help_works_without_numpy(tmp_path):
     assert "(default: 1e-3)" in case_help and "--heat-method" in case_help
 
 
+def test_the_command_line_runs_from_anywhere_through_its_executable(tmp_path):
+    """tools/dryconv: a shebang and an exec bit, the checkout put on the path."""
+    tool = os.path.join(ROOT, "tools", "dryconv")
+    assert os.access(tool, os.X_OK) and open(tool).readline().startswith("#!")
+    proc = subprocess.run(
+        [tool, "case", "--help"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"},
+        timeout=60,
+    )
+    assert proc.returncode == 0 and "--heat-method" in proc.stdout, proc.stderr
+
+
 def test_unknown_arguments_are_refused_by_every_command(tmp_path):
     """A tool that does not know an argument says so and does nothing (bench used to start its
     18-minute run on --help or anything else)."""
