@@ -8,7 +8,8 @@ import numpy as np
 
 from dryconv.read import dumps
 
-REFERENCES = 1500  # grains each dump's pairs are taken from (all others as partners)
+REFERENCES = 500  # grains each dump's pairs are taken from (all others as partners)
+DUMPS = 4  # the last dumps of a case averaged over (its steady state)
 BIN = 0.25  # in d
 
 
@@ -27,8 +28,9 @@ def correlation(pos, v, box, rng, bins):
 
 
 def case_correlation(case_dir, seed=1):
-    """(bin centres, C(r), correlation length) over every grain dump of a case, or None."""
-    steps = dumps.dump_steps(case_dir)
+    """(bin centres, C(r), correlation length) over the last DUMPS grain dumps of a case, or
+    None."""
+    steps = dumps.dump_steps(case_dir)[-DUMPS:]
     if not steps:
         return None
     rng = np.random.default_rng(seed)

@@ -256,7 +256,8 @@ def report(name, cases_dir, out_dir):
         "runs). Heat values from Eq. (3) and q_cond on the transients (the best "
         "estimates, summary.json `*_transients`); errors: block errors, several seeds "
         "merged by the larger of their scatter and their combined errors; the correlation "
-        "length is the integral of the velocity fluctuation's C(r) up to its first zero "
+        "length is the integral of the velocity fluctuation's C(r) up to its first zero, over "
+        "the last 4 dumps "
         "(dryconv/read/velocity_correlation.py).",
         "",
         table(rows, lead),
