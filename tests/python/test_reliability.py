@@ -128,17 +128,10 @@ def test_3_a_full_disk_is_never_done_and_resumes_once_space_is_freed(tmp_path, t
     assert "] done: " in again.stdout
 
 
-def test_4_a_run_shorter_than_one_flux_snapshot_is_refused_before_it_starts(tmp_path):
+def refused_before_anything(tmp_path, *args):
+    """The one line of a case command refused at once (exit 2), having written nothing."""
     proc = subprocess.run(
-        [
-            *CASE_COMMAND,
-            "--I=0.1",
-            "--tau=1",
-            "--N=200",
-            "--strain=0.05",
-            "--cases-dir",
-            str(tmp_path),
-        ],
+        [*CASE_COMMAND, "--I=0.1", "--N=200", *args, "--cases-dir", str(tmp_path)],
         capture_output=True,
         text=True,
         env=project_env(),
@@ -146,8 +139,14 @@ def test_4_a_run_shorter_than_one_flux_snapshot_is_refused_before_it_starts(tmp_
     )
     assert proc.returncode == 2, proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "STRAIN" in lines[0] and "at least" in lines[0], proc.stderr
+    assert len(lines) == 1, proc.stderr
     assert os.listdir(tmp_path) == []
+    return lines[0]
+
+
+def test_4_a_run_shorter_than_one_flux_snapshot_is_refused_before_it_starts(tmp_path):
+    line = refused_before_anything(tmp_path, "--tau=1", "--strain=0.05")
+    assert "STRAIN" in line and "at least" in line, line
 
 
 @pytest.mark.parametrize("moment", ["finish:joined", "finish:summary", "finish:cleaned"])
@@ -171,25 +170,9 @@ def test_4_a_kill_inside_the_finish_leaves_a_case_the_same_command_finishes(tmp_
 
 def test_5_a_tau_beyond_the_stage_cap_is_refused_naming_the_smallest_that_runs(tmp_path):
     for method in ("euler", "chebyshev"):
-        proc = subprocess.run(
-            [
-                *CASE_COMMAND,
-                "--I=0.1",
-                "--tau=1e-10",
-                "--N=200",
-                "--strain=0.5",
-                f"--heat-method={method}",
-                "--cases-dir",
-                str(tmp_path),
-            ],
-            capture_output=True,
-            text=True,
-            env=project_env(),
-            timeout=60,
+        line = refused_before_anything(
+            tmp_path, "--tau=1e-10", "--strain=0.5", f"--heat-method={method}"
         )
-        assert proc.returncode == 2, proc.stdout + proc.stderr
-        lines = proc.stderr.strip().splitlines()
-        assert len(lines) == 1 and "tau=1e-10" in lines[0] and "smallest tau" in lines[0]
-        assert os.listdir(tmp_path) == []
+        assert "tau=1e-10" in line and "smallest tau" in line
     record = json.loads(open(os.path.join(ROOT, "tests", "data", "reference_case.json")).read())
     assert "0.01" in " ".join(record["case"])  # the reference's stiff tau still runs
