@@ -11,10 +11,15 @@
 #include "compute.h"
 #include "domain.h"
 #include "error.h"
+#include "force.h"
 #include "modify.h"
 #include "mpi.h"
+#include "pair_gran.h"
 #include "update.h"
 
+#include "contact_loop.h"
+#include "granular_pair_access.h"
+#include "hertz_contact.h"
 #include "input_parsing.h"
 #include "output_layouts.h"
 
@@ -36,7 +41,8 @@ FixStressServo::FixStressServo(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), sigma_target_(0.0), areal_mass_(0.0), shear_rate_(0.0), damp_rate_(0.0),
       servo_every_(1), cell_{0.0, 0.0}, sigma_yy_(0.0), sigma_yy_kinetic_(0.0), shear_stress_(0.0),
       kinetic_energy_(0.0), tilt_increment_(0.0), strain_(0.0), setup_height_(0.0),
-      move_pending_(0), virial_id_(nullptr), virial_(nullptr)
+      move_pending_(0), contact_damping_(false), pair_(nullptr), viscosity_(0.0),
+      damping_stress_(0.0), virial_id_(nullptr), virial_(nullptr)
 {
   if (igroup != 0)
     dryconv::fix_fail(error, this, "the group must be 'all' (the servo moves the cell)");
@@ -57,8 +63,15 @@ FixStressServo::FixStressServo(LAMMPS *lmp, int narg, char **arg)
       damp_rate_ = parse_real(cur, "damp", 0.0, true);
     } else if (key == "every") {
       servo_every_ = parse_int(cur, "every", 1);
+    } else if (key == "dilation_damping") {
+      const std::string value = cur.value("dilation_damping");
+      if (value != "contacts" && value != "none")
+        dryconv::fix_fail(
+            error, this,
+            ("'dilation_damping' must be 'contacts' or 'none', got '" + value + "'").c_str());
+      contact_damping_ = value == "contacts";
     } else {
-      cur.fail_unknown("'target', 'mass', 'shear_rate', 'damp' or 'every'");
+      cur.fail_unknown("'target', 'mass', 'shear_rate', 'damp', 'every' or 'dilation_damping'");
     }
   }
   if (!have_target) dryconv::fix_fail(error, this, "missing 'target' (normal stress, > 0)");
@@ -107,6 +120,62 @@ void FixStressServo::init()
     dryconv::fix_fail(error, this, "shear_rate needs a triclinic box (change_box all triclinic)");
   // Tilt integration restarts with each run, as fix deform's tilt_start does.
   tilt_increment_ = 0.0;
+  if (contact_damping_) read_contact_constants();
+}
+
+// The pair's damping constants per pair of atom types, as its Hertz law computes them
+// (hertz_contact.h; the same tables as fix energy/budget).
+void FixStressServo::read_contact_constants()
+{
+  pair_ = static_cast<PairGran *>(force->pair_match("gran", 0));
+  if (!pair_)
+    dryconv::fix_fail(error, this,
+                      "dilation_damping contacts needs a granular pair style (pair_style gran)");
+  if (!atom->radius_flag)
+    dryconv::fix_fail(error, this, "dilation_damping contacts needs per-atom radii");
+  const int ntypes = atom->ntypes;
+  const std::vector<dryconv::PairMaterial> materials =
+      dryconv::pair_materials(modify, style, ntypes, true);
+  damping_.assign(materials.size(), PairDamping());
+  for (size_t k = 0; k < materials.size(); k++) {
+    const dryconv::PairMaterial &m = materials[k];
+    damping_[k].ystar =
+        dryconv::effective_youngs_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    damping_[k].mindlin_gstar =
+        dryconv::mindlin_effective_shear_modulus(m.youngs_a, m.poisson_a, m.youngs_b, m.poisson_b);
+    damping_[k].beta = dryconv::damping_beta(m.restitution);
+  }
+}
+
+// eta = (1/V) sum_c r_y^2 [gamma_n n_y^2 + gamma_t (1 - n_y^2)] over the touching contacts
+// (servo_law.h), with the pair's gamma_n, gamma_t at each contact's overlap. newton off: a
+// pair with a ghost is listed by the owners of both grains, a half each.
+double FixStressServo::dilation_viscosity()
+{
+  double **x = atom->x;
+  const double *radius = atom->radius, *rmass = atom->rmass;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal, ntypes = atom->ntypes;
+  int **touched = pair_->listgranhistory ? pair_->listgranhistory->firstneigh : nullptr;
+  double local = 0.0;
+  dryconv::for_each_overlap(
+      pair_->list, x, radius,
+      [&](int i, int j, double rsq, double radsum) {
+        const PairDamping &k = damping_[(type[i] - 1) * ntypes + (type[j] - 1)];
+        const double r = std::sqrt(rsq);
+        const double reff = dryconv::effective_radius(radius[i], radius[j]);
+        const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+        const dryconv::HertzContact h =
+            dryconv::hertz_contact(k.ystar, k.mindlin_gstar, k.beta, reff, meff, radsum - r);
+        const double branch_y = x[i][Y] - x[j][Y];
+        const double term =
+            dryconv::dilation_viscosity_term(h.gamma_n, h.gamma_t, branch_y, branch_y / r);
+        local += j < nlocal ? term : 0.5 * term;
+      },
+      touched);
+  double total = 0.0;
+  MPI_Allreduce(&local, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+  return total / (domain->xprd * domain->yprd * domain->zprd);
 }
 
 void FixStressServo::setup(int /*vflag*/)
@@ -178,8 +247,12 @@ void FixStressServo::end_of_step()
                       "the virial was not computed on a servo step; "
                       "another fix may have reset the compute schedule");
   measure_stress();
-  cell_ = dryconv::servo_kick(cell_, sigma_yy_, sigma_target_, areal_mass_, damp_rate_,
-                              servo_every_ * dt);
+  // the contacts' damping of the dilation, implicit in Hdot like the damp rate
+  viscosity_ = contact_damping_ ? dilation_viscosity() : 0.0;
+  const double contact_damp_rate = viscosity_ / (areal_mass_ * cell_.height);
+  cell_ = dryconv::servo_kick(cell_, sigma_yy_, sigma_target_, areal_mass_,
+                              damp_rate_ + contact_damp_rate, servo_every_ * dt);
+  damping_stress_ = viscosity_ * cell_.rate / cell_.height;
   const double next_height = dryconv::servo_drift(cell_, servo_every_ * dt).height;
   // While shearing, a dense cell breathes by a fraction of a percent: a height 1.5 times off
   // its value at the start of the run means an exploding or collapsing packing.
@@ -213,9 +286,11 @@ void FixStressServo::post_integrate()
   move_pending_ = 0;
   cell_ = dryconv::servo_drift(cell_, servo_every_ * update->dt);
   rescale_height(cell_.height);
-  // Images across y move with the dilation (and, through fix deform, with the shear).
-  domain->h_rate[Y] = cell_.rate;
-  domain->h_ratelo[Y] = -0.5 * cell_.rate;
+  // The box's h_rate in y stays 0: a ghost across y, and a grain wrapping through y (fix
+  // deform's `remap v`), keep the v_y of the grain it images. No grain moves with dH/dt through
+  // v (the rescale moves them), so an image velocity dH/dt was a relative velocity of the
+  // contacts across y alone, whose dashpots then damped the breathing; dilation_damping does
+  // that now, on the servo, for every contact (servo_law.h).
 }
 
 double FixStressServo::compute_vector(int index)
@@ -239,6 +314,10 @@ double FixStressServo::compute_vector(int index)
     return shear_rate_ * (domain->boxhi[Y] - domain->boxlo[Y]);
   case OUT_STRAIN:
     return strain_;
+  case OUT_DILATION_VISCOSITY:
+    return viscosity_;
+  case OUT_DAMPING_STRESS:
+    return damping_stress_;
   default:
     return 0.0;
   }

@@ -45,12 +45,21 @@ enum Out {
   OUT_TILT_INCREMENT,
   OUT_TILT_RATE,
   OUT_STRAIN,
+  OUT_DILATION_VISCOSITY,
+  OUT_DAMPING_STRESS,
   OUT_COUNT
 };
-constexpr const char *COLUMNS[] = {
-    "H",        "H_rate",         "sigma_yy",       "sigma_yy_kinetic",
-    "sigma_xy", "kinetic_energy", "tilt_increment", "tilt_rate",
-    "strain"};
+constexpr const char *COLUMNS[] = {"H",
+                                   "H_rate",
+                                   "sigma_yy",
+                                   "sigma_yy_kinetic",
+                                   "sigma_xy",
+                                   "kinetic_energy",
+                                   "tilt_increment",
+                                   "tilt_rate",
+                                   "strain",
+                                   "dilation_viscosity",
+                                   "damping_stress"};
 static_assert(std::size(COLUMNS) == OUT_COUNT, "a name per output of fix stress/servo");
 } // namespace stress_servo
 

@@ -31,6 +31,25 @@ inline CellHeight servo_drift(CellHeight cell, double dt)
   return cell;
 }
 
+// The servo's own damping (`dilation_damping contacts`): the contacts' dashpots resisting the
+// cell's affine dilation. The grains' velocities leave the dilation u_y = Hdot (y - y_c) / H
+// out (the servo rescales y instead), so no contact feels it; were they to carry it, a contact
+// of branch r = x_i - x_j would see the relative velocity (Hdot/H) r_y e_y, of normal part
+// (Hdot/H) r_y n_y, and its normal and tangential dashpots (F = -gamma_n v_n - gamma_t v_t,
+// hertz_contact.h) would add to the virial sum r . F in y the amount
+//   -(Hdot/H) r_y^2 [gamma_n n_y^2 + gamma_t (1 - n_y^2)].
+// Summed over contacts and divided by V this is -eta Hdot/H, eta the dilation viscosity; the
+// law becomes M Hddot = sigma_yy - sigma_target - eta Hdot/H, i.e. a damping rate
+// eta / (M H). It is, on average, the damping that images moving at dH/dt used to give the
+// contacts across y alone (the crossing contacts of branch r_y are the fraction r_y / H of
+// all, each seeing H/r_y times the relative velocity).
+inline double dilation_viscosity_term(double gamma_n, double gamma_t, double branch_y,
+                                      double normal_y)
+{
+  const double ny2 = normal_y * normal_y;
+  return branch_y * branch_y * (gamma_n * ny2 + gamma_t * (1.0 - ny2));
+}
+
 // Mass-weighted velocity moments of the grains, summed over atoms (then over ranks), about the
 // mean flow of a sheared, dilating cell: u_x = shear_rate * (y - y_c), u_y = Hdot (y - y_c) / H.
 // w = v - u is what is accumulated; the mean of w (a uniform drift) is removed afterwards.

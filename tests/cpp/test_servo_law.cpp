@@ -75,6 +75,35 @@ TEST(ServoLaw, OverstressedCellExpands)
   EXPECT_DOUBLE_EQ(cell.rate, 0.01 * 0.2);
 }
 
+// eta's term of one contact: r_y^2 [gamma_n n_y^2 + gamma_t (1 - n_y^2)] (servo_law.h).
+TEST(DilationViscosity, AxialAndTransverseContacts)
+{
+  const double gamma_n = 3.0, gamma_t = 0.7, r = 1.1;
+  // along y: the dilation compresses the contact, the normal dashpot alone resists
+  EXPECT_DOUBLE_EQ(dryconv::dilation_viscosity_term(gamma_n, gamma_t, r, 1.0), r * r * gamma_n);
+  EXPECT_DOUBLE_EQ(dryconv::dilation_viscosity_term(gamma_n, gamma_t, -r, -1.0), r * r * gamma_n);
+  // in the x-z plane: no relative velocity at all
+  EXPECT_EQ(dryconv::dilation_viscosity_term(gamma_n, gamma_t, 0.0, 0.0), 0.0);
+  // at 45 degrees: half the relative velocity normal, half tangential
+  const double c = std::sqrt(0.5);
+  EXPECT_NEAR(dryconv::dilation_viscosity_term(gamma_n, gamma_t, r * c, c),
+              0.25 * r * r * (gamma_n + gamma_t), 1e-15);
+}
+
+TEST(DilationViscosity, IsotropicAverageIsAFifthAndTwoFifteenths)
+{
+  // Over isotropic directions n_y is uniform in [-1, 1]: <n_y^4> = 1/5, <n_y^2 (1 - n_y^2)> =
+  // 2/15, so <term> = r^2 (gamma_n / 5 + 2 gamma_t / 15). Midpoint rule, error O(1/n^2).
+  const double gamma_n = 2.0, gamma_t = 0.5, r = 0.9;
+  const int n = 200000;
+  double sum = 0.0;
+  for (int k = 0; k < n; k++) {
+    const double ny = -1.0 + (k + 0.5) * 2.0 / n;
+    sum += dryconv::dilation_viscosity_term(gamma_n, gamma_t, r * ny, ny);
+  }
+  EXPECT_NEAR(sum / n, r * r * (gamma_n / 5.0 + 2.0 * gamma_t / 15.0), 1e-9);
+}
+
 TEST(FluctuationStress, MatchesAHandSumOverThreeGrains)
 {
   const double mass[3] = {1.0, 2.0, 0.5};

@@ -78,7 +78,7 @@ def shear_input(pack, dt, steps, servo, restitution=None, friction=None, torques
         )
     if servo:
         cell = f"""fix             servo all stress/servo target 1 mass {P.SERVO_MASS} \
-shear_rate {SHEAR_RATE} every {P.SERVO_EVERY}
+shear_rate {SHEAR_RATE} every {P.SERVO_EVERY} dilation_damping contacts
 variable        tilt equal f_servo[7]
 variable        tilt_rate equal f_servo[8]
 fix             shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
@@ -147,6 +147,14 @@ def test_sheared_dissipative_cell_budget_closes(tmp_path, packing, servo):
             and abs(last["W_dil"] - last["W_dil_exact"])
             < 0.05 * abs(last["W_dil_exact"]) + 1e-3 * last["W_in"]
         )
+        # images across y move with the grains in y: the contacts across y do no work on a
+        # velocity the grains lack (it grew to 3.6e-3 of W_shear here when the servo set
+        # h_rate[y] = dH/dt, issue 15). What is left (5.8e-4 of W_shear) is all in the first
+        # row, the x part of this run's start from a data file; in cases, whose parts start
+        # from restarts, W_image is 7e-7 of W_shear (docs/results.md "Servo image velocity")
+        growth = last["W_image"] - rows[1]["W_image"]
+        print(f"W_image {last['W_image']:.4g}, after the first row {growth:.3e}")
+        assert abs(growth) < 1e-5 * last["W_shear"]
     else:
         assert last["W_dil"] == 0.0 and last["W_image"] == 0.0
         assert abs(last["W_remap"]) < 1e-10 * last["W_in"]

@@ -8,6 +8,8 @@ Global vector of the fix (f_ID[1..6]): <dy>, <dy^2>, <dy^2> - <dy>^2 (mass-weigh
 """
 
 
+import math
+
 import numpy as np
 import pytest
 
@@ -330,19 +332,35 @@ def test_eq3_of_a_non_conducting_field_is_the_fix_s_covariance(sheared, ranks):
 
 def test_one_and_two_ranks_give_the_same_global_vector(sheared):
     """Equal to the round-off growth of the trajectory, over the whole strain of 1 and its
-    restart: to 1e-8 of each output's largest value (measured here: 8e-12 for <dy>, whose
-    largest value is ~1e-3 of the others', 3e-13 for <dy^2>, 2e-12 for the covariance; the
-    trajectories of 1 and 2 ranks part exponentially, so the margin is for longer runs)."""
+    restart: to 1e-8 of each output's largest value (measured here: 3e-13 for <dy^2>, 2e-12
+    for the covariance; the trajectories of 1 and 2 ranks part exponentially, so the margin is
+    for longer runs). <dy> is round-off itself (see the next test): it is held to 1e-8 of the
+    rms displacement."""
     one, two = sheared[1]["rows"], sheared[2]["rows"]
     steps = sorted(one)
     assert steps == sorted(two) and len(steps) == 2 * PART_STEPS // P.SERVO_EVERY + 1
+    rms = math.sqrt(max(one[s]["dy2_mean"] for s in steps))
     for name in OUTPUTS:
         a = np.array([one[s][name] for s in steps])
         b = np.array([two[s][name] for s in steps])
-        scale = np.abs(a).max()
+        scale = rms if name == "dy_mean" else np.abs(a).max()
         assert scale > 0, name
         print(
             f"{name}: largest 1-2 rank difference {np.abs(a - b).max() / scale:.2e} of its "
             f"largest value"
         )
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-8 * scale, err_msg=name)
+
+
+def test_mean_displacement_stays_at_round_off(sheared):
+    """Momentum along y is conserved (the contact forces are pairs, nothing else acts on v_y),
+    so the mass-weighted mean displacement stays at zero to round-off. It did not while the
+    servo set h_rate[y] = dH/dt: a grain wrapping through y had v_y changed by -/+ dH/dt
+    (fix deform's `remap v`), and <dy> reached 3.6e-4 of the rms displacement (issue 15)."""
+    for ranks in (1, 2):
+        rows = sheared[ranks]["rows"]
+        rms = math.sqrt(max(r["dy2_mean"] for r in rows.values()))
+        drift = max(abs(r["dy_mean"]) for r in rows.values())
+        print(f"{ranks} rank(s): largest |<dy>| {drift:.2e}, rms dy {rms:.3g}")
+        assert rms > 0.1
+        assert drift < 1e-10 * rms
