@@ -5,22 +5,16 @@ bit for bit."""
 import math
 import re
 
-import numpy as np
 import pytest
 
-from dryconv.inputs import packing
-from dryconv.core import params as P
 from helpers import (
-    D1,
-    D2,
     DT,
     GSTAR,
     NU,
-    OVERLAP,
     YOUNGS,
     YSTAR,
     contact,
-    granular_header,
+    pressed_pair,
     run_driver,
     sheared_input,
     spin,
@@ -36,23 +30,9 @@ def energy_rows(tmp_path, omega1, omega2, steps, fix_args, every, integrate, ext
     """Two pressed grains, as two_grains(); with `integrate`, they turn freely under the
     torques (positions held: zero forces and velocities) and thermo shows their rotational
     kinetic energy (ke), [4] (spring), [5] (lost) and [6] (gained)."""
-    gap = 0.5 * (D1 + D2) - OVERLAP
-    positions = np.array([[3.0, 3.0, 3.0], [3.0 + gap, 3.0, 3.0]])
-    packing.write_data_file(
-        tmp_path / "pair.data", positions, np.array([D1, D2]), (8, 8, 8), P.DENSITY
-    )
-    header = granular_header("pair.data", YOUNGS, DT)
-    if integrate:
-        header += "fix             hold all setforce 0.0 0.0 0.0\n"
-    else:
-        header = header.replace("fix             integrate all nve/sphere\n", "")
     script = (
-        header
-        + f"""
-fix             torques all contact/torques {fix_args}
-{spin(1, omega1)}
-{spin(2, omega2)}
-compute         rke all erotate/sphere
+        pressed_pair(tmp_path, omega1, omega2, fix_args, integrate)
+        + f"""compute         rke all erotate/sphere
 variable        ke equal c_rke
 variable        spring equal f_torques[4]
 variable        lost equal f_torques[5]

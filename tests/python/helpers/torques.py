@@ -34,21 +34,34 @@ def spin(atom, omega):
     return f"set             atom {atom} omegax {omega[0]} omegay {omega[1]} omegaz {omega[2]}"
 
 
-def two_grains(tmp_path, omega1, omega2, steps, fix_args, extra=""):
+def pressed_pair(tmp_path, omega1, omega2, fix_args, integrate=False):
+    """The input's start: two grains pressed by OVERLAP along x (pair.data in tmp_path), fix
+    contact/torques with `fix_args`, spun at omega1 and omega2. integrate: they turn freely
+    under the torques, positions held (zero forces); else nothing is integrated."""
     gap = 0.5 * (D1 + D2) - OVERLAP
     positions = np.array([[3.0, 3.0, 3.0], [3.0 + gap, 3.0, 3.0]])
     packing.write_data_file(
         tmp_path / "pair.data", positions, np.array([D1, D2]), (8, 8, 8), P.DENSITY
     )
     header = granular_header("pair.data", YOUNGS, DT)
-    header = header.replace("fix             integrate all nve/sphere\n", "")
-    script = (
+    if integrate:
+        header += "fix             hold all setforce 0.0 0.0 0.0\n"
+    else:
+        header = header.replace("fix             integrate all nve/sphere\n", "")
+    return (
         header
         + f"""
 fix             torques all contact/torques {fix_args}
 {spin(1, omega1)}
 {spin(2, omega2)}
-{extra}
+"""
+    )
+
+
+def two_grains(tmp_path, omega1, omega2, steps, fix_args, extra=""):
+    script = (
+        pressed_pair(tmp_path, omega1, omega2, fix_args)
+        + f"""{extra}
 variable        t1x equal tqx[1]
 variable        t1y equal tqy[1]
 variable        t2x equal tqx[2]
