@@ -63,7 +63,8 @@ endif
 
 .DEFAULT_GOAL := help
 .PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
-        campaign campaign-runs campaign-slurm accuracy soak faults version format lint paraview
+        campaign campaign-runs campaign-slurm accuracy soak faults version format lint paraview \
+        conductivity-law
 
 ## help: list the targets
 help:
@@ -225,6 +226,11 @@ $(STUDY_RUNS): study/%:
 	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \
 	  --launcher=$(call quote,$(LAUNCHER)) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(STUDY))
+
+## conductivity-law: k_eff(kappa, I, tau) in closed form fitted to every finished case under CASES_DIR (postprocess/figures/conductivity_law.md, .png) [CASES_DIR= OUT=]
+conductivity-law:
+	@$(DRYCONV) conductivity-law --cases-dir=$(call quote,$(CASES_DIR)) \
+	  $(if $(OUT),--out=$(call quote,$(OUT)))
 
 ## accuracy: what accuracy costs in time (table and plot in postprocess/figures)
 accuracy: build

@@ -26,6 +26,10 @@ COMMANDS = {
     ),
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
     "study": ("dryconv.studies.grids", "issue 15's grids: sizes, stiffness, sensitivity"),
+    "conductivity-law": (
+        "dryconv.studies.conductivity_law.report",
+        "k_eff(kappa, I, tau) in closed form, fitted to every finished case",
+    ),
     "soak": ("dryconv.studies.soak", "the hard cases, run long and checked (make soak)"),
     "accuracy": ("dryconv.studies.accuracy.report", "what accuracy costs in time"),
     "faults": (

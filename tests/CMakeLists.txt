@@ -50,7 +50,8 @@ set(PYTHON_TESTS
   test_faults
   test_diffusion_cases
   test_box_tilt
-  test_least_squares)
+  test_least_squares
+  test_conductivity_law)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

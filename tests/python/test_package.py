@@ -81,6 +81,7 @@ def test_help_works_without_numpy(tmp_path):
         ["campaign", "--help"],
         ["bench", "--help"],
         ["soak", "--help"],
+        ["conductivity-law", "--help"],
         ["version"],
     ):
         proc = subprocess.run(
@@ -127,6 +128,7 @@ def test_unknown_arguments_are_refused_by_every_command(tmp_path):
         ["campaign", "list", "--no-such"],
         ["soak", "--no-such"],
         ["figures", "--no-such"],
+        ["conductivity-law", "--no-such"],
         ["no-such-command"],
     ):
         proc = subprocess.run(

@@ -1,0 +1,12 @@
+"""A conductivity law a continuum model can take away (issue 15): k_eff / k_s in closed form
+in (kappa, I, tau), fitted to every finished case.
+
+    python3 -m dryconv conductivity-law [--cases-dir DIR ...] [--out DIR]   (make
+    conductivity-law)
+
+forms.py   the law and its derivation, as pure functions
+data.py    the cases read (best estimates, repeats of a trajectory kept once, the fitted set)
+fit.py     the four fits (weighted least squares) and the law's predictions with errors
+report.py  the command: postprocess/figures/conductivity_law.md
+plot.py    postprocess/figures/conductivity_law.png
+"""

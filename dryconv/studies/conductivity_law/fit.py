@@ -1,0 +1,178 @@
+"""The fits of the conductivity law's four parts (forms.py), each by weighted least squares
+(dryconv/read/least_squares.py) on the data that measure it, and the law's predictions with
+their errors.
+
+  conduction      k_cond at every tau of every case, against (kappa, I, tau, the case's nu);
+  solid_fraction  nu of every case, against (kappa, I);
+  diffusivity     D* of the cases at kappa = KAPPA_REF, against I;
+  relaxation      r below each case's largest tau (data.py), against (tau, I, the measured
+                  k_cond at that tau).
+Only the cases of the default model in cubic cells are fitted (data.in_fit). A parameter is
+fitted only where its variable varies (an exponent of kappa needs two kappa, the exponents of
+the solid fraction's and of the conduction's nu three); otherwise it keeps its starting value
+and the report says it is fixed. The parameters' errors are scaled by sqrt(chi2/dof) where
+that exceeds 1, and the parts are taken as independent when errors are carried into the law
+(they are fitted on different quantities).
+"""
+
+import math
+
+import numpy as np
+
+from dryconv.read.least_squares import weighted_least_squares
+from dryconv.studies.conductivity_law import forms
+from dryconv.studies.conductivity_law.data import columns, in_fit
+
+WHAT = {
+    "conduction": "q_cond / q_s at every tau",
+    "solid_fraction": "nu of each case",
+    "diffusivity": "D_yy / (d^2 gammadot) of each case at kappa = 1e-3",
+    "relaxation": "r = q_conv / ((6 nu/pi) D* I q_s tau) below each case's largest tau",
+}
+
+
+def distinct(values):
+    return len({round(math.log10(v), 6) for v in values if v > 0})
+
+
+def free_parameters(part, kappas, inertials, taus):
+    """The parameters the data can determine (booleans in forms.PARAMETERS order)."""
+    nk, ni, nt = distinct(kappas), distinct(inertials), distinct(taus)
+    rules = {
+        "conduction": dict(
+            b=nk >= 2,
+            n=nk >= 3,
+            c_I=ni >= 2,
+            delta=nt >= 3,
+            tau_c0=nt >= 3,
+            s_c=ni >= 2 and nt >= 3,
+        ),
+        "solid_fraction": dict(a_I=ni >= 2, c_kappa=nk >= 2, e=nk >= 3),
+        "diffusivity": dict(alpha=ni >= 2),
+        "relaxation": dict(gamma=nk >= 2, s=ni >= 2, q=nt >= 2),
+    }[part]
+    return np.array([rules.get(name, True) for name in forms.names(part)])
+
+
+def part_data(part, cases):
+    """(x, y, sigma, kappas, inertials, taus) of one part's fit."""
+    if part == "conduction":
+        kappa, inertial, tau, nu, y, e = columns(
+            cases, ["kappa", "I", "tau", "nu", "k_cond", "k_cond_err"]
+        )
+        return (kappa, inertial, tau, nu), y, e, kappa, inertial, tau
+    if part == "relaxation":
+        tau, inertial, kappa, k_cond, tau_max, y, e = columns(
+            cases, ["tau", "I", "kappa", "k_cond", "tau_max", "r", "r_err"]
+        )
+        ok = np.isfinite(y) & np.isfinite(e) & (e > 0)
+        x = (tau[ok], inertial[ok], k_cond[ok], tau_max[ok])
+        return x, y[ok], e[ok], kappa[ok], inertial[ok], tau[ok]
+    if part == "diffusivity":
+        cases = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF, rel_tol=1e-9)]
+        inertial = np.array([c["I"] for c in cases])
+        y, e = np.array([c["D"] for c in cases]), np.array([c["D_err"] for c in cases])
+        return inertial, y, e, np.full(len(cases), forms.KAPPA_REF), inertial, np.ones(len(cases))
+    kappa = np.array([c["kappa"] for c in cases])
+    inertial = np.array([c["I"] for c in cases])
+    y, e = np.array([c["nu"] for c in cases]), np.array([c["nu_err"] for c in cases])
+    return (kappa, inertial), y, e, kappa, inertial, np.ones(len(cases))
+
+
+MODELS = {
+    "conduction": forms.conduction_model,
+    "solid_fraction": forms.solid_fraction_model,
+    "diffusivity": forms.diffusivity_model,
+    "relaxation": forms.relaxation_model,
+}
+
+
+def fit_part(part, cases):
+    x, y, sigma, kappas, inertials, taus = part_data(part, cases)
+    if len(y) == 0:
+        raise ValueError(f"{part}: no data ({WHAT[part]})")
+    free = free_parameters(part, kappas, inertials, taus)
+    try:
+        return weighted_least_squares(MODELS[part], x, y, sigma, forms.start(part), free)
+    except ValueError as err:
+        raise ValueError(f"{part} ({WHAT[part]}, {len(y)} points): {err}") from None
+
+
+def fit_all(cases):
+    """{part: least_squares.Fit} over the fitted cases; ValueError naming the part that fails."""
+    fitted = [c for c in cases if in_fit(c)]
+    if not fitted:
+        raise ValueError("no case of the default model in a cubic cell to fit")
+    return {part: fit_part(part, fitted) for part in forms.PARAMETERS}
+
+
+def parameters(fits):
+    return {part: fit.params for part, fit in fits.items()}
+
+
+def propagate(function, fits):
+    """(value, error) of function(params) with the parts' scaled covariances, the parts taken
+    as independent; the gradient by central differences."""
+    base = parameters(fits)
+    value = np.asarray(function(base), dtype=float)
+    variance = np.zeros_like(value)
+    for part, fit in fits.items():
+        index = np.flatnonzero(fit.free)
+        grads = []
+        for k in index:
+            h = 1e-6 * max(abs(fit.params[k]), 1e-3)
+            shifted = []
+            for sign in (1, -1):
+                p = dict(base)
+                p[part] = fit.params.copy()
+                p[part][k] += sign * h
+                shifted.append(np.asarray(function(p), dtype=float))
+            grads.append((shifted[0] - shifted[1]) / (2 * h))
+        if grads:
+            g = np.array(grads)
+            cov = fit.scaled_covariance[np.ix_(index, index)]
+            variance += np.einsum("kn,kl,ln->n", g, cov, g)
+    return value, np.sqrt(variance)
+
+
+def pull(measured, error, predicted, predicted_error):
+    return (measured - predicted) / np.hypot(error, predicted_error)
+
+
+def predictions(cases, fits):
+    """One row per (case, tau): the measured fluxes, the closed law's (with errors), r against
+    R, and each quantity's pull (measured - law over the combined error)."""
+    kappa, inertial, tau, k_cond, tau_max = columns(
+        cases, ["kappa", "I", "tau", "k_cond", "tau_max"]
+    )
+
+    def closed(key):
+        return lambda p: forms.law(kappa, inertial, tau, p)[key]
+
+    def relax(p):
+        return forms.relaxation_model((tau, inertial, k_cond, tau_max), p["relaxation"])
+
+    law = {key: propagate(closed(key), fits) for key in ("k_cond", "k_conv", "k_eff")}
+    r_law, r_law_err = propagate(relax, fits)
+    rows = []
+    n = 0
+    for case in cases:
+        for point in case["points"]:
+            row = dict(case=case, **point)
+            k_tot = point["k_cond"] + point["k_conv"]
+            k_tot_err = math.hypot(point["k_cond_err"], point["k_conv_err"])
+            row.update(k_tot=k_tot, k_tot_err=k_tot_err, R=r_law[n], R_err=r_law_err[n])
+            for key, measured, error in (
+                ("k_cond", point["k_cond"], point["k_cond_err"]),
+                ("k_conv", point["k_conv"], point["k_conv_err"]),
+                ("k_eff", k_tot, k_tot_err),
+            ):
+                value, value_err = law[key][0][n], law[key][1][n]
+                row[f"{key}_law"], row[f"{key}_law_err"] = value, value_err
+                row[f"{key}_pull"] = pull(measured, error, value, value_err)
+                row[f"{key}_rel"] = measured / value - 1.0
+            row["r_pull"] = pull(point["r"], point["r_err"], r_law[n], r_law_err[n])
+            row["r_rel"] = point["r"] / r_law[n] - 1.0
+            rows.append(row)
+            n += 1
+    return rows

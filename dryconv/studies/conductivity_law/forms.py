@@ -1,0 +1,182 @@
+"""The closed forms of the conductivity law, as pure functions (numpy arrays in and out).
+
+    k_eff / k_s = q_tot / q_s = k_cond(kappa, I, tau) + k_conv(kappa, I, tau)
+
+Fluxes in units of q_s = k_s gradT (Rognon & Einav, PRL 105, 218301 (2010): q_s, kappa, I,
+tau of their Table I), so k = q / q_s. Every constant below is fitted (fit.py); the starting
+values are only where the fits start.
+
+Convection. A grain carries its temperature anomaly theta = T - G y (G = gradT) with its
+velocity fluctuation v = v~_y; moving by dy in the mean gradient changes its anomaly by -G dy,
+while its contacts conduct the anomaly away over the grain's conduction time t_r:
+
+    d theta / dt = -G v(t) - theta / t_r,   t_r = m c / (sum_c 2 k_s a_c)
+
+(the paper's contact law phi = -2 k_s a dT), so t_r / t_i = tau d / (2 sum_c a_c): it grows as
+tau and falls with the contacts' conductance, the same sum that sets k_cond. The stationary
+solution is theta(t) = -G int_0^inf v(t - s) exp(-s / t_r) ds, and the flux of the paper's
+Eq. (4), q_conv = rho c nu Cov(theta, v), becomes
+
+    q_conv = rho c nu G int_0^inf C(s) exp(-s / t_r) ds,   C(s) = <v(t) v(t - s)>.
+
+As t_r -> inf the integral is int C = D_yy (Green-Kubo), and rho c d^2 gammadot / k_s =
+(6/pi) tau I (m = rho pi d^3 / 6, t_th = m c / (d k_s)) gives the large-tau identity
+q_conv / (q_s tau) = (6 nu / pi) D* I, D* = D_yy / (d^2 gammadot) (docs/physics.md). So
+
+    k_conv = (6 nu / pi) D* I tau R,   R = int C(s) exp(-s/t_r) ds / int C(s) ds,
+
+R being the Laplace transform of the normalised velocity autocorrelation at 1 / t_r.
+- An exponential correlation, C = <v^2> exp(-s / t_v) with t_v ~ 1 / gammadot, gives
+  R = 1 / (1 + t_v / t_r) = 1 / (1 + tau_* / tau) with tau_* = tau t_v / t_r ~ k_cond / I.
+- The measured crossover is broader than that (q_conv rises more slowly than tau^2 at small
+  tau). A correlation that falls fast at first and is cut off at t_v, the gamma kernel
+  C(s) ~ (s / t_v)^(q - 1) exp(-s / t_v) with 0 < q <= 1, gives exactly
+
+      R = (1 + tau_* / tau)^(-q)                                   (relaxation())
+
+  (the Cole-Davidson form; q = 1 is the exponential). Limits: tau -> inf, R = 1 - q tau_*/tau
+  + O(tau^-2) -> 1, the identity exactly; tau -> 0, R -> (tau / tau_*)^q, so
+  k_conv -> (6 nu / pi) D* I tau^(1 + q) tau_*^(-q).
+- tau_* = tau_0 (k_cond / K_REF)^gamma (I / I_REF)^(-s) (crossover_tau()); the single grain
+  above says gamma = 1 and s = 1, and both are left free.
+
+Conduction (conduction()): k_cond = k_0 (kappa / KAPPA_REF)^b (nu / NU_REF)^n (1 - c_I I)
+[1 + delta / (1 + tau_c / tau)], tau_c = tau_c0 (I / I_REF)^(-s_c). kappa^b: the Hertzian
+contact radius grows as kappa^(1/3) at a given force (the paper's q_s kappa^(1/3)) and pressed
+grains make more contacts (b = 0.41 in the stiffness study); nu^n and (1 - c_I I): the density
+of contacts, fewer as the flow dilates with I. The last factor is the rise of q_cond with tau
+(4-7 %): slow conduction lets grains reach their contacts still carrying their anomalies, fast
+conduction keeps neighbours at one temperature; it goes from 1 (tau -> 0) to 1 + delta
+(tau -> inf) across tau_c, the q = 1 form of the same relaxation.
+
+Closures of the inputs, so that the law needs (kappa, I, tau) alone:
+- D* = D_0 (I / I_REF)^(-alpha) (diffusivity()), fitted at kappa = KAPPA_REF; it is the cells'
+  value: at I = 1e-2 D_yy grows with the box (docs/results.md, the cell-size study).
+- nu = nu_0 (1 - a_I I) (1 + c_kappa (kappa / KAPPA_REF)^e) (solid_fraction()): dilatancy
+  linear in I (da Cruz et al., PRE 72, 021309 (2005)) and the compression of Hertzian grains.
+"""
+
+import math
+
+import numpy as np
+
+I_REF = 1e-2
+KAPPA_REF = 1e-3
+NU_REF = 0.62
+K_REF = 0.17
+
+# Each part's parameters, in the order its model takes them, with the fits' starting values.
+PARAMETERS = {
+    "conduction": (
+        ("k_0", 0.17),
+        ("b", 0.41),
+        ("n", 0.4),
+        ("c_I", 0.8),
+        ("delta", 0.045),
+        ("tau_c0", 10.0),
+        ("s_c", 0.9),
+    ),
+    "solid_fraction": (("nu_0", 0.575), ("a_I", 0.19), ("c_kappa", 0.09), ("e", 0.73)),
+    "diffusivity": (("D_0", 0.3), ("alpha", 0.7)),
+    "relaxation": (("tau_0", 1.0), ("gamma", 1.0), ("s", 1.0), ("q", 0.6)),
+}
+
+
+def names(part):
+    return [name for name, _ in PARAMETERS[part]]
+
+
+def start(part):
+    return np.array([value for _, value in PARAMETERS[part]])
+
+
+def relaxation(tau, tau_star, q):
+    """R = (1 + tau_* / tau)^(-q): the share of the large-tau convection left at tau."""
+    tau = np.asarray(tau, dtype=float)
+    return (1.0 + tau_star / tau) ** (-q)
+
+
+def crossover_tau(k_cond, inertial, tau_0, gamma, s):
+    """tau_* = tau_0 (k_cond / K_REF)^gamma (I / I_REF)^(-s)."""
+    return tau_0 * (np.asarray(k_cond) / K_REF) ** gamma * (np.asarray(inertial) / I_REF) ** (-s)
+
+
+def identity_convection(tau, inertial, nu, diffusivity_star):
+    """The large-tau identity: k_conv = (6 nu / pi) D* I tau (docs/physics.md)."""
+    return 6.0 * np.asarray(nu) / math.pi * diffusivity_star * np.asarray(inertial) * tau
+
+
+def conduction(kappa, inertial, tau, nu, cond):
+    """k_cond; cond = (k_0, b, n, c_I, delta, tau_c0, s_c)."""
+    k_0, b, n, c_i, delta, tau_c0, s_c = cond
+    inertial = np.asarray(inertial, dtype=float)
+    tau_c = tau_c0 * (inertial / I_REF) ** (-s_c)
+    rise = 1.0 + delta * relaxation(tau, tau_c, 1.0)
+    return (
+        k_0
+        * (np.asarray(kappa) / KAPPA_REF) ** b
+        * (np.asarray(nu) / NU_REF) ** n
+        * (1.0 - c_i * inertial)
+        * rise
+    )
+
+
+def diffusivity(inertial, diff):
+    """D* = D_yy / (d^2 gammadot) = D_0 (I / I_REF)^(-alpha); diff = (D_0, alpha)."""
+    d_0, alpha = diff
+    return d_0 * (np.asarray(inertial, dtype=float) / I_REF) ** (-alpha)
+
+
+def solid_fraction(kappa, inertial, frac):
+    """nu = nu_0 (1 - a_I I) (1 + c_kappa (kappa / KAPPA_REF)^e); frac = (nu_0, a_I, c_kappa,
+    e)."""
+    nu_0, a_i, c_kappa, e = frac
+    return (
+        nu_0
+        * (1.0 - a_i * np.asarray(inertial))
+        * (1.0 + c_kappa * (np.asarray(kappa) / KAPPA_REF) ** e)
+    )
+
+
+# The models as the fits call them: model(x, params), x a tuple of arrays.
+def conduction_model(x, p):
+    kappa, inertial, tau, nu = x
+    return conduction(kappa, inertial, tau, nu, p)
+
+
+def relaxation_model(x, p):
+    """R(tau) / R(tau_max): the measured r is relative to the case's largest tau, where R is
+    1 to about 1e-5."""
+    tau, inertial, k_cond, tau_max = x
+    tau_star = crossover_tau(k_cond, inertial, *p[:3])
+    return relaxation(tau, tau_star, p[3]) / relaxation(tau_max, tau_star, p[3])
+
+
+def diffusivity_model(x, p):
+    return diffusivity(x, p)
+
+
+def solid_fraction_model(x, p):
+    kappa, inertial = x
+    return solid_fraction(kappa, inertial, p)
+
+
+def law(kappa, inertial, tau, params):
+    """The closed law at (kappa, I, tau): dict of arrays k_cond, k_conv, k_eff and the inputs
+    it closes (nu, D_star, tau_star, R). params: {part: array in PARAMETERS order}."""
+    nu = solid_fraction(kappa, inertial, params["solid_fraction"])
+    k_cond = conduction(kappa, inertial, tau, nu, params["conduction"])
+    d_star = diffusivity(inertial, params["diffusivity"])
+    relax = params["relaxation"]
+    tau_star = crossover_tau(k_cond, inertial, *relax[:3])
+    r = relaxation(tau, tau_star, relax[3])
+    k_conv = identity_convection(tau, inertial, nu, d_star) * r
+    return dict(
+        k_cond=k_cond,
+        k_conv=k_conv,
+        k_eff=k_cond + k_conv,
+        nu=nu,
+        D_star=d_star,
+        tau_star=tau_star,
+        R=r,
+    )

@@ -1,0 +1,242 @@
+"""The conductivity law (dryconv/studies/conductivity_law/): its relaxation form against its
+limits and against the Laplace transform it is derived from, the weighted least squares
+against data of known parameters, and the command on fabricated cases."""
+
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from dryconv.studies.conductivity_law import data, fit, forms
+from helpers import ROOT
+
+# Parameters near those the project's cases give, away from the fits' starting values.
+TRUTH = {
+    "conduction": np.array([0.173, 0.40, 0.36, 0.72, 0.047, 11.0, 0.93]),
+    "solid_fraction": np.array([0.575, 0.186, 0.092, 0.726]),
+    "diffusivity": np.array([0.283, 0.626]),
+    "relaxation": np.array([1.09, 2.0, 1.31, 0.566]),
+}
+
+
+def test_the_relaxation_gives_the_identity_at_large_tau_and_its_power_law_at_small_tau():
+    tau_star, q = 0.3, 0.57
+    # tau -> inf: R -> 1, approached as 1 - q tau_* / tau
+    assert abs(forms.relaxation(1e12, tau_star, q) - 1.0) < 1e-11
+    tau = 1e8
+    assert (1.0 - forms.relaxation(tau, tau_star, q)) * tau / (q * tau_star) == pytest.approx(
+        1.0, rel=1e-6
+    )
+    # so the closed law's convection becomes the identity (6 nu / pi) D* I tau
+    params = {part: TRUTH[part] for part in TRUTH}
+    law = forms.law(1e-3, 1e-2, 1e12, params)
+    identity = forms.identity_convection(1e12, 1e-2, law["nu"], law["D_star"])
+    assert law["k_conv"] / identity == pytest.approx(1.0, abs=1e-9)
+    # tau -> 0: R -> (tau / tau_*)^q, of logarithmic slope q
+    small = np.array([1e-10, 1e-9]) * tau_star
+    assert forms.relaxation(small, tau_star, q) / (small / tau_star) ** q == pytest.approx(
+        1.0, abs=1e-8
+    )
+    slope = np.diff(np.log(forms.relaxation(small, tau_star, q))) / np.diff(np.log(small))
+    assert slope[0] == pytest.approx(q, rel=1e-8)
+    # q = 1 is the exponential correlation: tau / (tau + tau_*)
+    tau = np.logspace(-3, 3, 7)
+    assert np.allclose(forms.relaxation(tau, tau_star, 1.0), tau / (tau + tau_star), rtol=1e-14)
+
+
+@pytest.mark.parametrize("q", [0.4, 0.57, 1.0])
+def test_the_relaxation_is_the_laplace_transform_of_the_gamma_velocity_correlation(q):
+    """int C(s) exp(-s/t_r) ds / int C(s) ds with C ~ s^(q-1) exp(-s/t_v), by quadrature
+    (s = t_v w^(1/q) takes the singularity away), against (1 + t_v / t_r)^(-q)."""
+    t_v = 1.0
+    w = np.linspace(0.0, 60.0**q, 400001)
+
+    def integral(rate):  # int_0^inf s^(q-1) exp(-rate s) ds / q, as a sum in w
+        values = np.exp(-rate * t_v * w ** (1.0 / q))
+        return ((values[1:] + values[:-1]) / 2 * np.diff(w)).sum()
+
+    for t_r in (0.05, 1.0, 20.0):
+        laplace = integral(1 / t_v + 1 / t_r) / integral(1 / t_v)
+        assert laplace == pytest.approx(forms.relaxation(t_r, t_v, q), rel=1e-4)
+
+
+def test_the_conduction_rises_from_its_quasi_static_value_by_delta():
+    cond = TRUTH["conduction"]
+    base = forms.conduction(1e-3, 1e-2, 1e-12, forms.NU_REF, cond)
+    assert base == pytest.approx(cond[0] * (1 - cond[3] * 1e-2), rel=1e-9)
+    frozen = forms.conduction(1e-3, 1e-2, 1e15, forms.NU_REF, cond)
+    assert frozen / base == pytest.approx(1 + cond[4], rel=1e-9)
+    assert forms.conduction(1e-2, 1e-2, 1e-12, forms.NU_REF, cond) / base == pytest.approx(
+        10 ** cond[1], rel=1e-9
+    )
+
+
+def synthetic_cases(rng, noise=1.0):
+    """Cases drawn from the law at TRUTH: every (I, kappa) of a grid, three seeds at kappa =
+    1e-3, 15 tau; relative errors of 0.3 % (q_cond), 0.05 % (nu), 10 % (D*), 3 % (r), and
+    noise of `noise` times them."""
+    taus = np.logspace(-2, 5, 15)
+    cases = []
+    for inertial in (3e-3, 1e-2, 3e-2, 1e-1):
+        for kappa in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2):
+            for seed in (1, 2, 3) if kappa == 1e-3 else (1,):
+                law = forms.law(kappa, inertial, taus, TRUTH)
+                nu, d_star = float(law["nu"]), float(law["D_star"])
+                nu_err, d_err = 5e-4 * nu, 0.1 * d_star
+                cond_err = 3e-3 * law["k_cond"]
+                k_cond = law["k_cond"] + noise * cond_err * rng.standard_normal(len(taus))
+                x = (taus, inertial, k_cond, np.full(len(taus), taus[-1]))
+                r = forms.relaxation_model(x, TRUTH["relaxation"])
+                r_err = 0.03 * r + 2e-3
+                r_noisy = r + noise * r_err * rng.standard_normal(len(taus))
+                points = [
+                    dict(
+                        tau=t,
+                        k_cond=k_cond[n],
+                        k_cond_err=cond_err[n],
+                        k_conv=law["k_conv"][n],
+                        k_conv_err=0.1 * law["k_conv"][n],
+                        tau_max=taus[-1],
+                        r=r_noisy[n] if n < len(taus) - 1 else math.nan,
+                        r_err=r_err[n] if n < len(taus) - 1 else math.nan,
+                    )
+                    for n, t in enumerate(taus)
+                ]
+                cases.append(
+                    dict(
+                        variant=None,
+                        I=inertial,
+                        kappa=kappa,
+                        nu=nu + noise * nu_err * rng.standard_normal(),
+                        nu_err=nu_err,
+                        D=d_star + noise * d_err * rng.standard_normal(),
+                        D_err=d_err,
+                        points=points,
+                    )
+                )
+    return cases
+
+
+def test_the_fit_recovers_the_parameters_of_data_drawn_from_the_law():
+    fits = fit.fit_all(synthetic_cases(np.random.default_rng(7)))
+    for part, f in fits.items():
+        assert f.free.all(), part
+        pulls = (f.params - TRUTH[part]) / f.errors
+        assert np.all(np.abs(pulls) < 3.0), (part, f.params, TRUTH[part], f.errors)
+        # honest errors give chi2 / dof = 1 within its spread sqrt(2 / dof)
+        assert abs(f.chi2_per_dof - 1.0) < 4 * math.sqrt(2.0 / f.dof), (part, f.chi2_per_dof)
+
+
+def write_case(folder, inertial, kappa, taus=(1.0, 10.0, 100.0, 1e4, 1e5), strain=5.0, **knobs):
+    """A finished case's summary.json and params.json with the keys the law reads (those of
+    a real schema-3 case), their values from the law at TRUTH."""
+    taus = np.array(taus)
+    law = forms.law(kappa, inertial, taus, TRUTH)
+    heat = [
+        dict(
+            tau=float(t),
+            q_cond_transients=float(law["k_cond"][n]),
+            q_cond_transients_err=float(2e-3 * law["k_cond"][n]),
+            q_conv_eq3_transients=float(law["k_conv"][n]),
+            q_conv_eq3_transients_err=float(0.15 * law["k_conv"][n]),
+            strain_avg_transients=[2.0, 2.0 + strain],
+        )
+        for n, t in enumerate(taus)
+    ]
+    summary = dict(
+        schema_version=3,
+        I=inertial,
+        tau=list(taus),
+        kappa=kappa,
+        N=5000,
+        seed=1,
+        torques=knobs.get("torques", "rolling_twisting"),
+        servo_mass=0.1,
+        mu=0.44,
+        mu_err=0.003,
+        nu=float(law["nu"]),
+        nu_err=3e-4,
+        heat=heat,
+        diffusion=dict(D_yy=float(law["D_star"]), D_yy_err=float(0.15 * law["D_star"])),
+    )
+    params = dict(
+        inertial_number=inertial,
+        kappa=kappa,
+        grains=5000,
+        seed=1,
+        torques=summary["torques"],
+        aspect=1.0,
+        restitution=0.8,
+        rolling_friction=0.4,
+        steps_per_contact=50.0,
+        polydispersity=0.2,
+        strain_run=strain,
+    )
+    os.makedirs(folder)
+    for name, record in (("summary.json", summary), ("params.json", params)):
+        with open(os.path.join(folder, name), "w") as f:
+            json.dump(record, f)
+
+
+def dryconv(*args, cwd):
+    return subprocess.run(
+        ["/usr/bin/python3", "-m", "dryconv", *args],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=ROOT),
+        cwd=cwd,
+        timeout=300,
+    )
+
+
+def test_the_command_writes_the_law_from_fabricated_cases(tmp_path):
+    cases = tmp_path / "cases"
+    write_case(cases / "I0.01_a", 1e-2, 1e-3)
+    write_case(cases / "I0.1_a", 1e-1, 1e-3)
+    write_case(cases / "stiffness" / "I0.1_kappa1e-4", 1e-1, 1e-4)
+    write_case(cases / "sizes" / "I0.1_b.partial", 3e-2, 1e-3)  # unfinished: not read
+    out = tmp_path / "out"
+    proc = dryconv("conductivity-law", "--cases-dir", str(cases), "--out", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "3 of 3 cases fitted" in proc.stdout
+    md = (out / "conductivity_law.md").read_text()
+    assert "3 distinct trajectories, 3 fitted" in md
+    # two kappa, two I: the exponents of nu's kappa term and of the conduction's nu are fixed,
+    # and the rest, drawn from the law itself, come back
+    assert md.count("fixed (not varied)") == 2
+    assert "| D_0 | 0.283 |" in md and "| alpha | 0.626 |" in md and "| q | 0.566 |" in md
+    assert "## Where it fails" in md and "- nowhere" in md
+    assert (out / "conductivity_law.png").stat().st_size > 10000
+
+
+def test_repeats_of_a_trajectory_are_kept_once_the_longest(tmp_path):
+    for name, strain in (("short", 5.0), ("long", 10.0)):
+        write_case(tmp_path / name, 1e-1, 1e-3, strain=strain)
+        (tmp_path / name / "timeseries.dat").write_text("# step strain\n11510 2.02 16.1\n")
+    cases, repeats, skipped = data.load([str(tmp_path)])
+    assert [c["path"] for c in cases] == ["long"] and repeats == [("short", "long")]
+    assert not skipped
+
+
+def test_the_command_refuses_without_usable_cases_and_unknown_arguments(tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    mechanics = tmp_path / "mechanics"
+    write_case(mechanics / "I0.01", 1e-2, 1e-3)
+    summary = json.loads((mechanics / "I0.01" / "summary.json").read_text())
+    summary["heat"] = []
+    (mechanics / "I0.01" / "summary.json").write_text(json.dumps(summary))
+    out = tmp_path / "out"
+    for folder in (empty, mechanics, tmp_path / "missing"):
+        proc = dryconv(
+            "conductivity-law", "--cases-dir", str(folder), "--out", str(out), cwd=tmp_path
+        )
+        assert proc.returncode == 1, proc.stdout
+        assert len(proc.stderr.strip().splitlines()) == 1 and "no usable case" in proc.stderr
+        assert not out.exists()
+    proc = dryconv("conductivity-law", "--no-such", cwd=empty)
+    assert proc.returncode == 2 and "unrecognized arguments" in proc.stderr
+    assert os.listdir(empty) == []
