@@ -41,3 +41,20 @@ def case_folders_below(cases_dir):
             found.append(folder)
             dirs[:] = []  # a case holds no cases (its paraview/, post/)
     return found
+
+
+def case_core_seconds(case_dir):
+    """(warm-up, measured parts) of a finished case in core-seconds: the wall time of its shared
+    warm-up (<cases>/prepared/<name>/prepared.json) and the LIGGGHTS loop times of its parts,
+    times its ranks. A warm-up shared by several cases counts with each."""
+    from dryconv.run.liggghts import loop_times
+
+    with open(os.path.join(case_dir, "params.json")) as f:
+        params = json.load(f)
+    ranks = params.get("np", 1)
+    cases_dir = os.path.dirname(case_dir)
+    with open(os.path.join(cases_dir, params["prepared"], "prepared.json")) as f:
+        warm = json.load(f)["wall_s"]
+    with open(os.path.join(case_dir, "stdout.txt")) as f:
+        parts = sum(t for t, _ in loop_times(f.read()))
+    return ranks * warm, ranks * parts

@@ -27,8 +27,8 @@ import os
 import sys
 
 from dryconv.core import params as P
-from dryconv.core.paths import ROOT
-from dryconv.studies import campaign
+from dryconv.core.paths import CASES, ROOT
+from dryconv.studies import campaign, grids
 from dryconv.studies.bench_against import AGAINST_TITLE, against, against_instructions
 from dryconv.studies.bench_common import RUNNER_TITLE
 from dryconv.studies.bench_common import (
@@ -186,7 +186,26 @@ def campaign_section():
         "",
         campaign.times(opts, campaign.case_arguments(opts)),
         "",
+    ] + studies_section()
+
+
+def studies_section():
+    """The cost of issue 15's studies' finished cases (`python3 -m dryconv study NAME times`),
+    after the campaign's (rewritten with it)."""
+    lines = [
+        "## The studies of issue 15",
+        "",
+        f"`make sizes`, `make stiffness`, `make sensitivity` on {machine()}: per finished case, "
+        "the warm-up and the measured parts (5 strain, 5 tau fields) in core-seconds (wall "
+        "time times ranks, with up to 5 other runs sharing the 2 cores: an upper bound of the "
+        "CPU time), beside the estimate of `python3 -m dryconv study NAME list`. Command: "
+        "`python3 -m dryconv study NAME times`; rewritten with the campaign's section.",
+        "",
     ]
+    for name in grids.STUDIES:
+        table = grids.times(name, os.path.join(CASES, name))
+        lines += [f"### {name}", "", table or "(no finished case here)", ""]
+    return lines
 
 
 def rewrite_campaign_section():

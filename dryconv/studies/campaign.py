@@ -29,7 +29,7 @@ import sys
 from dryconv.case import command
 from dryconv.core.errors import CaseError
 from dryconv.core.paths import CASES, ROOT
-from dryconv.run.liggghts import loop_times
+from dryconv.read.cases import case_core_seconds
 from dryconv.studies import slurm
 
 INERTIAL_NUMBERS = "3e-3 1e-2 3e-2 1e-1"
@@ -190,10 +190,7 @@ def times(opts, cases):
             if p["inertial_number"] == i and p["tau"] == [float(t) for t in opts.tau.split()]
         ]
         for params, case_dir in sorted(grid, key=lambda r: (r[0]["seed"], r[1])):
-            with open(os.path.join(opts.cases_dir, params["prepared"], "prepared.json")) as f:
-                warm = json.load(f)["wall_s"]
-            with open(os.path.join(case_dir, "stdout.txt")) as f:
-                parts = sum(t for t, _ in loop_times(f.read()))
+            warm, parts = case_core_seconds(case_dir)
             total += warm + parts
             rows.append(
                 f"| {params['inertial_number']:g} | {params['seed']} | {params['grains']} | "

@@ -8,6 +8,8 @@ interrupted one resumes), or one Slurm array task per case.
     python3 -m dryconv study NAME slurm       write NAME.sbatch, one array task per case
     python3 -m dryconv study NAME report      postprocess/figures/NAME.md and .png from the
                                               finished cases (dryconv/studies/grid_report.py)
+    python3 -m dryconv study NAME times       the finished cases' cost in core-seconds, as a
+                                              table (BENCHMARKS.md, `make bench`)
 
   sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
                2000 ... 20000 at I = 3e-3 and 0.1; at N = 2000, 5000, 10000 also cells twice as
@@ -116,6 +118,38 @@ def study(name, with_largest=False):
     return sorted(cases, key=cost, reverse=True)
 
 
+def times(name, cases_dir, strain=STRAIN):
+    """Markdown table of the study's finished cases: the warm-up and the measured parts in
+    core-seconds (read.cases.case_core_seconds) beside the estimate `list` gives."""
+    import json
+
+    from dryconv.read.cases import case_core_seconds, case_folders
+
+    rows = [
+        "| case | I | grains | ranks | warm-up core-s | measured core-s | total core-s | "
+        "estimate core-s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    total = estimated = 0.0
+    for case_dir in case_folders(cases_dir):
+        with open(os.path.join(case_dir, "params.json")) as f:
+            params = json.load(f)
+        warm, parts = case_core_seconds(case_dir)
+        guess = cost(
+            dict(I=params["inertial_number"], N=params["grains"], kappa=params["kappa"]), strain
+        )
+        total, estimated = total + warm + parts, estimated + guess
+        rows.append(
+            f"| {os.path.basename(case_dir)} | {params['inertial_number']:g} | "
+            f"{params['grains']} | {params.get('np', 1)} | {warm:.0f} | {parts:.0f} | "
+            f"{warm + parts:.0f} | {guess:.0f} |"
+        )
+    if len(rows) == 2:
+        return None
+    rows.append(f"| all ({len(rows) - 2} cases) | | | | | | {total:.0f} | {estimated:.0f} |")
+    return "\n".join(rows)
+
+
 def options(argv):
     ap = argparse.ArgumentParser(
         prog="python3 -m dryconv study",
@@ -123,7 +157,7 @@ def options(argv):
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("name", choices=list(STUDIES))
-    ap.add_argument("action", choices=("list", "count", "run", "slurm", "report"))
+    ap.add_argument("action", choices=("list", "count", "run", "slurm", "report", "times"))
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
     ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
@@ -155,6 +189,13 @@ def main(argv):
             print(f"error: no finished case of study {a.name} under {cases_dir}", file=sys.stderr)
             return 1
         print(f"wrote {md} and {md[:-3]}.png")
+        return 0
+    if a.action == "times":
+        table = times(a.name, cases_dir, a.strain)
+        if table is None:
+            print(f"error: no finished case of study {a.name} under {cases_dir}", file=sys.stderr)
+            return 1
+        print(table)
         return 0
     if a.action == "slurm":
         cases_dir = os.path.abspath(cases_dir)

@@ -8,7 +8,7 @@ import pytest
 from dryconv.case.args import parse
 from dryconv.core.naming import case_name
 from dryconv.studies import grids
-from helpers import ROOT, project_env
+from helpers import PYTHON, ROOT, project_env
 
 
 @pytest.mark.parametrize("name", list(grids.STUDIES))
@@ -100,3 +100,25 @@ def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
     assert "I = 0.1, torques rolling_twisting, mu_r 0.4, e 0.8: nothing beyond its error" in text
     assert "I = 0.1, torques none" in text and "mu -" in text
     assert (tmp_path / "out" / "sensitivity.png").stat().st_size > 10000
+    # the cost of the same cases: every part timed, one row each and the total their sum
+    from dryconv.read.cases import case_core_seconds, case_folders
+
+    costs = [case_core_seconds(c) for c in case_folders(str(tmp_path / "cases"))]
+    assert len(costs) == 2 and all(warm > 0 and parts > 0 for warm, parts in costs)
+    table = grids.times("sensitivity", str(tmp_path / "cases")).splitlines()
+    rows = [r.split("|")[1:-1] for r in table[2:]]
+    assert len(rows) == 3 and rows[-1][0].strip() == "all (2 cases)"
+    assert float(rows[-1][6]) == pytest.approx(sum(w + p for w, p in costs), abs=1)
+
+
+def test_the_cost_of_a_study_without_cases_is_refused_in_one_line(tmp_path):
+    proc = subprocess.run(
+        [PYTHON, "-m", "dryconv", "study", "stiffness", "times", f"--cases-dir={tmp_path}"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+    )
+    assert proc.returncode == 1 and proc.stdout == ""
+    assert proc.stderr.strip().splitlines() == [
+        f"error: no finished case of study stiffness under {tmp_path}"
+    ]
