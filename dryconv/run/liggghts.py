@@ -79,12 +79,47 @@ class Progress:
             self.last = now
 
 
-# The watchdog: a LIGGGHTS child that writes no thermo row for STALL_FACTOR times the time a
-# row is predicted to take (and at least STALL_MIN_S, or $DRYCONV_STALL_S) is stopped, and so is
-# one whose output passes MAX_OUTPUT_BYTES (a damaged restart can make it print forever).
+# The watchdog: a LIGGGHTS child that writes no thermo row while it spends STALL_FACTOR times
+# the CPU time a row is predicted to take (and at least STALL_MIN_S, or $DRYCONV_STALL_S) is
+# stopped, and so is one whose output passes MAX_OUTPUT_BYTES (a damaged restart can make it
+# print forever). CPU time, not wall time: a hung run spins (MPI polls), a starved one (a
+# loaded machine, `nice`) gets little CPU and makes progress in proportion; wall time killed
+# two starved 20000- and 40000-grain cases here. A child that hangs asleep (a blocked file
+# system) uses no CPU: it is stopped after WALL_BACKSTOP_FACTOR times the limit in wall time.
 STALL_MIN_S = 120.0
 STALL_FACTOR = 50.0
+WALL_BACKSTOP_FACTOR = 100.0
 MAX_OUTPUT_BYTES = 256 * 2**20
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def tree_cpu_seconds(pid):
+    """CPU seconds (user + system) used so far by process `pid` and every descendant still
+    running (an mpirun's ranks), from Linux's /proc; None where there is no /proc."""
+    parents, cpu = {}, {}
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return None
+    for entry in entries:
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:  # it ended meanwhile
+            continue
+        # after the name: state ppid ... utime (14th field of stat) stime (15th)
+        parents[int(entry)] = int(fields[1])
+        cpu[int(entry)] = (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+    if pid not in cpu:
+        return None
+    tree, frontier = {pid}, [pid]
+    while frontier:
+        children = [c for c, p in parents.items() if p in frontier and c not in tree]
+        tree.update(children)
+        frontier = children
+    return sum(cpu[p] for p in tree)
 
 
 def _die_with_parent():
@@ -105,9 +140,11 @@ def stall_limit(predicted_row_s=0.0):
 
 def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
     """Run the driver in `work`, saving its output; feed the progress line as it goes. With
-    `stall` (seconds), a run that writes no thermo row for that long is stopped."""
+    `stall` (CPU seconds), a run that uses that much CPU time without writing a thermo row is
+    stopped (wall seconds where the CPU time cannot be read), and one that writes none for
+    WALL_BACKSTOP_FACTOR times as long in wall time."""
     start = time.time()
-    state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None}
+    state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None, "cpu": 0.0}
     last_lines = []
     stall = stall if stall is not None else stall_limit()
     with open(os.path.join(work, stdout), "w", buffering=1) as log:  # tail -f shows it live
@@ -141,6 +178,7 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
                     m = THERMO_ROW.match(line)
                     if m:
                         state["last_row"] = time.time()
+                        state["cpu"] = tree_cpu_seconds(proc.pid) or 0.0
                         if state["shearing"] and progress:
                             progress.thermo(float(m.group(3)))
             except OSError as err:  # the disk is full: stop the child, say so
@@ -152,13 +190,10 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
         try:
             while proc.poll() is None:
                 reader.join(timeout=1.0)
-                if time.time() - state["last_row"] > stall and proc.poll() is None:
+                stalled = stall_reason(proc.pid, state, stall)
+                if stalled and proc.poll() is None:
                     proc.kill()
-                    state["error"] = (
-                        f"LIGGGHTS wrote no thermo row for {stall:.0f} s, far "
-                        "longer than the schedule predicts (a hang); it was "
-                        "stopped"
-                    )
+                    state["error"] = stalled
             reader.join(timeout=10.0)
         finally:
             if proc.poll() is None:  # Ctrl-C, SIGTERM or an error here: no orphan child
@@ -183,6 +218,30 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
             f"The full output is in {os.path.join(work, stdout)}."
         )
     return time.time() - start
+
+
+def stall_reason(pid, state, stall):
+    """Why the child counts as hung (a sentence), or None: `stall` CPU seconds without a thermo
+    row (wall seconds without /proc), or WALL_BACKSTOP_FACTOR times that in wall time."""
+    wall = time.time() - state["last_row"]
+    cpu = tree_cpu_seconds(pid)
+    if cpu is not None and cpu - state["cpu"] > stall:
+        return (
+            f"LIGGGHTS used {cpu - state['cpu']:.0f} s of CPU time without writing a thermo "
+            f"row, far longer than the schedule predicts (a hang); it was stopped"
+        )
+    if cpu is None and wall > stall:
+        return (
+            f"LIGGGHTS wrote no thermo row for {stall:.0f} s, far longer than the schedule "
+            "predicts (a hang); it was stopped"
+        )
+    if wall > WALL_BACKSTOP_FACTOR * stall:
+        return (
+            f"LIGGGHTS wrote no thermo row for {wall:.0f} s of wall time while using "
+            f"{(cpu or 0.0) - state['cpu']:.0f} s of CPU (asleep: a blocked file system?); "
+            "it was stopped"
+        )
+    return None
 
 
 def last_thermo_strain(path):
