@@ -179,8 +179,9 @@ def campaign_section():
         CAMPAIGN_TITLE,
         "",
         f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
-        "the measured parts in core-seconds (LIGGGHTS loop times, one rank each, two cases "
-        "at a time on the two cores), and the wall clock of each invocation. Command: "
+        "the measured parts in core-seconds (LIGGGHTS loop times, one rank each: wall time, "
+        "with two cases at a time on the two cores and whatever else ran beside them), and "
+        "the wall clock of each invocation. Command: "
         "`make campaign`; this section is rewritten by `make bench` or by "
         "`python3 -m dryconv bench --campaign-only`.",
         "",
