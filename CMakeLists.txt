@@ -79,6 +79,7 @@ add_library(dryconv_fixes
   fixes/compute_heat_fluxes.cpp
   fixes/fix_energy_budget.cpp
   fixes/fix_displacement_y.cpp
+  fixes/fix_triclinic_sort.cpp
   fixes/output_layouts.cpp)
 target_include_directories(dryconv_fixes PUBLIC fixes)
 target_link_libraries(dryconv_fixes PUBLIC liggghts::liggghts MPI::MPI_CXX)

@@ -21,6 +21,7 @@
 #include "fix_energy_budget.h"
 #include "fix_heat_contact_conduction.h"
 #include "fix_stress_servo.h"
+#include "fix_triclinic_sort.h"
 
 using namespace LAMMPS_NS;
 
@@ -74,6 +75,7 @@ void register_styles(LAMMPS *lmp)
   fixes["heat/contact_conduction"] = &create_fix<FixHeatContactConduction>;
   fixes["energy/budget"] = &create_fix<FixEnergyBudget>;
   fixes["displacement/y"] = &create_fix<FixDisplacementY>;
+  fixes["triclinic/sort"] = &create_fix<FixTriclinicSort>;
   ComputeMap &computes = *(lmp->modify->*member_pointer(ModifyComputeMap()));
   computes["coordination"] = &create_compute<ComputeCoordination>;
   computes["heat/fluxes"] = &create_compute<ComputeHeatFluxes>;

@@ -49,7 +49,8 @@ set(PYTHON_TESTS
   test_reliability_cli
   test_faults
   test_diffusion_cases
-  test_box_tilt)
+  test_box_tilt
+  test_triclinic_sort)
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
