@@ -54,7 +54,8 @@ quote = '$(subst ','\'',$(1))'
 KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENERGY_BUDGET \
     HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR NAME FORCE LAUNCHER PYTHON DEPS \
     LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
-    SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS CASE OUT
+    SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS CASE OUT SIZES BENCH_RANKS \
+    INSTRUCTIONS
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -62,7 +63,7 @@ $(error unknown variable(s) $(UNKNOWN_VARIABLES); the known ones: $(KNOWN_VARIAB
 endif
 
 .DEFAULT_GOAL := help
-.PHONY: help deps configure build case test bench rheology rheology-runs figures clean \
+.PHONY: help deps configure build case test bench bench-sizes rheology rheology-runs figures clean \
         campaign campaign-runs campaign-slurm accuracy soak faults version format lint paraview
 
 ## help: list the targets
@@ -114,6 +115,17 @@ test: build
 ## bench: measure speed (steps/s) and write BENCHMARKS.md
 bench: build
 	@$(DRYCONV) bench
+
+# The cell-size bench (dryconv/studies/bench_sizes.py): SIZES in grains (copies of the bench
+# state), BENCH_RANKS the rank counts; INSTRUCTIONS=yes counts cache misses (cachegrind) instead.
+SIZES       ?= 5000 20000 50000
+BENCH_RANKS ?= 1 2
+INSTRUCTIONS ?= no
+
+## bench-sizes: time per particle-step against the cell size, into BENCHMARKS.md [SIZES="5000 20000 50000" BENCH_RANKS="1 2" INSTRUCTIONS=yes]
+bench-sizes: build
+	@$(DRYCONV) bench --sizes=$(call quote,$(SIZES)) --ranks=$(call quote,$(BENCH_RANKS)) \
+	  $(if $(filter yes,$(INSTRUCTIONS)),--instructions)
 
 ## format: lay out the Python (black) and the C++ (clang-format) as their configurations say
 format:

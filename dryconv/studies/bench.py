@@ -19,11 +19,14 @@ Each configuration runs REPEATS times interleaved; the best time is kept (the ma
 Costs are ratios of times measured in the same run of this script.
 `python3 -m dryconv bench --compare heat8,slow8 [--ranks 2]` times only those (and their
 references) and prints the ratios, writing nothing: for a quick look while changing a fix.
+`python3 -m dryconv bench --sizes [5000,20000,50000] [--ranks 1,2] [--instructions]` times the
+cost per particle-step against the cell size (dryconv/studies/bench_sizes.py).
 """
 
 import argparse
 import datetime
 import os
+import re
 import sys
 
 from dryconv.core import params as P
@@ -34,6 +37,7 @@ from dryconv.studies.bench_common import RUNNER_TITLE
 from dryconv.studies.bench_common import (
     CAMPAIGN_TITLE,
     CASE,
+    COUNTS_TITLE,
     GRAINS,
     REPEATS,
     STEPS,
@@ -43,6 +47,7 @@ from dryconv.studies.bench_common import (
     machine,
     prepare,
     reference,
+    TIMES_TITLE,
     time_one,
 )
 
@@ -166,7 +171,8 @@ def run_all():
         f"| stock heat/gran/conduction, 1 field | (reference: 23-29 %) | " f"{cost('stockheat')} |",
         "",
     ]
-    lines += kept_section(AGAINST_TITLE) + kept_section(RUNNER_TITLE) + campaign_section()
+    lines += kept_section(AGAINST_TITLE) + kept_section(TIMES_TITLE) + kept_section(COUNTS_TITLE)
+    lines += kept_section(RUNNER_TITLE) + campaign_section()
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))
@@ -212,6 +218,16 @@ def main(argv):
     what.add_argument(
         "--campaign-only", action="store_true", help="rewrite only BENCHMARKS.md's campaign section"
     )
+    what.add_argument(
+        "--sizes",
+        metavar="SIZES",
+        nargs="?",
+        const="5000,20000,50000",
+        help="time per particle-step against the cell size: grain counts, separated by commas "
+        "or spaces "
+        "(copies of the bench state in x and z; N:AxBxC for other copies), default "
+        "%(const)s; writes its section of BENCHMARKS.md",
+    )
     ap.add_argument(
         "--baseline",
         metavar="DRIVER",
@@ -222,13 +238,37 @@ def main(argv):
     ap.add_argument(
         "--instructions",
         action="store_true",
-        help="with --baseline: count "
-        "instructions (callgrind) instead of timing, and write them to BENCHMARKS.md",
+        help="with --baseline or --sizes: count "
+        "instructions (callgrind; cachegrind's cache misses with --sizes) instead of timing, "
+        "and write them to BENCHMARKS.md",
     )
-    ap.add_argument("--ranks", type=int, default=1, help="MPI ranks of --compare")
+    ap.add_argument(
+        "--config",
+        default="case",
+        help="with --sizes: the configuration to run (one of --compare's), default %(default)s",
+    )
+    ap.add_argument(
+        "--ranks",
+        help="MPI ranks, separated by commas or spaces: of --compare (default 1) or of "
+        "--sizes (default 1,2)",
+    )
     a = ap.parse_args(argv)
+    try:
+        ranks = [int(r) for r in re.split(r"[,\s]+", a.ranks.strip())] if a.ranks else None
+    except ValueError:
+        ap.error(f"--ranks takes comma-separated integers, got {a.ranks!r}")
     if a.campaign_only:
         rewrite_campaign_section()
+    elif a.sizes:
+        from dryconv.studies import bench_sizes  # numpy: only when it runs
+
+        if a.config not in inputs():
+            ap.error(f"unknown configuration {a.config}; known: {', '.join(inputs())}")
+        sizes = re.split(r"[,\s]+", a.sizes.strip())
+        if a.instructions:
+            bench_sizes.counts(sizes, a.config)
+        else:
+            bench_sizes.times(sizes, ranks or [1, 2], a.config)
     elif a.compare:
         known = list(inputs())
         unknown = [n for n in a.compare.split(",") if n not in known]
@@ -236,10 +276,11 @@ def main(argv):
             ap.error(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(known)}")
         if a.baseline and a.instructions:
             against_instructions(a.compare.split(","), a.baseline)
-        elif a.baseline:
-            against(a.compare.split(","), a.baseline, a.ranks)
-        else:
-            compare(a.compare.split(","), a.ranks)
+        for r in ranks or [1]:
+            if a.baseline and not a.instructions:
+                against(a.compare.split(","), a.baseline, r)
+            elif not a.baseline:
+                compare(a.compare.split(","), r)
     else:
         run_all()
     return 0

@@ -176,6 +176,9 @@ def machine():
 CAMPAIGN_TITLE = "## The paper campaign"
 # A section measured by hand (its text says how) that a full bench keeps.
 RUNNER_TITLE = "## What the case runner adds to a case"
+# The sections of `bench --sizes` (dryconv/studies/bench_sizes.py), kept by a full bench.
+TIMES_TITLE = "## Cell size: time per particle-step"
+COUNTS_TITLE = "## Cell size: cache misses per particle-step"
 
 
 def replace_section(title, lines):
