@@ -260,13 +260,13 @@ def main(argv):
     if a.campaign_only:
         rewrite_campaign_section()
     elif a.sizes:
-        from dryconv.studies import bench_sizes  # numpy: only when it runs
+        from dryconv.studies import bench_cache, bench_sizes  # numpy: only when they run
 
         if a.config not in inputs():
             ap.error(f"unknown configuration {a.config}; known: {', '.join(inputs())}")
         sizes = re.split(r"[,\s]+", a.sizes.strip())
         if a.instructions:
-            bench_sizes.counts(sizes, a.config)
+            bench_cache.counts(sizes, a.config)
         else:
             bench_sizes.times(sizes, ranks or [1, 2], a.config)
     elif a.compare:

@@ -1,14 +1,14 @@
 """Cost per particle-step against the cell size (`bench --sizes`): the bench state (5000 grains)
 copied side by side in x and z, as the cases' cells grow at a fixed height, each size run with
 LIGGGHTS's own atom sort (which in a triclinic box only splits the grains into a few groups,
-fixes/fix_triclinic_sort.h) and with fix triclinic/sort, interleaved; or, with --instructions,
-cachegrind's counts per particle-step (instructions, L1 and L2 misses), which do not depend on
-the machine's load. Both write their section of BENCHMARKS.md."""
+fixes/fix_triclinic_sort.h) and with fix triclinic/sort, interleaved (the counts of cachegrind:
+dryconv/studies/bench_cache.py). Writes its section of BENCHMARKS.md."""
 
 import datetime
 import io
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -19,9 +19,7 @@ from dryconv.run.liggghts import mpi_environment
 from dryconv.core.paths import driver
 from dryconv.studies.bench_common import (
     CASE,
-    COUNTS_TITLE,
     GRAINS,
-    REPEATS,
     STEPS,
     TIMES_TITLE,
     WORK,
@@ -34,8 +32,9 @@ from dryconv.studies.bench_common import (
 
 SIZES = (5000, 20000, 50000)
 PARTICLE_STEPS = GRAINS * STEPS  # per timed run, whatever the size
-COUNT_STEPS = (50, 150)  # two run lengths for cachegrind: their difference is per-step work
 VARIANTS = ("liggghts", "triclinic/sort")
+ROUNDS = 5  # each runs every size and variant once; more than the bench's REPEATS: the
+# machine this runs on is often shared
 SORT_FIX = "fix             tsort all triclinic/sort\n"
 INTEGRATE = "fix             integrate all nve/sphere\n"
 
@@ -165,6 +164,35 @@ def size_input(config, grains, copies, variant, steps):
     return script
 
 
+def loop_seconds(tag, script, ranks):
+    """The loop's time of one run: on one rank its CPU time (the run's less that of the same
+    input with `run 0`, its set-up), which leaves out the time other work holds the core; on
+    several, LIGGGHTS's loop (wall) time, as ranks wait for each other."""
+    if ranks > 1:
+        return time_one(tag, driver(), script, ranks)
+    spent = []
+    for label, text in (
+        (f"{tag}_setup", re.sub(r"^run \d+$", "run 0", script, flags=re.M)),
+        (tag, script),
+    ):
+        path = os.path.join(WORK, f"in.{label}")
+        with open(path, "w") as f:
+            f.write(text)
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out = subprocess.run(
+            [driver(), "-in", path, "-log", "none"],
+            cwd=WORK,
+            capture_output=True,
+            text=True,
+            env=mpi_environment(),
+        )
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if out.returncode != 0:
+            sys.exit(f"bench: {label} failed:\n{out.stdout[-2000:]}{out.stderr}")
+        spent.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    return spent[1] - spent[0]
+
+
 def spread(values):
     return f"{statistics.median(values):.3f} [{min(values):.3f}, {max(values):.3f}]"
 
@@ -179,15 +207,13 @@ def times(sizes, ranks_list, config):
     per = {}  # (grains, variant, ranks) -> [seconds per particle-step, one per round]
     loads = []
     for ranks in ranks_list:
-        for rep in range(REPEATS):
+        for rep in range(ROUNDS):
             for grains in order:
                 copies = states[grains][0]
                 steps = max(1, PARTICLE_STEPS // grains)
                 for variant in VARIANTS:
                     tag = f"size_{grains}_{variant.replace('/', '_')}"
-                    t = time_one(
-                        tag, driver(), size_input(config, grains, copies, variant, steps), ranks
-                    )
+                    t = loop_seconds(tag, size_input(config, grains, copies, variant, steps), ranks)
                     per.setdefault((grains, variant, ranks), []).append(t / (grains * steps))
                     loads.append(os.getloadavg()[0])
                     print(
@@ -220,8 +246,11 @@ def times(sizes, ranks_list, config):
         f"{os.cpu_count()} cores; ratios within a round share the load, absolute times do "
         f"not). Each size is copies of the bench state ({GRAINS} "
         "grains) in x and z; each run is "
-        f"{PARTICLE_STEPS:.0e} particle-steps; {REPEATS} rounds, each running every size and "
-        "variant once, one after the other. Ratios: median [min, max] over the rounds of the "
+        f"{PARTICLE_STEPS:.0e} particle-steps; {ROUNDS} rounds, each running every size and "
+        "variant once, one after the other. Time: on 1 rank the loop's CPU time (that of the "
+        "run less that of the same input with `run 0`), which leaves out the time other work "
+        "held the core; on 2 ranks LIGGGHTS's loop (wall) time. Ratios: median [min, max] "
+        "over the rounds of the "
         f"time per particle-step over that of {ref} grains of the same variant in the same "
         "round, and over LIGGGHTS's sort at the same size.",
         "",
@@ -237,83 +266,4 @@ def times(sizes, ranks_list, config):
         "",
     ]
     replace_section(TIMES_TITLE, lines)
-    print("\n".join(lines))
-
-
-def cache_geometry():
-    """cachegrind's --D1 and --LL (the L2 here) from getconf, if it knows them."""
-
-    def conf(name):
-        out = subprocess.run(["getconf", name], capture_output=True, text=True)
-        return int(out.stdout.strip()) if out.stdout.strip().isdigit() else 0
-
-    args = []
-    for level, flag in (("LEVEL1_DCACHE", "--D1"), ("LEVEL2_CACHE", "--LL")):
-        size, assoc, line = (conf(f"{level}_{k}") for k in ("SIZE", "ASSOC", "LINESIZE"))
-        if size and assoc and line:
-            args.append(f"{flag}={size},{assoc},{line}")
-    return args
-
-
-def cachegrind(script, steps, tag):
-    """Totals of instructions, L1 data misses and last-level (here L2) data misses of one run."""
-    path = os.path.join(WORK, f"in.{tag}")
-    with open(path, "w") as f:
-        f.write(re.sub(r"^run \d+$", f"run {steps}", script, flags=re.M))
-    out = subprocess.run(
-        ["valgrind", "--tool=cachegrind", "--cache-sim=yes", *cache_geometry()]
-        + ["--cachegrind-out-file=/dev/null", driver(), "-in", path, "-log", "none"],
-        cwd=WORK,
-        capture_output=True,
-        text=True,
-        env=mpi_environment(),
-    )
-    found = {}
-    for key, pattern in (
-        ("Ir", r"I\s+refs:\s+([\d,]+)"),
-        ("D1", r"D1\s+misses:\s+([\d,]+)"),
-        ("LLd", r"LLd misses:\s+([\d,]+)"),
-    ):
-        m = re.search(pattern, out.stderr)
-        if not m:
-            sys.exit(f"bench: cachegrind of {tag} failed:\n{out.stderr[-2000:]}")
-        found[key] = int(m.group(1).replace(",", ""))
-    return found
-
-
-def counts(sizes, config):
-    """cachegrind's counts per particle-step (one rank) of every size and variant, from two run
-    lengths; writes COUNTS_TITLE."""
-    os.makedirs(WORK, exist_ok=True)
-    states = prepare_sizes(sizes)
-    short, long = COUNT_STEPS
-    rows = []
-    for grains, (copies, box) in states.items():
-        for variant in VARIANTS:
-            script = size_input(config, grains, copies, variant, short)
-            tag = f"count_{grains}_{variant.replace('/', '_')}"
-            a, b = (cachegrind(script, n, f"{tag}_{n}") for n in COUNT_STEPS)
-            per = {k: (b[k] - a[k]) / (grains * (long - short)) for k in a}
-            rows.append(
-                f"| {grains} | {' x '.join(f'{v:.0f}' for v in box)} | {variant} | "
-                f"{per['Ir']:.0f} | {per['D1']:.1f} | {per['LLd']:.1f} |"
-            )
-            print(f"bench: {rows[-1]}", flush=True)
-    lines = [
-        COUNTS_TITLE,
-        "",
-        f"Written by `python3 -m dryconv bench --sizes {','.join(sizes)} --config {config} "
-        f"--instructions` (`make bench-sizes INSTRUCTIONS=yes`) on "
-        f"{machine()}, {datetime.date.today()}, configuration `{config}`, one rank: "
-        "cachegrind's counts per particle-step (runs of "
-        f"{short} and {long} steps, their difference), with its caches set to this machine's "
-        f"L1 data cache and L2 ({' '.join(cache_geometry()) or 'cachegrind defaults'}): an L2 "
-        "miss here is a trip to the L3 or memory. Counts do not depend on the machine's load.",
-        "",
-        "| grains | box (d) | sort | instructions | L1 data misses | L2 data misses |",
-        "|---|---|---|---|---|---|",
-        *rows,
-        "",
-    ]
-    replace_section(COUNTS_TITLE, lines)
     print("\n".join(lines))
