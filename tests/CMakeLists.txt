@@ -13,45 +13,14 @@ gtest_discover_tests(unit_tests TEST_PREFIX "unit.")
 # Tests that run the driver on small inputs, one CTest test per pytest file so that CTest can
 # run them in parallel. They find the driver through DRYCONV_DRIVER and the package dryconv
 # of this checkout through PYTHONPATH.
-set(PYTHON_TESTS
-  test_params
-  test_stats
-  test_driver
-  test_servo_cell
-  test_contact_torques
-  test_contact_torques_energy
-  test_heat_conduction
-  test_heat_physics
-  test_heat_sheared
-  test_bad_input
-  test_checkpoints
-  test_campaign
-  test_hard_cases
-  test_energy
-  test_energy_budget
-  test_grain_displacement
-  test_vtk_views
-  test_paraview
-  test_figures
-  test_package
-  test_outputs
-  test_regression
-  test_accuracy_report
-  test_naming
-  test_layouts
-  test_heat_guards
-  test_energy_closure
-  test_build_options
-  test_launcher
-  test_slurm_cluster
-  test_studies
-  test_reliability
-  test_reliability_cli
-  test_faults
-  test_diffusion_cases
-  test_box_tilt
-  test_least_squares
-  test_conductivity_law)
+# Every tests/python/test_*.py is a CTest test: a file left out of a list would never run in CI
+# (two were, once). CONFIGURE_DEPENDS: a new file is picked up at the next build.
+file(GLOB PYTHON_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+set(PYTHON_TESTS)
+foreach(path IN LISTS PYTHON_TEST_FILES)
+  get_filename_component(name ${path} NAME_WE)
+  list(APPEND PYTHON_TESTS ${name})
+endforeach()
 foreach(name IN LISTS PYTHON_TESTS)
   add_test(NAME python.${name}
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
