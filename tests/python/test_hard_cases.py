@@ -21,7 +21,9 @@ def test_a_hard_case_runs_healthy(tmp_path, name):
             + [
                 "--N=300",
                 "--strain=0.6",
-                "--warmup-strain=0.5",
+                # 1 strain: after 0.5 the 300-grain cell was still dilating (H drifted by
+                # 2.0-2.5 % over the short run once the servo lost the images' damping)
+                "--warmup-strain=1",
                 "--energy-budget",
                 "--cases-dir",
                 str(tmp_path),

@@ -194,8 +194,9 @@ def test_heat_changes_only_by_the_advection_of_the_mean_profile(driver, tmp_path
     """Contacts pass heat from one grain to the other, so they leave sum_i m_i c theta_i
     unchanged; advection changes it by -G c sum_i m_i v_y,i dt per step, which the fix sums
     (f_heat[n+2]). The balance closes to round-off at every step, on the stiff field (many
-    sub-steps) as on the slow one; and the advected part is -G c P_y dt up to the velocity
-    shifts of grains wrapping through y (dH/dt, tiny)."""
+    sub-steps) as on the slow one; and the advected part is -G c P_y dt. P_y itself is zero to
+    round-off (pair forces; wrapping grains keep their v_y since the servo's fix), so the last
+    check is held to round-off of the grains' mass, not to the advected part's own size."""
     snap, _ = sheared_cell(tmp_path, CAPACITIES, every_step=True)
     rows = np.loadtxt(tmp_path / "budget.dat", comments="#", ndmin=2)
     advected, py = rows[:, -2], rows[:, -1]
@@ -210,7 +211,7 @@ def test_heat_changes_only_by_the_advection_of_the_mean_profile(driver, tmp_path
         # the imposed profile spans G H ~ 6: fluctuations stay far inside it
         assert np.abs(snap[f"f_heat_theta[{k + 1}]"]).max() < 6.0
     expected = advected[0] - 1.0 * DT_CASE * np.cumsum(py[:-1])
-    np.testing.assert_allclose(advected[1:], expected, rtol=0, atol=1e-6 * np.abs(advected).max())
+    np.testing.assert_allclose(advected[1:], expected, rtol=0, atol=1e-12 * snap["mass"].sum())
 
 
 def test_one_and_two_ranks_split_along_y_give_the_same_fields(driver, tmp_path):

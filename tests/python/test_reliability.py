@@ -19,9 +19,10 @@ def test_1_a_second_writer_on_a_case_is_refused_at_once(tmp_path):
     command with other parameters does not touch the live folder either."""
     first = small_case(tmp_path, start=True)
     work = tmp_path / "c.partial"
-    deadline = time.time() + 120
+    deadline = time.time() + 300  # a loaded machine takes long for the warm-up
     while time.time() < deadline and not (work / "part1.done").exists():
         time.sleep(0.05)
+    assert (work / "part1.done").exists(), "the first command never finished its first part"
     started = time.time()
     second = small_case(tmp_path, timeout=60)
     other = small_case(tmp_path, "--vtk-strain=0.5", timeout=60)
