@@ -244,7 +244,13 @@ def times(sizes, ranks_list, config):
         f"{machine()}, {datetime.date.today()}, configuration `{config}`; the 1-minute load "
         f"average was {min(loads):.1f} to {max(loads):.1f} during the runs (on "
         f"{os.cpu_count()} cores; ratios within a round share the load, absolute times do "
-        f"not). Each size is copies of the bench state ({GRAINS} "
+        "not)"
+        + (
+            ": the machine was loaded, other work ran beside the bench's own ranks"
+            if max(loads) > max(ranks_list) + 0.5
+            else ""
+        )
+        + f". Each size is copies of the bench state ({GRAINS} "
         "grains) in x and z; each run is "
         f"{PARTICLE_STEPS:.0e} particle-steps; {ROUNDS} rounds, each running every size and "
         "variant once, one after the other. Time: on 1 rank the loop's CPU time (that of the "
