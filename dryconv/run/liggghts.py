@@ -144,7 +144,8 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
     stopped (wall seconds where the CPU time cannot be read), and one that writes none for
     WALL_BACKSTOP_FACTOR times as long in wall time."""
     start = time.time()
-    state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None, "cpu": 0.0}
+    state = {"shearing": False, "last_row": time.time(), "bytes": 0, "error": None}
+    state.update(rows=0, rows_seen=0, cpu=0.0)
     last_lines = []
     stall = stall if stall is not None else stall_limit()
     with open(os.path.join(work, stdout), "w", buffering=1) as log:  # tail -f shows it live
@@ -178,7 +179,7 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
                     m = THERMO_ROW.match(line)
                     if m:
                         state["last_row"] = time.time()
-                        state["cpu"] = tree_cpu_seconds(proc.pid) or 0.0
+                        state["rows"] += 1
                         if state["shearing"] and progress:
                             progress.thermo(float(m.group(3)))
             except OSError as err:  # the disk is full: stop the child, say so
@@ -190,7 +191,11 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
         try:
             while proc.poll() is None:
                 reader.join(timeout=1.0)
-                stalled = stall_reason(proc.pid, state, stall)
+                # one scan of /proc a second, here rather than at every row the reader sees
+                cpu = tree_cpu_seconds(proc.pid)
+                if state["rows"] != state["rows_seen"]:  # a row since the last look: new base
+                    state["rows_seen"], state["cpu"] = state["rows"], cpu or 0.0
+                stalled = stall_reason(cpu, state, stall)
                 if stalled and proc.poll() is None:
                     proc.kill()
                     state["error"] = stalled
@@ -220,11 +225,11 @@ def run_liggghts(work, cmd, progress=None, stdout="stdout.txt", stall=None):
     return time.time() - start
 
 
-def stall_reason(pid, state, stall):
+def stall_reason(cpu, state, stall):
     """Why the child counts as hung (a sentence), or None: `stall` CPU seconds without a thermo
-    row (wall seconds without /proc), or WALL_BACKSTOP_FACTOR times that in wall time."""
+    row (wall seconds without /proc: cpu None), or WALL_BACKSTOP_FACTOR times that in wall
+    time. `cpu`: the child tree's CPU seconds now; state["cpu"]: at the last row."""
     wall = time.time() - state["last_row"]
-    cpu = tree_cpu_seconds(pid)
     if cpu is not None and cpu - state["cpu"] > stall:
         return (
             f"LIGGGHTS used {cpu - state['cpu']:.0f} s of CPU time without writing a thermo "
