@@ -148,7 +148,9 @@ def reference(name):
     return "case" if name.startswith("case_") else "shear"
 
 
-def time_one(name, binary, script, ranks):
+def run_input(name, binary, script, ranks=1, what=None):
+    """Write `script` to WORK/in.NAME and run the driver on it; stop the bench, saying `what`
+    (default: NAME) failed, when it fails. Returns the finished process (its output)."""
     path = os.path.join(WORK, f"in.{name}")
     with open(path, "w") as f:
         f.write(script)
@@ -156,9 +158,17 @@ def time_one(name, binary, script, ranks):
     if ranks > 1:
         cmd = ["mpirun", "-np", str(ranks)] + cmd
     out = subprocess.run(cmd, cwd=WORK, capture_output=True, text=True, env=mpi_environment())
+    if out.returncode != 0:
+        sys.exit(f"bench: {what or name} failed:\n{out.stdout[-2000:]}{out.stderr}")
+    return out
+
+
+def time_one(name, binary, script, ranks):
+    what = f"{name} on {ranks} rank(s)"
+    out = run_input(name, binary, script, ranks, what)
     loops = loop_times(out.stdout)
-    if out.returncode != 0 or not loops:
-        sys.exit(f"bench: {name} on {ranks} rank(s) failed:\n{out.stdout[-2000:]}{out.stderr}")
+    if not loops:
+        sys.exit(f"bench: {what} failed:\n{out.stdout[-2000:]}{out.stderr}")
     return loops[0][0]
 
 

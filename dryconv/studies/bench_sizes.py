@@ -10,12 +10,10 @@ import os
 import re
 import resource
 import statistics
-import subprocess
 import sys
 
 import numpy as np
 
-from dryconv.run.liggghts import mpi_environment
 from dryconv.core.paths import driver
 from dryconv.studies.bench_common import (
     CASE,
@@ -27,6 +25,7 @@ from dryconv.studies.bench_common import (
     machine,
     prepare,
     replace_section,
+    run_input,
     time_one,
 )
 
@@ -139,18 +138,7 @@ def prepare_sizes(sizes):
             + SORT_FIX
             + f"run 1\nwrite_data {data_name(grains, copies, 'sorted')}\n"
         )
-        path = os.path.join(WORK, f"in.sort_{grains}")
-        with open(path, "w") as f:
-            f.write(script)
-        out = subprocess.run(
-            [driver(), "-in", path, "-log", "none"],
-            cwd=WORK,
-            capture_output=True,
-            text=True,
-            env=mpi_environment(),
-        )
-        if out.returncode != 0:
-            sys.exit(f"bench: sorting {grains} grains failed:\n{out.stdout[-2000:]}{out.stderr}")
+        run_input(f"sort_{grains}", driver(), script, what=f"sorting {grains} grains")
         states[grains] = (copies, box)
     return states
 
@@ -175,20 +163,9 @@ def loop_seconds(tag, script, ranks):
         (f"{tag}_setup", re.sub(r"^run \d+$", "run 0", script, flags=re.M)),
         (tag, script),
     ):
-        path = os.path.join(WORK, f"in.{label}")
-        with open(path, "w") as f:
-            f.write(text)
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        out = subprocess.run(
-            [driver(), "-in", path, "-log", "none"],
-            cwd=WORK,
-            capture_output=True,
-            text=True,
-            env=mpi_environment(),
-        )
+        run_input(label, driver(), text)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        if out.returncode != 0:
-            sys.exit(f"bench: {label} failed:\n{out.stdout[-2000:]}{out.stderr}")
         spent.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
     return spent[1] - spent[0]
 
