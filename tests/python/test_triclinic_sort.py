@@ -15,7 +15,14 @@ memory order on one rank.
 import numpy as np
 import pytest
 
-from helpers import dump_command, granular_header, read_snapshots, run_driver
+from helpers import (
+    data_box,
+    data_section,
+    dump_command,
+    granular_header,
+    read_snapshots,
+    run_driver,
+)
 
 BINSIZE = 0.5  # d: atom_modify sort's bin size here (about 19 bins across the 500-grain cell)
 FIELDS = "0.1 1 100"  # heat capacities = thermal numbers of the three fields
@@ -39,21 +46,9 @@ def sheared(pack, extra, steps, tail=""):
 def memory_order(path):
     """Positions and box of a write_data file, rows in the file's (memory) order."""
     lines = path.read_text().splitlines()
-    box = {}
-    for line in lines[:30]:
-        w = line.split()
-        for axis in "xyz":
-            if line.endswith(f"{axis}lo {axis}hi"):
-                box[axis] = (float(w[0]), float(w[1]))
-        if line.endswith("xy xz yz"):
-            box["xy"] = float(w[0])
-    start = lines.index("Atoms") + 2
-    rows = []
-    for line in lines[start:]:
-        if not line.strip():
-            break
-        rows.append([float(v) for v in line.split()[4:7]])
-    return np.array(rows), box
+    box, tilt = data_box(lines)
+    box["xy"] = tilt[0]
+    return data_section(lines, "Atoms", by_id=False)[:, 4:7], box
 
 
 def sort_keys(coords, box, lamda):

@@ -57,8 +57,9 @@ def dump_command(name, path, every, columns):
     )
 
 
-def data_section(lines, name):
-    """The first 7 columns of a section ("Atoms", "Velocities") of a data file, by atom id."""
+def data_section(lines, name, by_id=True):
+    """The first 7 columns of a section ("Atoms", "Velocities") of a data file, by atom id (or
+    in the file's order, which is the grains' order in memory)."""
     start = lines.index(name) + 2
     rows = []
     for line in lines[start:]:
@@ -66,12 +67,11 @@ def data_section(lines, name):
             break
         rows.append(line.split()[:7])
     a = np.array(rows, dtype=float)
-    return a[np.argsort(a[:, 0])]
+    return a[np.argsort(a[:, 0])] if by_id else a
 
 
-def read_data_file(path):
-    """Positions, radii, masses and box of a LIGGGHTS data file (atom_style granular)."""
-    lines = path.read_text().splitlines()
+def data_box(lines):
+    """({axis: (lo, hi)}, (xy, xz, yz)) from a data file's header."""
     box, tilt = {}, (0.0, 0.0, 0.0)
     for line in lines[:30]:
         w = line.split()
@@ -80,6 +80,13 @@ def read_data_file(path):
                 box[axis] = (float(w[0]), float(w[1]))
         if line.endswith("xy xz yz"):
             tilt = tuple(float(v) for v in w[:3])
+    return box, tilt
+
+
+def read_data_file(path):
+    """Positions, radii, masses and box of a LIGGGHTS data file (atom_style granular)."""
+    lines = path.read_text().splitlines()
+    box, tilt = data_box(lines)
     a = data_section(lines, "Atoms")
     d = a[:, 2]
     return {
