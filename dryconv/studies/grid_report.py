@@ -6,7 +6,8 @@ postprocess/figures/<study>.md (a table, the commands, the cases' cost) and <stu
                gammadot), q_cond at tau = 1, mu, nu, and the velocity correlation length;
                cells of another aspect apart.
   stiffness    q_cond at tau = 1 against kappa with the fitted exponent (against the 1/3 of
-               Hertzian contacts), and the same quantities.
+               Hertzian contacts), the same fit with the contact density factored out
+               (hertz_closure below), and the same quantities.
   sensitivity  each model choice against the default of its I, in units of the combined error.
 """
 
@@ -30,16 +31,37 @@ def heat_entry(summary, tau):
     return None
 
 
+def hertz_closure(q_cond, nu, z, kappa):
+    """q_cond / q_s over its mean-field Hertz estimate 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3),
+    with its error: (value, error).
+
+    The estimate: an affine temperature (dT_c = G r_cy across every contact) in
+    q_cond = (1/V) sum_c 2 k_s a_c dT_c r_c gives q_cond / q_s = (2/pi) nu z <a>/d for
+    N_c / V = 3 nu z / (pi d^3) contacts of length d and isotropic normals (<n_y^2> = 1/3); the
+    Love-Weber stress sigma_yy = (1/V) sum_c F_c r_cy n_cy with Hertz's F = E a^3 / d gives
+    <a^3> / d^3 = pi kappa / (nu z) alike. So the ratio is <a> / <a^3>^(1/3) times what the
+    affine field, isotropy and monodispersity leave out: constant while the contact radii keep
+    their distribution's shape, and q_cond ~ (nu z)^(2/3) kappa^(1/3) then."""
+    scale = 2.0 * math.pi ** (-2.0 / 3.0) * (nu[0] * z[0]) ** (2.0 / 3.0) * kappa ** (1.0 / 3.0)
+    value = q_cond[0] / scale
+    rel = math.sqrt(
+        (q_cond[1] / q_cond[0]) ** 2
+        + (2.0 / 3.0) ** 2 * ((nu[1] / nu[0]) ** 2 + (z[1] / z[0]) ** 2)
+    )
+    return value, value * rel
+
+
 def quantities(case_dir):
     """The numbers a study compares, (value, error) each, from one finished case."""
     with open(os.path.join(case_dir, "summary.json")) as f:
         s = json.load(f)
     with open(os.path.join(case_dir, "params.json")) as f:
         p = json.load(f)
-    out = {"mu": (s["mu"], s["mu_err"]), "nu": (s["nu"], s["nu_err"])}
+    out = {"mu": (s["mu"], s["mu_err"]), "nu": (s["nu"], s["nu_err"]), "z": (s["z"], s["z_err"])}
     cond = heat_entry(s, 1.0)
     if cond:
         out["q_cond"] = (cond["q_cond_transients"], cond["q_cond_transients_err"])
+        out["hertz_closure"] = hertz_closure(out["q_cond"], out["nu"], out["z"], p["kappa"])
     large = [h for h in s.get("heat", []) if h["tau"] >= LARGE_TAU]
     if large:
         vals = [h["q_conv_eq3_transients"] / h["tau"] for h in large]
@@ -96,6 +118,8 @@ COLUMNS = [
     ("q_cond", "q_cond(tau=1)/q_s", "{:.4f}"),
     ("mu", "mu", "{:.4f}"),
     ("nu", "nu", "{:.4f}"),
+    ("z", "contacts per grain z", "{:.3f}"),
+    ("hertz_closure", "q_cond / Hertz estimate", "{:.3f}"),
     ("correlation_length", "corr. length/d", "{:.2f}"),
 ]
 
@@ -121,9 +145,10 @@ def table(rows, lead):
     return "\n".join(lines)
 
 
-def stiffness_fit(rows, inertial):
-    """q_cond = A kappa^b (weighted least squares in logs): (b, its error) at this I."""
-    pts = [(key["kappa"], q["q_cond"]) for key, q in rows if key["I"] == inertial and "q_cond" in q]
+def stiffness_fit(rows, inertial, name="q_cond"):
+    """q_cond (or another quantity) = A kappa^b (weighted least squares in logs): (b, its error)
+    at this I; the error scaled up by the residuals' chi^2 per degree of freedom when above 1."""
+    pts = [(key["kappa"], q[name]) for key, q in rows if key["I"] == inertial and name in q]
     if len(pts) < 3:
         return None
     x = np.log([k for k, _ in pts])
@@ -173,7 +198,9 @@ def plot(name, rows, png):
     import matplotlib.pyplot as plt
 
     panels = [c for c in COLUMNS if any(c[0] in q for _, q in rows)]
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7), squeeze=False)
+    ncols = 4
+    nrows = -(-len(panels) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(16, 3.5 * nrows + 0.5), squeeze=False)
     xname = {"sizes": "L", "stiffness": "kappa", "sensitivity": "I"}[name]
     for ax, (qname, title, _) in zip(axes.flat, panels):
         groups = {}
@@ -266,10 +293,13 @@ def report(name, cases_dir, out_dir):
     if name == "stiffness":
         for inertial in sorted({k["I"] for k, _ in rows}):
             fit = stiffness_fit(rows, inertial)
-            if fit:
+            closure = stiffness_fit(rows, inertial, "hertz_closure")
+            if fit and closure:
                 lines.append(
                     f"- I = {inertial:g}: q_cond ~ kappa^b with b = {fit[0]:.3f} ± "
-                    f"{fit[1]:.3f} (Hertzian contacts: 1/3 = 0.333)"
+                    f"{fit[1]:.3f} (Hertzian contacts: 1/3 = 0.333); with the contact density "
+                    f"factored out, q_cond / (nu z)^(2/3) ~ kappa^(1/3 {closure[0]:+.3f} ± "
+                    f"{closure[1]:.3f}) (the Hertz estimate's ratio, hertz_closure)"
                 )
     if name == "sensitivity":
         lines += [

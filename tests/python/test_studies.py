@@ -122,3 +122,34 @@ def test_the_cost_of_a_study_without_cases_is_refused_in_one_line(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         f"error: no finished case of study stiffness under {tmp_path}"
     ]
+
+
+def test_the_hertz_estimate_of_conduction_and_the_stiffness_fit():
+    """hertz_closure is 1 where q_cond equals 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3), with the
+    errors of q_cond, nu and z (the last two at 2/3 weight) in quadrature; stiffness_fit finds
+    the exponent of an exact power law and of the closure built from it."""
+    import math
+
+    from dryconv.studies.grid_report import hertz_closure, stiffness_fit
+
+    nu, z, kappa = 0.6, 5.0, 1e-3
+    exact = 2 * math.pi ** (-2 / 3) * (nu * z) ** (2 / 3) * kappa ** (1 / 3)
+    value, err = hertz_closure((exact, 0.01 * exact), (nu, 0.02 * nu), (z, 0.0), kappa)
+    assert value == pytest.approx(1.0, rel=1e-14)
+    assert err == pytest.approx(math.hypot(0.01, 2 / 3 * 0.02), rel=1e-12)
+    rows = []
+    for k in (1e-6, 1e-5, 1e-4, 1e-3):
+        q = 0.17 * (k / 1e-3) ** 0.41
+        rows.append(
+            (
+                {"I": 0.1, "kappa": k},
+                {
+                    "q_cond": (q, 1e-3 * q),
+                    "hertz_closure": hertz_closure((q, 0), (nu, 0), (z, 0), k),
+                },
+            )
+        )
+    b, b_err = stiffness_fit(rows, 0.1)
+    assert b == pytest.approx(0.41, abs=1e-12) and b_err < 1e-3
+    assert stiffness_fit(rows, 0.1, "hertz_closure")[0] == pytest.approx(0.41 - 1 / 3, abs=1e-12)
+    assert stiffness_fit(rows, 0.01) is None
