@@ -12,7 +12,7 @@ interrupted one resumes), or one Slurm array task per case.
                                               table (BENCHMARKS.md, `make bench`)
 
   sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
-               2000 ... 20000 at I = 3e-3 and 0.1; at N = 2000, 5000, 10000 also cells twice as
+               2000 ... 20000 at I = 3e-3 and 0.1, two seeds (four at I = 1e-2 up to 10000); at N = 2000, 5000, 10000 also cells twice as
                high as wide (ASPECT = 2, the paper's note [13]) and the converse (ASPECT = 0.5,
                long in x and z, short in y); 80000 grains (about 42 d) on 2 ranks with
                --with-largest. Tau in {1, 10, 100, 1e4, 1e5}.
@@ -38,6 +38,9 @@ TAUS = "1 10 100 1e4 1e5"
 PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6  # BENCHMARKS.md, the paper campaign's cases
 STRAIN = 5.0
 SEEDS = (1, 2)
+# At I = 1e-2, D_yy of one 5-strain case scatters by a factor of 2 between seeds (box-sized
+# vortices live long): four seeds up to 10000 grains (docs/results.md "Cell size").
+SEEDS_SLOW_SMALL = (1, 2, 3, 4)
 
 
 def size_cases(with_largest=False):
@@ -49,7 +52,8 @@ def size_cases(with_largest=False):
         (1e-1, (2000, 5000, 10000, 20000)),
     ):
         for grains in sizes:
-            for seed in SEEDS:
+            seeds = SEEDS_SLOW_SMALL if inertial == 1e-2 and grains <= 10000 else SEEDS
+            for seed in seeds:
                 cases.append(dict(I=inertial, N=grains, seed=seed))
         if inertial in (1e-2, 3e-2):
             for grains in (2000, 5000, 10000):
