@@ -145,21 +145,77 @@ def table(rows, lead):
     return "\n".join(lines)
 
 
-def stiffness_fit(rows, inertial, name="q_cond"):
-    """q_cond (or another quantity) = A kappa^b (weighted least squares in logs): (b, its error)
-    at this I; the error scaled up by the residuals' chi^2 per degree of freedom when above 1."""
-    pts = [(key["kappa"], q[name]) for key, q in rows if key["I"] == inertial and name in q]
-    if len(pts) < 3:
+def power_fit(points):
+    """q = A x1^b1 x2^b2 ... by weighted least squares in logs, from points [((x1, ...), (q,
+    err))]: ([b1, ...], [their errors]), the errors scaled up by the residuals' chi^2 per degree
+    of freedom when above 1 (scatter beyond the block errors counts). Where a point's error is
+    unknown (nan: one seed of the correlation length) the fit is unweighted and its errors come
+    from the scatter alone. None with too few points or lengths that do not vary apart."""
+    pts = [(x, v) for x, v in points if v[0] > 0]
+    n_par = 1 + (len(pts[0][0]) if pts else 0)
+    if len(pts) < n_par + 1:
         return None
-    x = np.log([k for k, _ in pts])
+    a = np.array([[1.0] + [math.log(xi) for xi in x] for x, _ in pts])
     y = np.log([v for _, (v, _) in pts])
-    w = np.array([v / e if e > 0 else 1.0 for _, (v, e) in pts]) ** 2
-    a = np.vstack([np.ones_like(x), x]).T
-    cov = np.linalg.inv(a.T @ (w[:, None] * a))
+    known = not any(math.isnan(e) for _, (_, e) in pts)
+    w = np.array([(v / e) ** 2 if known and e > 0 else 1.0 for _, (v, e) in pts])
+    normal = a.T @ (w[:, None] * a)
+    if np.linalg.cond(normal) > 1e12:
+        return None
+    cov = np.linalg.inv(normal)
     coef = cov @ a.T @ (w * y)
-    resid = y - a @ coef
-    scale = max(1.0, float((w * resid**2).sum() / max(len(x) - 2, 1)))
-    return float(coef[1]), float(math.sqrt(cov[1, 1] * scale))
+    chi2 = float((w * (y - a @ coef) ** 2).sum() / max(len(pts) - n_par, 1))
+    scale = max(1.0, chi2) if known else chi2
+    return [float(c) for c in coef[1:]], [
+        float(math.sqrt(cov[i, i] * scale)) for i in range(1, n_par)
+    ]
+
+
+def stiffness_fit(rows, inertial, name="q_cond"):
+    """q_cond (or another quantity) = A kappa^b at this I: (b, its error) (power_fit)."""
+    fit = power_fit([((k["kappa"],), q[name]) for k, q in rows if k["I"] == inertial and name in q])
+    return None if fit is None else (fit[0][0], fit[1][0])
+
+
+def size_lines(rows):
+    """Per I: each quantity's exponent against the box width in cubic cells, the exponents
+    against the width L and the height H over every cell of that I (which length matters), and
+    the largest cubic cell's values (Fig. 2's trend numbers restated there)."""
+    lines = []
+    for inertial in sorted({k["I"] for k, _ in rows}):
+        at_i = [(k, q) for k, q in rows if k["I"] == inertial]
+        cubes = sorted((kq for kq in at_i if kq[0]["aspect"] == 1.0), key=lambda kq: kq[0]["L"])
+        if not cubes:
+            continue
+        parts = []
+        for name, title, _ in COLUMNS:
+            if name in ("z", "hertz_closure", "nu"):
+                continue
+            cube = power_fit([((k["L"],), q[name]) for k, q in cubes if name in q])
+            if cube is not None:
+                parts.append(f"{title} ~ L^({cube[0][0]:+.3f} ± {cube[1][0]:.3f})")
+        big_key, big = cubes[-1]
+        lines.append(
+            f"- I = {inertial:g}, cubic cells {cubes[0][0]['L']:.1f}-{big_key['L']:.1f} d: "
+            + ("; ".join(parts) or "too few sizes for a fit")
+        )
+        for name in ("D_yy", "q_conv_per_tau") if len({k["aspect"] for k, _ in at_i}) > 1 else ():
+            both = power_fit([((k["L"], k["H"]), q[name]) for k, q in at_i if name in q])
+            if both is not None:
+                (bl, bh), (el, eh) = both
+                lines.append(
+                    f"  - {dict((c[0], c[1]) for c in COLUMNS)[name]} over all {len(at_i)} "
+                    f"cells of this I (aspects too) ~ L^({bl:+.2f} ± {el:.2f}) "
+                    f"H^({bh:+.2f} ± {eh:.2f}) (L the width in x and z, H the height)"
+                )
+        lines.append(
+            f"  - the largest cubic cell (N = {big_key['N']}, {big_key['L']:.1f} d, "
+            f"{big_key['seeds']} seed(s)): "
+            + ", ".join(
+                f"{title} {cell(big, name, fmt)}" for name, title, fmt in COLUMNS[:3] if name in big
+            )
+        )
+    return lines
 
 
 def sensitivity_lines(rows):
@@ -301,6 +357,12 @@ def report(name, cases_dir, out_dir):
                     f"factored out, q_cond / (nu z)^(2/3) ~ kappa^(1/3 {closure[0]:+.3f} ± "
                     f"{closure[1]:.3f}) (the Hertz estimate's ratio, hertz_closure)"
                 )
+    if name == "sizes":
+        lines += [
+            "Power laws in the cell's lengths (weighted fits in logs, errors scaled by the "
+            "scatter; an exponent within 2 errors of 0 is no size effect seen):",
+            "",
+        ] + size_lines(rows)
     if name == "sensitivity":
         lines += [
             "Each choice against the default (rolling and twisting torques, mu_r = 0.4, "

@@ -12,9 +12,10 @@ interrupted one resumes), or one Slurm array task per case.
                                               table (BENCHMARKS.md, `make bench`)
 
   sizes        the cell size: N = 2000 ... 40000 (box about 12-33 d) at I = 1e-2 and 3e-2, and
-               2000 ... 20000 at I = 3e-3 and 0.1, two seeds (four at I = 1e-2 up to 10000); at N = 2000, 5000, 10000 also cells twice as
-               high as wide (ASPECT = 2, the paper's note [13]) and the converse (ASPECT = 0.5,
-               long in x and z, short in y); 80000 grains (about 42 d) on 2 ranks with
+               2000 ... 20000 at I = 3e-3 and 0.1, two seeds (four at I = 1e-2 up to 10000);
+               at N = 2000, 5000, 10000 also cells twice as high as wide (ASPECT = 2, the
+               paper's note [13]) and the converse (ASPECT = 0.5, long in x and z, short in
+               y); 80000 grains (about 42 d) on 2 ranks with
                --with-largest. Tau in {1, 10, 100, 1e4, 1e5}.
   stiffness    kappa = 1e-6 (the landslide row of Table I), 1e-5, 1e-4, 1e-3, 1e-2 at I = 0.1
                and 1e-2, 5000 grains (the step follows kappa^(1/3): 1e-6 takes 10 times the

@@ -153,3 +153,26 @@ def test_the_hertz_estimate_of_conduction_and_the_stiffness_fit():
     assert b == pytest.approx(0.41, abs=1e-12) and b_err < 1e-3
     assert stiffness_fit(rows, 0.1, "hertz_closure")[0] == pytest.approx(0.41 - 1 / 3, abs=1e-12)
     assert stiffness_fit(rows, 0.01) is None
+
+
+def test_power_fits_in_the_cell_lengths():
+    """power_fit recovers exact exponents in one and two lengths, refuses lengths that do not
+    vary apart (cubes only: H = L), fits unweighted where an error is unknown, and scales its
+    errors by the scatter."""
+    import math
+
+    from dryconv.studies.grid_report import power_fit
+
+    cells = [(12.0, 12.0), (17.0, 16.0), (21.0, 20.0), (9.7, 19.0), (15.0, 7.5), (26.0, 25.0)]
+    exact = [((L, H), (0.3 * L**1.1 * H**-0.2, 0.01)) for L, H in cells]
+    (bl, bh), errs = power_fit(exact)
+    assert (bl, bh) == (pytest.approx(1.1, abs=1e-10), pytest.approx(-0.2, abs=1e-10))
+    assert all(0 < e < 0.02 for e in errs)  # the block errors' alone: no scatter to add
+    assert power_fit([((L, L), v) for (L, _), v in exact]) is None
+    assert power_fit(exact[:2]) is None
+    noisy = [
+        ((L,), (2.0 * L**0.5 * (1 + 0.05 * (-1) ** i), math.nan))
+        for i, (L, _) in enumerate(cells)
+    ]
+    (b,), (e,) = power_fit(noisy)
+    assert abs(b - 0.5) < 0.1 and 0.01 < e < 0.2
