@@ -14,36 +14,13 @@ from dryconv.figures import fig3_transients
 from dryconv.core import layouts
 from dryconv.read import tables
 from dryconv.figures import summary_table
-from helpers import DRIVER
-
-TAUS = [1.0, 10.0, 100.0]
+from helpers import HEAT_TAUS as TAUS
+from helpers import heat_case
 
 
 @pytest.fixture(scope="module")
 def case(tmp_path_factory):
-    if not os.access(DRIVER, os.X_OK):
-        pytest.fail(f"driver {DRIVER} not built: run `make build`")
-    from dryconv.case import command as run_case
-
-    cases = tmp_path_factory.mktemp("cases")
-    assert (
-        run_case.main(
-            [
-                "--I=0.1",
-                "--N=200",
-                "--strain=1",
-                "--tau=1 10 100",
-                "--torques=none",
-                "--warmup-strain=0.5",
-                "--cases-dir",
-                str(cases),
-                "--name",
-                "small",
-            ]
-        )
-        == 0
-    )
-    return cases / "small"
+    return heat_case(tmp_path_factory.mktemp("cases"), "small", "--warmup-strain=0.5")
 
 
 def png_ok(path):

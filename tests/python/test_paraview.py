@@ -14,21 +14,17 @@ import subprocess
 import numpy as np
 import pytest
 
-from helpers import CASE_COMMAND, DRIVER, PYTHON, project_env
+from helpers import CASE_COMMAND, DRIVER, HEAT_CASE, HEAT_TAUS, PYTHON, project_env
 
 from dryconv.figures import paraview_export
 from dryconv.read import vtk_legacy
 from dryconv.read.dumps import dump_steps
 from dryconv.read.tables import read_timeseries
 
-TAUS = [1.0, 10.0, 100.0]
+TAUS = HEAT_TAUS
 # 2 parts of 0.5 strain, a dump every 0.3: the ends of the parts are off the dump interval
 CASE = [
-    "--I=0.1",
-    "--N=200",
-    "--strain=1",
-    "--tau=1 10 100",
-    "--torques=none",
+    *HEAT_CASE,
     "--checkpoint-strain=0.5",
     "--vtk-strain=0.3",
     "--warmup-strain=0.3",

@@ -10,6 +10,7 @@ import pytest
 from dryconv.figures import fig_vtk_views
 from dryconv.read import dumps
 from dryconv.read import vtk_legacy
+from helpers import HEAT_TAUS, heat_case
 
 # Version 5.1, as LIGGGHTS writes it: OFFSETS/CONNECTIVITY, packed FIELD arrays.
 V51 = """# vtk DataFile Version 5.1
@@ -98,26 +99,8 @@ def test_the_minimum_image_folds_contacts_across_the_tilted_cell():
 
 
 def test_views_of_a_real_short_case(tmp_path, driver):
-    from dryconv.case import command as run_case
-
-    taus = [1.0, 10.0, 100.0]
-    assert (
-        run_case.main(
-            [
-                "--I=0.1",
-                "--N=200",
-                "--strain=1",
-                "--tau=1 10 100",
-                "--torques=none",
-                "--cases-dir",
-                str(tmp_path),
-                "--name",
-                "views",
-            ]
-        )
-        == 0
-    )
-    case = tmp_path / "views"
+    taus = HEAT_TAUS
+    case = heat_case(tmp_path, "views")
     step = dumps.dump_steps(case)[-1]
     data = fig_vtk_views.load(str(case))
     assert data["step"] == step and data["taus"] == taus and sorted(data["theta"]) == taus

@@ -109,6 +109,21 @@ def sheared_input(tmp_path, torques):
 
 # the tiny case of the fault campaign (dryconv/studies/faults.py)
 SMALL_CASE = FAULT_CASE
+# the short heat case the figure, view and ParaView tests draw: three tau, 200 grains at
+# I = 0.1, one strain, no torques (the fastest case with every heat output)
+HEAT_CASE = ["--I=0.1", "--N=200", "--strain=1", "--tau=1 10 100", "--torques=none"]
+HEAT_TAUS = [1.0, 10.0, 100.0]
+
+
+def heat_case(cases_dir, name, *extra):
+    """Run the short heat case (HEAT_CASE and `extra`) in this process; its folder."""
+    if not os.access(DRIVER, os.X_OK):
+        raise AssertionError(f"driver {DRIVER} not built: run `make build`")
+    from dryconv.case import command
+
+    args = [*HEAT_CASE, *extra, "--cases-dir", str(cases_dir), "--name", name]
+    assert command.main(args) == 0, args
+    return cases_dir / name
 
 
 def small_case(cases_dir, *extra, name="c", env=None, start=False, kill_at=None, **run):
