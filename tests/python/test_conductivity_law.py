@@ -1,6 +1,7 @@
 """The conductivity law (dryconv/studies/conductivity_law/): its relaxation form against its
-limits and against the Laplace transform it is derived from, the weighted least squares
-against data of known parameters, and the command on fabricated cases."""
+limits and against the Laplace transform it is derived from, the self-diffusion D*(I, L)
+against its limits in the cell's width, the weighted least squares against data of known
+parameters, and the command on fabricated cases."""
 
 import json
 import math
@@ -10,6 +11,7 @@ import subprocess
 import numpy as np
 import pytest
 
+from dryconv.core.params import CaseParameters
 from dryconv.studies.conductivity_law import data, fit, forms
 from helpers import ROOT
 
@@ -17,7 +19,7 @@ from helpers import ROOT
 TRUTH = {
     "conduction": np.array([0.173, 0.40, 0.36, 0.72, 0.047, 11.0, 0.93]),
     "solid_fraction": np.array([0.575, 0.186, 0.092, 0.726]),
-    "diffusivity": np.array([0.283, 0.626]),
+    "diffusivity": np.array([0.055, 0.03, 12.0, 1.5]),
     "relaxation": np.array([1.09, 2.0, 1.31, 0.566]),
 }
 
@@ -32,7 +34,7 @@ def test_the_relaxation_gives_the_identity_at_large_tau_and_its_power_law_at_sma
     )
     # so the closed law's convection becomes the identity (6 nu / pi) D* I tau
     params = {part: TRUTH[part] for part in TRUTH}
-    law = forms.law(1e-3, 1e-2, 1e12, params)
+    law = forms.law(1e-3, 1e-2, 1e12, params, 16.6)
     identity = forms.identity_convection(1e12, 1e-2, law["nu"], law["D_star"])
     assert law["k_conv"] / identity == pytest.approx(1.0, abs=1e-9)
     # tau -> 0: R -> (tau / tau_*)^q, of logarithmic slope q
@@ -63,6 +65,37 @@ def test_the_relaxation_is_the_laplace_transform_of_the_gamma_velocity_correlati
         assert laplace == pytest.approx(forms.relaxation(t_r, t_v, q), rel=1e-4)
 
 
+def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
+    d_loc, c_d, l_0, p = diff = TRUTH["diffusivity"]
+    inertial = np.array([3e-3, 1e-2, 3e-2, 1e-1])
+    vortex = l_0 * (inertial / forms.I_REF) ** (-p)
+    # L -> inf: D*_inf = D_loc + c_D l(I) / d, the value at L = inf exactly
+    unbounded = d_loc + c_d * vortex
+    assert np.allclose(forms.diffusivity(inertial, math.inf, diff), unbounded, rtol=1e-15)
+    assert np.allclose(forms.diffusivity(inertial, 1e12, diff), unbounded, rtol=1e-9)
+    # l -> inf (vortices larger than any cell): D* = D_loc + c_D L / d, linear in L
+    width = np.array([12.2, 16.6, 26.3])
+    huge = (d_loc, c_d, 1e15, p)
+    assert np.allclose(forms.diffusivity(1e-2, width, huge), d_loc + c_d * width, rtol=1e-12)
+    # between, l_eff = l L / (l + L): below both lengths, above half the smaller
+    l_eff = forms.vortex_size(inertial, 16.6, l_0, p)
+    assert np.allclose(l_eff, vortex * 16.6 / (vortex + 16.6), rtol=1e-14)
+    assert np.all(l_eff < np.minimum(vortex, 16.6)) and np.all(l_eff > np.minimum(vortex, 16.6) / 2)
+
+
+def test_the_diffusivity_grows_with_the_cell_where_the_vortices_are_large_only():
+    """The old closure D_0 (I / 0.01)^(-alpha) had no cell: the same D* at every width."""
+    diff = TRUTH["diffusivity"]
+
+    def growth(inertial):
+        return forms.diffusivity(inertial, 26.3, diff) / forms.diffusivity(inertial, 12.2, diff)
+
+    assert growth(3e-3) > growth(1e-2) > 1.2
+    assert 1.0 < growth(1e-1) < 1.01
+    law_small, law_large = (forms.law(1e-3, 1e-2, 1e5, TRUTH, w) for w in (12.2, 26.3))
+    assert law_large["k_conv"] / law_small["k_conv"] == pytest.approx(growth(1e-2), rel=1e-12)
+
+
 def test_the_conduction_rises_from_its_quasi_static_value_by_delta():
     cond = TRUTH["conduction"]
     base = forms.conduction(1e-3, 1e-2, 1e-12, forms.NU_REF, cond)
@@ -74,16 +107,19 @@ def test_the_conduction_rises_from_its_quasi_static_value_by_delta():
     )
 
 
+WIDTHS = (12.2, 26.3, 60.0)  # the synthetic cells' widths in d, one per seed
+
+
 def synthetic_cases(rng, noise=1.0):
-    """Cases drawn from the law at TRUTH: every (I, kappa) of a grid, three seeds at kappa =
-    1e-3, 15 tau; relative errors of 0.3 % (q_cond), 0.05 % (nu), 10 % (D*), 3 % (r), and
-    noise of `noise` times them."""
+    """Cases drawn from the law at TRUTH: every (I, kappa) of a grid, three seeds in cells of
+    the three WIDTHS at kappa = 1e-3, 15 tau; relative errors of 0.3 % (q_cond), 0.05 % (nu),
+    10 % (D*), 3 % (r), and noise of `noise` times them."""
     taus = np.logspace(-2, 5, 15)
     cases = []
     for inertial in (3e-3, 1e-2, 3e-2, 1e-1):
         for kappa in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2):
-            for seed in (1, 2, 3) if kappa == 1e-3 else (1,):
-                law = forms.law(kappa, inertial, taus, TRUTH)
+            for width in WIDTHS if kappa == 1e-3 else WIDTHS[1:2]:
+                law = forms.law(kappa, inertial, taus, TRUTH, width)
                 nu, d_star = float(law["nu"]), float(law["D_star"])
                 nu_err, d_err = 5e-4 * nu, 0.1 * d_star
                 cond_err = 3e-3 * law["k_cond"]
@@ -110,6 +146,7 @@ def synthetic_cases(rng, noise=1.0):
                         variant=None,
                         I=inertial,
                         kappa=kappa,
+                        L=width,
                         nu=nu + noise * nu_err * rng.standard_normal(),
                         nu_err=nu_err,
                         D=d_star + noise * d_err * rng.standard_normal(),
@@ -130,11 +167,39 @@ def test_the_fit_recovers_the_parameters_of_data_drawn_from_the_law():
         assert abs(f.chi2_per_dof - 1.0) < 4 * math.sqrt(2.0 / f.dof), (part, f.chi2_per_dof)
 
 
-def write_case(folder, inertial, kappa, taus=(1.0, 10.0, 100.0, 1e4, 1e5), strain=5.0, **knobs):
+def test_the_fit_recovers_the_exact_parameters_of_noiseless_data_and_profiles_l_0():
+    cases = synthetic_cases(np.random.default_rng(3), noise=0.0)
+    fits = fit.fit_all(cases)
+    for part, f in fits.items():
+        assert np.allclose(f.params, TRUTH[part], rtol=1e-5), (part, f.params, TRUTH[part])
+    # the profile of chi2 in l_0 is lowest at the truth and rises on either side
+    grid = TRUTH["diffusivity"][2] * np.array([0.5, 0.8, 1.0, 1.25, 2.0])
+    curve = fit.profile("diffusivity", "l_0", grid, cases, fits)
+    deltas = [delta for _, delta in curve]
+    assert len(curve) == 5 and abs(deltas[2]) < 1e-6
+    assert deltas[0] > deltas[1] > 0 and deltas[4] > deltas[3] > 0
+
+
+def test_the_allowed_range_of_a_profile_is_interpolated_and_open_where_the_grid_ends():
+    curve = [(1.0, 9.0), (10.0, 3.0), (100.0, 0.0), (1000.0, 0.5), (1e4, 0.8)]
+    low, high = fit.allowed(curve, 1.0)
+    assert low == pytest.approx(10.0 ** (1 + 2 / 3), rel=1e-12) and high is None
+    # delta = 0.6: 2.4 / 3 of the way up from 10 in log value, 1 / 3 of the way from 1000
+    low, high = fit.allowed(curve, 0.6)
+    assert low == pytest.approx(10.0 ** (1 + 2.4 / 3)) and high == pytest.approx(
+        10.0 ** (3 + 1 / 3)
+    )
+    assert fit.allowed(curve, -1.0) == (None, None)
+
+
+def write_case(
+    folder, inertial, kappa, taus=(1.0, 10.0, 100.0, 1e4, 1e5), strain=5.0, grains=5000, **knobs
+):
     """A finished case's summary.json and params.json with the keys the law reads (those of
-    a real schema-3 case), their values from the law at TRUTH."""
+    a real schema-3 case), their values from the law at TRUTH in the case's cell."""
     taus = np.array(taus)
-    law = forms.law(kappa, inertial, taus, TRUTH)
+    width = CaseParameters(inertial_number=inertial, grains=grains).cell_width
+    law = forms.law(kappa, inertial, taus, TRUTH, width)
     heat = [
         dict(
             tau=float(t),
@@ -151,7 +216,7 @@ def write_case(folder, inertial, kappa, taus=(1.0, 10.0, 100.0, 1e4, 1e5), strai
         I=inertial,
         tau=list(taus),
         kappa=kappa,
-        N=5000,
+        N=grains,
         seed=1,
         torques=knobs.get("torques", "rolling_twisting"),
         servo_mass=0.1,
@@ -165,10 +230,11 @@ def write_case(folder, inertial, kappa, taus=(1.0, 10.0, 100.0, 1e4, 1e5), strai
     params = dict(
         inertial_number=inertial,
         kappa=kappa,
-        grains=5000,
+        grains=grains,
         seed=1,
         torques=summary["torques"],
         aspect=1.0,
+        cell_width=width,
         restitution=0.8,
         rolling_friction=0.4,
         steps_per_contact=50.0,
@@ -195,19 +261,27 @@ def dryconv(*args, cwd):
 def test_the_command_writes_the_law_from_fabricated_cases(tmp_path):
     cases = tmp_path / "cases"
     write_case(cases / "I0.01_a", 1e-2, 1e-3)
+    write_case(cases / "sizes" / "I0.01_N20000", 1e-2, 1e-3, grains=20000)
+    write_case(cases / "sizes" / "I0.03_N2000", 3e-2, 1e-3, grains=2000)
     write_case(cases / "I0.1_a", 1e-1, 1e-3)
     write_case(cases / "stiffness" / "I0.1_kappa1e-4", 1e-1, 1e-4)
     write_case(cases / "sizes" / "I0.1_b.partial", 3e-2, 1e-3)  # unfinished: not read
     out = tmp_path / "out"
     proc = dryconv("conductivity-law", "--cases-dir", str(cases), "--out", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert "3 of 3 cases fitted" in proc.stdout
+    assert "5 of 5 cases fitted" in proc.stdout
     md = (out / "conductivity_law.md").read_text()
-    assert "3 distinct trajectories, 3 fitted" in md
-    # two kappa, two I: the exponents of nu's kappa term and of the conduction's nu are fixed,
-    # and the rest, drawn from the law itself, come back
+    assert "5 distinct trajectories, 5 fitted" in md
+    # two kappa, three I, two widths: the exponents of nu's kappa term and of the conduction's
+    # nu are fixed, and the rest, drawn from the law itself, come back
     assert md.count("fixed (not varied)") == 2
-    assert "| D_0 | 0.283 |" in md and "| alpha | 0.626 |" in md and "| q | 0.566 |" in md
+    assert "| D_loc | 0.055 |" in md and "| c_D | 0.03 |" in md and "| l_0 | 12 |" in md
+    assert "| p | 1.5 |" in md and "| q | 0.566 |" in md
+    # each case against D*(I, L) of its own cell: no residual in either cell at I = 1e-2
+    for row in ("| 0.01 | 16.6 | 1 | 5000 | 1 |", "| 0.01 | 26.3 | 1 | 20000 | 1 |"):
+        line = next(line for line in md.splitlines() if line.startswith(row))
+        assert line.endswith("| +0 % | +0.0 |"), line
+    assert "L = 16.6 d" in md
     assert "## Where it fails" in md and "- nowhere" in md
     assert (out / "conductivity_law.png").stat().st_size > 10000
 

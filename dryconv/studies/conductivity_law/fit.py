@@ -4,7 +4,7 @@ their errors.
 
   conduction      k_cond at every tau of every case, against (kappa, I, tau, the case's nu);
   solid_fraction  nu of every case, against (kappa, I);
-  diffusivity     D* of the cases at kappa = KAPPA_REF, against I;
+  diffusivity     ln D* of the cases at kappa = KAPPA_REF, against I and the cell's width L;
   relaxation      r below each case's largest tau (data.py), against (tau, I, the measured
                   k_cond at that tau).
 Only the cases of the default model in cubic cells are fitted (data.in_fit). A parameter is
@@ -12,7 +12,9 @@ fitted only where its variable varies (an exponent of kappa needs two kappa, the
 the solid fraction's and of the conduction's nu three); otherwise it keeps its starting value
 and the report says it is fixed. The parameters' errors are scaled by sqrt(chi2/dof) where
 that exceeds 1, and the parts are taken as independent when errors are carried into the law
-(they are fitted on different quantities).
+(they are fitted on different quantities). Where a parameter's error is as large as it is,
+profile() gives what the data allow: the chi2 with that parameter held at each value of a grid
+and the others refitted.
 """
 
 import math
@@ -26,7 +28,7 @@ from dryconv.studies.conductivity_law.data import columns, in_fit
 WHAT = {
     "conduction": "q_cond / q_s at every tau",
     "solid_fraction": "nu of each case",
-    "diffusivity": "D_yy / (d^2 gammadot) of each case at kappa = 1e-3",
+    "diffusivity": "ln D_yy / (d^2 gammadot) of each case at kappa = 1e-3",
     "relaxation": "r = q_conv / ((6 nu/pi) D* I q_s tau) below each case's largest tau",
 }
 
@@ -35,9 +37,9 @@ def distinct(values):
     return len({round(math.log10(v), 6) for v in values if v > 0})
 
 
-def free_parameters(part, kappas, inertials, taus):
+def free_parameters(part, kappas, inertials, taus, widths=()):
     """The parameters the data can determine (booleans in forms.PARAMETERS order)."""
-    nk, ni, nt = distinct(kappas), distinct(inertials), distinct(taus)
+    nk, ni, nt, nw = distinct(kappas), distinct(inertials), distinct(taus), distinct(widths)
     rules = {
         "conduction": dict(
             b=nk >= 2,
@@ -48,35 +50,38 @@ def free_parameters(part, kappas, inertials, taus):
             s_c=ni >= 2 and nt >= 3,
         ),
         "solid_fraction": dict(a_I=ni >= 2, c_kappa=nk >= 2, e=nk >= 3),
-        "diffusivity": dict(alpha=ni >= 2),
+        # the floor needs a third I (the curvature of D* in I); c_D the slope in L
+        "diffusivity": dict(D_loc=ni >= 3, c_D=nw >= 2, p=ni >= 2),
         "relaxation": dict(gamma=nk >= 2, s=ni >= 2, q=nt >= 2),
     }[part]
     return np.array([rules.get(name, True) for name in forms.names(part)])
 
 
 def part_data(part, cases):
-    """(x, y, sigma, kappas, inertials, taus) of one part's fit."""
+    """(x, y, sigma, kappas, inertials, taus, widths) of one part's fit."""
     if part == "conduction":
         kappa, inertial, tau, nu, y, e = columns(
             cases, ["kappa", "I", "tau", "nu", "k_cond", "k_cond_err"]
         )
-        return (kappa, inertial, tau, nu), y, e, kappa, inertial, tau
+        return (kappa, inertial, tau, nu), y, e, kappa, inertial, tau, ()
     if part == "relaxation":
         tau, inertial, kappa, k_cond, tau_max, y, e = columns(
             cases, ["tau", "I", "kappa", "k_cond", "tau_max", "r", "r_err"]
         )
         ok = np.isfinite(y) & np.isfinite(e) & (e > 0)
         x = (tau[ok], inertial[ok], k_cond[ok], tau_max[ok])
-        return x, y[ok], e[ok], kappa[ok], inertial[ok], tau[ok]
+        return x, y[ok], e[ok], kappa[ok], inertial[ok], tau[ok], ()
     if part == "diffusivity":
         cases = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF, rel_tol=1e-9)]
-        inertial = np.array([c["I"] for c in cases])
+        inertial, width = np.array([c["I"] for c in cases]), np.array([c["L"] for c in cases])
         y, e = np.array([c["D"] for c in cases]), np.array([c["D_err"] for c in cases])
-        return inertial, y, e, np.full(len(cases), forms.KAPPA_REF), inertial, np.ones(len(cases))
+        # ln D*, of error D_err / D (first order)
+        x, n = (inertial, width), len(cases)
+        return x, np.log(y), e / y, np.full(n, forms.KAPPA_REF), inertial, np.ones(n), width
     kappa = np.array([c["kappa"] for c in cases])
     inertial = np.array([c["I"] for c in cases])
     y, e = np.array([c["nu"] for c in cases]), np.array([c["nu_err"] for c in cases])
-    return (kappa, inertial), y, e, kappa, inertial, np.ones(len(cases))
+    return (kappa, inertial), y, e, kappa, inertial, np.ones(len(cases)), ()
 
 
 MODELS = {
@@ -87,15 +92,56 @@ MODELS = {
 }
 
 
-def fit_part(part, cases):
-    x, y, sigma, kappas, inertials, taus = part_data(part, cases)
+def fit_part(part, cases, held=None):
+    """least_squares.Fit of one part; held = (name, value) fixes a parameter at a value."""
+    x, y, sigma, kappas, inertials, taus, widths = part_data(part, cases)
     if len(y) == 0:
         raise ValueError(f"{part}: no data ({WHAT[part]})")
-    free = free_parameters(part, kappas, inertials, taus)
+    free = free_parameters(part, kappas, inertials, taus, widths)
+    start = forms.start(part)
+    if held is not None:
+        k = forms.names(part).index(held[0])
+        free[k], start[k] = False, held[1]
     try:
-        return weighted_least_squares(MODELS[part], x, y, sigma, forms.start(part), free)
+        return weighted_least_squares(MODELS[part], x, y, sigma, start, free)
     except ValueError as err:
         raise ValueError(f"{part} ({WHAT[part]}, {len(y)} points): {err}") from None
+
+
+def profile(part, name, grid, cases, fits):
+    """[(value, delta)] over the grid: delta = (chi2 with `name` held at value - the best
+    chi2) / max(1, best chi2/dof), so that delta = 1, 4 mark one and two of the scaled errors;
+    a value whose refit fails is left out."""
+    fitted = [c for c in cases if in_fit(c)]
+    best = fits[part]
+    scale = max(1.0, best.chi2_per_dof) if best.dof else 1.0
+    out = []
+    for value in grid:
+        try:
+            held = fit_part(part, fitted, held=(name, value))
+        except ValueError:
+            continue
+        out.append((float(value), (held.chi2 - best.chi2) / scale))
+    return out
+
+
+def allowed(curve, level):
+    """(lowest, highest) value of a profile whose delta is within `level`, where delta crosses
+    it (interpolated in log value); None for a side where the grid's end is still within it
+    (no bound there), (None, None) when no value is."""
+    inside = [k for k, (_, delta) in enumerate(curve) if delta <= level]
+    if not inside:
+        return None, None
+
+    def crossing(a, b):
+        (va, da), (vb, db) = curve[a], curve[b]
+        return math.exp(math.log(va) + (level - da) / (db - da) * math.log(vb / va))
+
+    low, high = inside[0], inside[-1]
+    return (
+        None if low == 0 else crossing(low - 1, low),
+        None if high == len(curve) - 1 else crossing(high, high + 1),
+    )
 
 
 def fit_all(cases):
@@ -142,12 +188,12 @@ def pull(measured, error, predicted, predicted_error):
 def predictions(cases, fits):
     """One row per (case, tau): the measured fluxes, the closed law's (with errors), r against
     R, and each quantity's pull (measured - law over the combined error)."""
-    kappa, inertial, tau, k_cond, tau_max = columns(
-        cases, ["kappa", "I", "tau", "k_cond", "tau_max"]
+    kappa, inertial, tau, k_cond, tau_max, width = columns(
+        cases, ["kappa", "I", "tau", "k_cond", "tau_max", "L"]
     )
 
-    def closed(key):
-        return lambda p: forms.law(kappa, inertial, tau, p)[key]
+    def closed(key):  # each case's own cell: D*(I, L)
+        return lambda p: forms.law(kappa, inertial, tau, p, width)[key]
 
     def relax(p):
         return forms.relaxation_model((tau, inertial, k_cond, tau_max), p["relaxation"])

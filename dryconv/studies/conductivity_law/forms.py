@@ -49,9 +49,28 @@ of contacts, fewer as the flow dilates with I. The last factor is the rise of q_
 conduction keeps neighbours at one temperature; it goes from 1 (tau -> 0) to 1 + delta
 (tau -> inf) across tau_c, the q = 1 form of the same relaxation.
 
-Closures of the inputs, so that the law needs (kappa, I, tau) alone:
-- D* = D_0 (I / I_REF)^(-alpha) (diffusivity()), fitted at kappa = KAPPA_REF; it is the cells'
-  value: at I = 1e-2 D_yy grows with the box (docs/results.md, the cell-size study).
+Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's width L alone:
+- D* = D_yy / (d^2 gammadot) (diffusivity()), fitted at kappa = KAPPA_REF on ln D* (the block
+  errors of D_yy are relative, so weighting D* itself favours the low draws):
+
+      D*(I, L) = D_loc + c_D l_eff / d,   l_eff = (1 / l(I) + 1 / L)^(-1),
+      l(I) = l_0 (I / I_REF)^(-p).
+
+  Kharel & Rognon, PRL 119, 178001 (2017): the self-diffusion of dense flows is a random walk
+  driven by vortices of size l ~ d I^(-1/2), "limited by the system size", with D ~ l d
+  gammadot; their baseline, the random walk of steps ~ d at the rate gammadot (their Eq. (1),
+  D ~ d^2 gammadot), is D_loc. The two walks are independent, so their displacement variances
+  and hence their diffusivities add. The periodic cell holds no vortex wider than its width L
+  (Lx = Lz, the shear plane; the sizes study suggests the width, not the height, bounds
+  D_yy):
+  l_eff is the harmonic cut-off (vortex_size()), the simplest form with l_eff -> l as L -> inf
+  and l_eff -> L as l -> inf. Its scale, L and not beta L, is a convention: where the growth
+  with L is linear only the product c_D beta is measured. D*_inf(I) = D_loc + c_D l(I) / d
+  (L = inf) is the unbounded cell's value a continuum model takes away. Without D_loc one
+  power law l(I) and one c_D must give both a D* that stays flat from 12 to 26 d at I = 3e-2
+  (l < 12 d there) and one that grows as L at 1e-2 (l > 26 d), which the finished cases do
+  not allow (their fit falls back to no size effect); with it the vortex part can switch on
+  below 3e-2 as steeply as the data say, p being free (not K&R's 1/2, found in 2D).
 - nu = nu_0 (1 - a_I I) (1 + c_kappa (kappa / KAPPA_REF)^e) (solid_fraction()): dilatancy
   linear in I (da Cruz et al., PRE 72, 021309 (2005)) and the compression of Hertzian grains.
 """
@@ -77,7 +96,7 @@ PARAMETERS = {
         ("s_c", 0.9),
     ),
     "solid_fraction": (("nu_0", 0.575), ("a_I", 0.19), ("c_kappa", 0.09), ("e", 0.73)),
-    "diffusivity": (("D_0", 0.3), ("alpha", 0.7)),
+    "diffusivity": (("D_loc", 0.06), ("c_D", 0.04), ("l_0", 30.0), ("p", 2.0)),
     "relaxation": (("tau_0", 1.0), ("gamma", 1.0), ("s", 1.0), ("q", 0.6)),
 }
 
@@ -121,10 +140,19 @@ def conduction(kappa, inertial, tau, nu, cond):
     )
 
 
-def diffusivity(inertial, diff):
-    """D* = D_yy / (d^2 gammadot) = D_0 (I / I_REF)^(-alpha); diff = (D_0, alpha)."""
-    d_0, alpha = diff
-    return d_0 * (np.asarray(inertial, dtype=float) / I_REF) ** (-alpha)
+def vortex_size(inertial, width, l_0, p):
+    """l_eff / d = (1 / l + 1 / L)^(-1), l = l_0 (I / I_REF)^(-p): the vortices of Kharel &
+    Rognon, PRL 119, 178001 (2017), cut off by the cell's width L (in d; inf: no cell)."""
+    with np.errstate(over="ignore", divide="ignore"):  # l -> inf is the full cut-off, l_eff = L
+        size = l_0 * (np.asarray(inertial, dtype=float) / I_REF) ** (-p)
+        return 1.0 / (1.0 / size + 1.0 / np.asarray(width, dtype=float))
+
+
+def diffusivity(inertial, width, diff):
+    """D* = D_yy / (d^2 gammadot) = D_loc + c_D l_eff / d in a cell of width L (in d; inf for
+    the unbounded flow); diff = (D_loc, c_D, l_0, p)."""
+    d_loc, c_d, l_0, p = diff
+    return d_loc + c_d * vortex_size(inertial, width, l_0, p)
 
 
 def solid_fraction(kappa, inertial, frac):
@@ -153,7 +181,10 @@ def relaxation_model(x, p):
 
 
 def diffusivity_model(x, p):
-    return diffusivity(x, p)
+    """ln D* against x = (I, L): the fit is on logarithms (relative errors)."""
+    inertial, width = x
+    with np.errstate(invalid="ignore", divide="ignore"):  # D* <= 0: chi2 = inf, step refused
+        return np.log(diffusivity(inertial, width, p))
 
 
 def solid_fraction_model(x, p):
@@ -161,12 +192,13 @@ def solid_fraction_model(x, p):
     return solid_fraction(kappa, inertial, p)
 
 
-def law(kappa, inertial, tau, params):
-    """The closed law at (kappa, I, tau): dict of arrays k_cond, k_conv, k_eff and the inputs
-    it closes (nu, D_star, tau_star, R). params: {part: array in PARAMETERS order}."""
+def law(kappa, inertial, tau, params, width=math.inf):
+    """The closed law at (kappa, I, tau) in a cell of width L = `width` (in d; inf, the
+    default, for the unbounded flow): dict of arrays k_cond, k_conv, k_eff and the inputs it
+    closes (nu, D_star, tau_star, R). params: {part: array in PARAMETERS order}."""
     nu = solid_fraction(kappa, inertial, params["solid_fraction"])
     k_cond = conduction(kappa, inertial, tau, nu, params["conduction"])
-    d_star = diffusivity(inertial, params["diffusivity"])
+    d_star = diffusivity(inertial, width, params["diffusivity"])
     relax = params["relaxation"]
     tau_star = crossover_tau(k_cond, inertial, *relax[:3])
     r = relaxation(tau, tau_star, relax[3])

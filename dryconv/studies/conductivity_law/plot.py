@@ -5,10 +5,11 @@
   (c) the relaxation collapse: r against tau / tau_* (tau_* from the case's measured q_cond),
       with R = (1 + tau_*/tau)^(-q);
   (d) q_cond at tau = 1 against kappa, with the law at each I;
-  (e) D* = D_yy / (d^2 gammadot) against I, with its power law (fitted at kappa = 1e-3);
+  (e) D* = D_yy / (d^2 gammadot) against I at kappa = 1e-3, coloured by the cell's width L,
+      with D*(I, L) at several L and the unbounded cell's D*_inf (dashed);
   (f) q_tot measured / law - 1 against tau.
-Colour by I, marker by study; hollow markers are the cases not fitted (other models, other
-cell aspects, and in (e) other kappa).
+Colour by I (in (e) by L), marker by study; hollow markers are the cases not fitted (other
+models, other cell aspects; (e) shows kappa = 1e-3 alone).
 """
 
 import math
@@ -113,18 +114,34 @@ def panel_conduction(ax, rows, cases, params):
 
 
 def panel_diffusivity(ax, cases, params):
-    for case in cases:
-        at_ref = math.isclose(case["kappa"], forms.KAPPA_REF)
+    mine = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF)]
+    mine = [c for c in mine if c["variant"] is None or c["variant"].startswith("aspect")]
+    widths = sorted({round(c["L"], 1) for c in mine if in_fit(c)}) or [16.6]
+    shade = plt.get_cmap("viridis")
+
+    def colour_of(width):  # the fitted cells' widths spread over the colour map, log-spaced
+        span = math.log(widths[-1] / widths[0]) or 1.0
+        return shade(0.85 * min(max(math.log(width / widths[0]) / span, 0.0), 1.0))
+
+    for case in mine:
+        c = colour_of(case["L"])
         ax.errorbar(
             case["I"] * jitter(cases, case, 0.03),
             case["D"],
             yerr=case["D_err"],
-            **style(case, in_fit(case) and at_ref),
+            **dict(style(case), color=c, mfc=c if in_fit(case) else "white"),
         )
-    inertial = np.logspace(-2.7, -0.9, 40)
-    ax.plot(inertial, forms.diffusivity(inertial, params["diffusivity"]), "k-", lw=0.8)
+    inertial = np.logspace(-2.7, -0.9, 80)
+    for width in widths:
+        d_star = forms.diffusivity(inertial, width, params["diffusivity"])
+        ax.plot(inertial, d_star, "-", color=colour_of(width), lw=0.9, label=f"L = {width:g} d")
+    d_inf = forms.diffusivity(inertial, math.inf, params["diffusivity"])
+    ax.plot(inertial, d_inf, "k--", lw=0.9, label="L = inf")
+    top = 3 * max(c["D"] for c in mine) if mine else None
     ax.set(xscale="log", yscale="log", xlabel="I", ylabel="D_yy / (d^2 gammadot)")
-    ax.set_title("(e) self-diffusion, the power law at kappa = 1e-3", fontsize=9)
+    ax.set_ylim(top=top)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title("(e) self-diffusion D*(I, L) at kappa = 1e-3, by cell width L", fontsize=9)
 
 
 def legend(fig, cases):
@@ -136,7 +153,7 @@ def legend(fig, cases):
         handles.append(plt.Line2D([], [], color="0.3", marker=MARKERS.get(study, "v"), ls="none"))
         labels.append(study)
     handles.append(plt.Line2D([], [], color="0.3", marker="o", mfc="white", ls="none"))
-    labels.append("hollow: not fitted (other model or cell aspect; in (e) kappa != 1e-3)")
+    labels.append("hollow: not fitted (other model or cell aspect); (e) shows kappa = 1e-3 alone")
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7.5, frameon=False)
 
 

@@ -10,22 +10,15 @@ sensitivity/), fits the law's four parts (fit.py) and writes
   <out>/conductivity_law.md   the law, the parameters with errors and chi2/dof, how well it
                               holds, where it fails, and the residuals per case and tau;
   <out>/conductivity_law.png  the collapse and the residuals (plot.py).
-The law, its derivation and its limits are in forms.py; what is read, in data.py.
+The law, its derivation and its limits are in forms.py; what is read, in data.py; the tables,
+in tables.py.
 """
 
 import argparse
-import math
 import os
 import sys
 
 from dryconv.core.paths import CASES, FIGURES
-
-FAIL_PULL = 2.0  # a residual beyond this many combined errors is a failure of the law
-QUANTITIES = (
-    ("k_cond", "q_cond"),
-    ("k_conv", "q_conv"),
-    ("r", "r"),
-)
 
 
 def options(argv):
@@ -42,24 +35,6 @@ def options(argv):
     return ap.parse_args(argv)
 
 
-def label(case):
-    text = f"{case['study']}: I = {case['I']:g}, kappa = {case['kappa']:g}, N = {case['N']}"
-    text += f", seed {case['seed']}" if case["seed"] is not None else ""
-    return text + (f" ({case['variant']})" if case["variant"] else "")
-
-
-def percent(values):
-    """'a to b %' of the relative residuals (in %), or 'a %' when they round alike."""
-    texts = [f"{v:+.1f}" if abs(v) < 10 else f"{v:+.0f}" for v in (min(values), max(values))]
-    return (texts[0] if texts[0] == texts[1] else f"{texts[0]} to {texts[1]}") + " %"
-
-
-def pm(value, error, fmt="{:.3g}"):
-    if not math.isfinite(value):
-        return "-"
-    return fmt.format(value) + ("" if not math.isfinite(error) else " ± " + fmt.format(error))
-
-
 def law_text(forms):
     return "\n".join(
         [
@@ -70,126 +45,17 @@ def law_text(forms):
             f"{forms.I_REF:g})^(-s_c)",
             "k_conv = (6 nu / pi) D* I tau (1 + tau_* / tau)^(-q),   tau_* = tau_0 (k_cond / "
             f"{forms.K_REF:g})^gamma (I / {forms.I_REF:g})^(-s)",
-            f"D*     = D_yy / (d^2 gammadot) = D_0 (I / {forms.I_REF:g})^(-alpha)",
+            "D*     = D_yy / (d^2 gammadot) = D_loc + c_D l_eff / d,   l_eff = (1 / l + 1 / L)"
+            f"^(-1),   l = l_0 (I / {forms.I_REF:g})^(-p)   (L the cell's width in d; L = inf: "
+            "unbounded)",
             f"nu     = nu_0 (1 - a_I I) (1 + c_kappa (kappa / {forms.KAPPA_REF:g})^e)",
             "```",
         ]
     )
 
 
-def parameter_table(fits, forms, fit_module):
-    lines = [
-        "| part | fitted on | points | chi2 / dof | parameter | value | error |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for part, f in fits.items():
-        for k, name in enumerate(forms.names(part)):
-            head = (
-                [part, fit_module.WHAT[part], str(f.dof + int(f.free.sum()))]
-                + [f"{f.chi2:.1f} / {f.dof} = {f.chi2_per_dof:.2f}" if f.dof else "-"]
-                if k == 0
-                else ["", "", "", ""]
-            )
-            error = f"{f.scaled_errors[k]:.2g}" if f.free[k] else "fixed (not varied)"
-            lines.append("| " + " | ".join(head + [name, f"{f.params[k]:.4g}", error]) + " |")
-    return "\n".join(lines)
-
-
-def crossings(fits, forms, fit_module, inertials):
-    """Per I at kappa = KAPPA_REF, from the law: tau_* at tau = 1, the tau where k_conv passes
-    k_cond and where it passes 1 (q_conv > q_s)."""
-    import numpy as np
-
-    params = fit_module.parameters(fits)
-    tau = np.logspace(-3, 6, 2000)
-    lines = [
-        "| I | nu | D* | tau_* | q_conv = q_cond at tau = | q_conv = q_s at tau = | "
-        "k_eff at tau = 1, 100, 1e4 |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for inertial in inertials:
-        law = forms.law(forms.KAPPA_REF, inertial, tau, params)
-
-        def where(y, level):
-            above = np.flatnonzero(y >= level)
-            return f"{np.interp(level, y, tau):.3g}" if len(above) and above[0] > 0 else "-"
-
-        at = forms.law(forms.KAPPA_REF, inertial, np.array([1.0, 100.0, 1e4]), params)
-        lines.append(
-            f"| {inertial:g} | {float(law['nu']):.4f} | {float(law['D_star']):.3g} | "
-            f"{np.interp(1.0, tau, law['tau_star']):.3g} | "
-            f"{where(law['k_conv'] / law['k_cond'], 1.0)} | {where(law['k_conv'], 1.0)} | "
-            + ", ".join(f"{v:.3g}" for v in at["k_eff"])
-            + " |"
-        )
-    return "\n".join(lines)
-
-
-def quality(rows, in_fit):
-    import numpy as np
-
-    lines = [
-        "| quantity | points | rms of measured / law - 1 | mean squared pull | beyond "
-        f"{FAIL_PULL:g} errors |",
-        "|---|---|---|---|---|",
-    ]
-    for key, name in QUANTITIES + (("k_eff", "q_tot"),):
-        pulls = np.array([r[f"{key}_pull"] for r in rows if in_fit(r["case"])])
-        rel = np.array([r[f"{key}_rel"] for r in rows if in_fit(r["case"])])
-        ok = np.isfinite(pulls)
-        lines.append(
-            f"| {name} | {ok.sum()} | {100 * math.sqrt(np.mean(rel[ok] ** 2)):.1f} % | "
-            f"{np.mean(pulls[ok] ** 2):.2f} | {(abs(pulls[ok]) > FAIL_PULL).sum()} |"
-        )
-    return "\n".join(lines)
-
-
-def failures(cases, rows):
-    """One line per case with residuals beyond FAIL_PULL combined errors."""
-    lines = []
-    for case in cases:
-        parts = []
-        mine = [r for r in rows if r["case"] is case]
-        for key, name in QUANTITIES:
-            bad = [r for r in mine if math.isfinite(r[f"{key}_pull"])]
-            bad = [r for r in bad if abs(r[f"{key}_pull"]) > FAIL_PULL]
-            if not bad:
-                continue
-            rel = [100 * r[f"{key}_rel"] for r in bad]
-            worst = max(abs(r[f"{key}_pull"]) for r in bad)
-            taus = (
-                "every tau"
-                if len(bad) == len([r for r in mine if math.isfinite(r[f"{key}_pull"])])
-                else "tau = " + ", ".join(f"{r['tau']:g}" for r in bad)
-            )
-            parts.append(f"{name} {percent(rel)} at {taus} (up to {worst:.1f} errors)")
-        if parts:
-            fitted = "fitted" if case["variant"] is None else "not fitted"
-            lines.append(f"- {label(case)}, {fitted}: " + "; ".join(parts))
-    return lines
-
-
-def residual_table(rows):
-    lines = [
-        "| case | tau | q_cond | law, rel., pull | q_conv | law | rel., pull | r | R | pull | "
-        "q_tot rel., pull |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        lines.append(
-            f"| {label(r['case'])} | {r['tau']:g} | {pm(r['k_cond'], r['k_cond_err'], '{:.4f}')}"
-            f" | {r['k_cond_law']:.4f}, {100 * r['k_cond_rel']:+.1f} %, {r['k_cond_pull']:+.1f} | "
-            f"{pm(r['k_conv'], r['k_conv_err'])} | {pm(r['k_conv_law'], r['k_conv_law_err'])} | "
-            f"{100 * r['k_conv_rel']:+.0f} %, {r['k_conv_pull']:+.1f} | "
-            f"{pm(r['r'], r['r_err'])} | {r['R']:.3f} | "
-            + (f"{r['r_pull']:+.1f}" if math.isfinite(r["r_pull"]) else "-")
-            + f" | {100 * r['k_eff_rel']:+.0f} %, {r['k_eff_pull']:+.1f} |"
-        )
-    return "\n".join(lines)
-
-
 def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
-    forms, fit_module, data = modules
+    forms, fit_module, data, tables = modules
     fitted = [c for c in cases if data.in_fit(c)]
     inertials = sorted({c["I"] for c in fitted})
     lines = [
@@ -216,6 +82,13 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "1/gammadot, C ~ s^(q-1) exp(-s/t_v), gives R = (1 + tau_*/tau)^(-q). Limits: "
         "R -> 1 - q tau_*/tau as tau -> inf (the identity), R -> (tau/tau_*)^q as tau -> 0.",
         "",
+        "D* follows Kharel & Rognon, PRL 119, 178001 (2017): a random walk driven by vortices "
+        "of size l(I), limited by the system size, D ~ l d gammadot, beside the local walk of "
+        "steps ~ d (D ~ d^2 gammadot, D_loc); the two add. The periodic cell cuts the vortices "
+        "off at its width L, harmonically. Each case is compared with D*(I, L) at its own L; "
+        "r is a ratio within one case, so D* cancels from it and the sizes meet on R. D*_inf = "
+        "D_loc + c_D l(I) / d is the unbounded flow's, what a continuum model takes away.",
+        "",
         "## Parameters",
         "",
         "Weighted least squares (dryconv/read/least_squares.py); errors scaled by "
@@ -223,11 +96,22 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "case's largest tau, with the error of that ratio from the transients' series "
         "(data.py).",
         "",
-        parameter_table(fits, forms, fit_module),
+        tables.parameter_table(fits, forms, fit_module),
         "",
-        "What the law gives at kappa = 1e-3 (tau_* at tau = 1; the crossings on a grid of " "tau):",
+        tables.vortex_bound(cases, fits, forms, fit_module),
         "",
-        crossings(fits, forms, fit_module, inertials),
+        "What the law gives at kappa = 1e-3, unbounded (L = inf) and in the campaign's cell of "
+        f"{tables.CAMPAIGN_GRAINS} grains (L = {tables.campaign_width():.1f} d; tau_* at tau = 1; "
+        "the crossings and the first k_eff in that cell, on a grid of tau):",
+        "",
+        tables.crossings(fits, forms, fit_module, inertials),
+        "",
+        "## The self-diffusion against the cell",
+        "",
+        "Every case at kappa = 1e-3 with the default model, the cells of other aspects (not "
+        "fitted) among them; the law at each case's (I, L).",
+        "",
+        tables.diffusivity_table(cases, fits, forms, fit_module),
         "",
         "## How well it holds",
         "",
@@ -236,13 +120,18 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "are not independent and these sums overstate the evidence; block errors are also "
         "about 2.5 times too small at small I (docs/accuracy.md).",
         "",
-        quality(rows, data.in_fit),
+        tables.quality(rows, data.in_fit),
         "",
-        f"## Where it fails (residuals beyond {FAIL_PULL:g} combined errors)",
+        "q_conv at tau >= 100, where the identity holds and D*(I, L) alone sets it, per I and "
+        "kappa (fitted cases):",
+        "",
+        tables.by_cell(rows, data.in_fit),
+        "",
+        f"## Where it fails (residuals beyond {tables.FAIL_PULL:g} combined errors)",
         "",
     ]
-    lines += failures(cases, rows) or ["- nowhere"]
-    lines += ["", "## Residuals per case and tau", "", residual_table(rows), ""]
+    lines += tables.failures(cases, rows) or ["- nowhere"]
+    lines += ["", "## Residuals per case and tau", "", tables.residual_table(rows), ""]
     if repeats or skipped:
         lines += ["## Left out", ""]
         lines += [f"- `{a}`: the same trajectory as `{b}`, which ran longer" for a, b in repeats]
@@ -253,7 +142,7 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
 
 def main(argv=None):
     args = options(sys.argv[1:] if argv is None else argv)
-    from dryconv.studies.conductivity_law import data, fit, forms, plot  # numpy from here on
+    from dryconv.studies.conductivity_law import data, fit, forms, plot, tables  # numpy on
 
     dirs = [d for d in args.cases_dir if os.path.isdir(d)]
     cases, repeats, skipped = data.load(dirs)
@@ -275,7 +164,9 @@ def main(argv=None):
     command += f" --out {args.out}"
     md = os.path.join(args.out, "conductivity_law.md")
     with open(md, "w") as f:
-        f.write(markdown(command, dirs, cases, repeats, skipped, fits, rows, (forms, fit, data)))
+        f.write(
+            markdown(command, dirs, cases, repeats, skipped, fits, rows, (forms, fit, data, tables))
+        )
     png = os.path.join(args.out, "conductivity_law.png")
     plot.plot(cases, rows, fits, png)
     fitted = sum(data.in_fit(c) for c in cases)

@@ -1,0 +1,251 @@
+"""The tables of the conductivity law's report (report.py writes them into
+conductivity_law.md): the parameters and what the profile of l_0 allows, what the law gives per
+I, D* against the cell, the residuals by tau range and by (I, kappa), the failures, and every
+(case, tau). numpy is imported by the caller's first use of this module (report.main)."""
+
+import math
+
+import numpy as np
+
+from dryconv.core.params import CaseParameters
+
+FAIL_PULL = 2.0  # a residual beyond this many combined errors is a failure of the law
+CAMPAIGN_GRAINS = 5000  # Fig. 2's cell, whose D* the table gives beside the unbounded one
+# conduction alone, the crossover, and the identity's range where D* alone sets q_conv
+TAU_RANGES = (
+    ("tau <= 1", lambda t: t <= 1.0),
+    ("1 < tau < 100", lambda t: 1.0 < t < 100.0),
+    ("tau >= 100", lambda t: t >= 100.0),
+)
+PROFILE = (1.0, 1e5, 61)  # the grid of l_0 / d for its profile (log-spaced)
+QUANTITIES = (
+    ("k_cond", "q_cond"),
+    ("k_conv", "q_conv"),
+    ("r", "r"),
+)
+
+
+def label(case):
+    text = f"{case['study']}: I = {case['I']:g}, kappa = {case['kappa']:g}, N = {case['N']}"
+    text += f", seed {case['seed']}" if case["seed"] is not None else ""
+    return text + (f" ({case['variant']})" if case["variant"] else "")
+
+
+def percent(values):
+    """'a to b %' of the relative residuals (in %), or 'a %' when they round alike."""
+    texts = [f"{v:+.1f}" if abs(v) < 10 else f"{v:+.0f}" for v in (min(values), max(values))]
+    return (texts[0] if texts[0] == texts[1] else f"{texts[0]} to {texts[1]}") + " %"
+
+
+def pm(value, error, fmt="{:.3g}"):
+    if not math.isfinite(value):
+        return "-"
+    return fmt.format(value) + ("" if not math.isfinite(error) else " ± " + fmt.format(error))
+
+
+def parameter_table(fits, forms, fit_module):
+    lines = [
+        "| part | fitted on | points | chi2 / dof | parameter | value | error |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for part, f in fits.items():
+        for k, name in enumerate(forms.names(part)):
+            head = (
+                [part, fit_module.WHAT[part], str(f.dof + int(f.free.sum()))]
+                + [f"{f.chi2:.1f} / {f.dof} = {f.chi2_per_dof:.2f}" if f.dof else "-"]
+                if k == 0
+                else ["", "", "", ""]
+            )
+            error = f"{f.scaled_errors[k]:.2g}" if f.free[k] else "fixed (not varied)"
+            lines.append("| " + " | ".join(head + [name, f"{f.params[k]:.4g}", error]) + " |")
+    return "\n".join(lines)
+
+
+def campaign_width():
+    return CaseParameters(inertial_number=0.01, grains=CAMPAIGN_GRAINS).cell_width
+
+
+def crossings(fits, forms, fit_module, inertials):
+    """Per I at kappa = KAPPA_REF, from the law: D* unbounded and in the campaign's cell, tau_*
+    at tau = 1, the tau where k_conv passes k_cond and where it passes 1 (q_conv > q_s), and
+    k_eff, in the campaign's cell and unbounded."""
+    width = campaign_width()
+    params = fit_module.parameters(fits)
+    tau = np.logspace(-3, 6, 2000)
+    lines = [
+        f"| I | nu | D*, L = inf | D*, L = {width:.1f} d | tau_* | q_conv = q_cond at tau = | "
+        f"q_conv = q_s at tau = | k_eff at tau = 1, 100, 1e4 | k_eff at tau = 1e4, L = inf |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for inertial in inertials:
+        law = forms.law(forms.KAPPA_REF, inertial, tau, params, width)
+
+        def where(y, level):
+            above = np.flatnonzero(y >= level)
+            return f"{np.interp(level, y, tau):.3g}" if len(above) and above[0] > 0 else "-"
+
+        def d_star(cell):
+            one = np.array([inertial])
+            value, error = fit_module.propagate(
+                lambda p: forms.diffusivity(one, cell, p["diffusivity"]), fits
+            )
+            return pm(value[0], error[0])
+
+        at = forms.law(forms.KAPPA_REF, inertial, np.array([1.0, 100.0, 1e4]), params, width)
+        unbounded = forms.law(forms.KAPPA_REF, inertial, 1e4, params)["k_eff"]
+        lines.append(
+            f"| {inertial:g} | {float(law['nu']):.4f} | {d_star(math.inf)} | {d_star(width)} | "
+            f"{np.interp(1.0, tau, law['tau_star']):.3g} | "
+            f"{where(law['k_conv'] / law['k_cond'], 1.0)} | {where(law['k_conv'], 1.0)} | "
+            + ", ".join(f"{v:.3g}" for v in at["k_eff"])
+            + f" | {float(unbounded):.3g} |"
+        )
+    return "\n".join(lines)
+
+
+def vortex_bound(cases, fits, forms, fit_module):
+    """What the data allow of l_0, from the profile of the diffusivity's chi2."""
+    curve = fit_module.profile("diffusivity", "l_0", np.geomspace(*PROFILE), cases, fits)
+    if not curve:
+        return "The profile of chi2 in l_0 could not be computed (no refit converged)."
+    one, two = fit_module.allowed(curve, 1.0), fit_module.allowed(curve, 4.0)
+
+    def span(bounds):
+        low, high = bounds
+        if low is None and high is None:
+            return "every l_0 of the grid"
+        if high is None:
+            return f"l_0 >= {low:.3g} d"
+        return f"l_0 <= {high:.3g} d" if low is None else f"{low:.3g} <= l_0 <= {high:.3g} d"
+
+    end = curve[-1]
+    text = (
+        f"The profile of chi2 in l_0 (held at {len(curve)} values from {PROFILE[0]:g} to "
+        f"{PROFILE[1]:g} d, the other three refitted; delta = the rise of chi2 over the best, "
+        f"in units of its chi2/dof): within one scaled error {span(one)}, within two "
+        f"{span(two)}; at l_0 = {end[0]:g} d delta = {end[1]:.2f}."
+    )
+    if two[1] is None:
+        text += (
+            f" So l(I = {forms.I_REF:g}) is bounded from below only: D* there may "
+            "still grow as L in every cell run, and D*_inf at I <= 1e-2 below is an "
+            "extrapolation the data do not fix (its error says how far)."
+        )
+    return text
+
+
+def diffusivity_table(cases, fits, forms, fit_module):
+    """Per case at kappa = KAPPA_REF with the default torques: L, D* measured and the law's at
+    the case's (I, L)."""
+    mine = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF)]
+    mine = [c for c in mine if c["variant"] is None or c["variant"].startswith("aspect")]
+    mine.sort(key=lambda c: (c["I"], c["aspect"], c["L"], c["seed"] or 0))
+    inertial, width = np.array([c["I"] for c in mine]), np.array([c["L"] for c in mine])
+    law, err = fit_module.propagate(
+        lambda p: forms.law(forms.KAPPA_REF, inertial, 1.0, p, width)["D_star"], fits
+    )
+    lines = [
+        "| I | L / d | aspect | N | seed | D* measured | law D*(I, L) | measured / law - 1 | "
+        "pull |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c, value, error in zip(mine, law, err):
+        pull = fit_module.pull(c["D"], c["D_err"], value, error)
+        lines.append(
+            f"| {c['I']:g} | {c['L']:.1f} | {c['aspect']:g}"
+            + ("" if c["variant"] is None else " (not fitted)")
+            + f" | {c['N']} | {c['seed']} | {pm(c['D'], c['D_err'])} | {pm(value, error)} | "
+            f"{100 * (c['D'] / value - 1):+.0f} % | {pull:+.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def rms(values):
+    return 100 * math.sqrt(sum(v * v for v in values) / len(values)) if values else math.nan
+
+
+def quality(rows, in_fit):
+    lines = [
+        "| quantity | points | rms of measured / law - 1 | mean squared pull | beyond "
+        f"{FAIL_PULL:g} errors | rms at " + " | ".join(name for name, _ in TAU_RANGES) + " |",
+        "|---|---|---|---|---|" + "---|" * len(TAU_RANGES),
+    ]
+    for key, name in QUANTITIES + (("k_eff", "q_tot"),):
+        mine = [r for r in rows if in_fit(r["case"]) and math.isfinite(r[f"{key}_pull"])]
+        pulls = np.array([r[f"{key}_pull"] for r in mine])
+        ranges = [
+            rms([r[f"{key}_rel"] for r in mine if within(r["tau"])]) for _, within in TAU_RANGES
+        ]
+        lines.append(
+            f"| {name} | {len(mine)} | {rms([r[f'{key}_rel'] for r in mine]):.1f} % | "
+            f"{np.mean(pulls ** 2):.2f} | {(abs(pulls) > FAIL_PULL).sum()} | "
+            + " | ".join(f"{v:.1f} %" for v in ranges)
+            + " |"
+        )
+    return "\n".join(lines)
+
+
+def by_cell(rows, in_fit):
+    """q_conv at tau >= 100 (the identity's range, where D* alone sets it) per I and kappa over
+    the fitted cases: the rms and the mean of measured / law - 1 (its sign says which way)."""
+    groups = {}
+    for r in rows:
+        if in_fit(r["case"]) and TAU_RANGES[-1][1](r["tau"]):
+            groups.setdefault((r["case"]["I"], r["case"]["kappa"]), []).append(r)
+    lines = [
+        "| I | kappa | cases | cell widths L / d | rms of q_conv measured / law - 1 | mean |",
+        "|---|---|---|---|---|---|",
+    ]
+    for (inertial, kappa), mine in sorted(groups.items()):
+        rel = [r["k_conv_rel"] for r in mine]
+        cases = {id(r["case"]): r["case"] for r in mine}.values()
+        widths = sorted({round(c["L"], 1) for c in cases})
+        lines.append(
+            f"| {inertial:g} | {kappa:g} | {len(cases)} | {', '.join(f'{w:g}' for w in widths)} "
+            f"| {rms(rel):.0f} % | {100 * sum(rel) / len(rel):+.0f} % |"
+        )
+    return "\n".join(lines)
+
+
+def failures(cases, rows):
+    """One line per case with residuals beyond FAIL_PULL combined errors."""
+    lines = []
+    for case in cases:
+        parts = []
+        mine = [r for r in rows if r["case"] is case]
+        for key, name in QUANTITIES:
+            bad = [r for r in mine if math.isfinite(r[f"{key}_pull"])]
+            bad = [r for r in bad if abs(r[f"{key}_pull"]) > FAIL_PULL]
+            if not bad:
+                continue
+            rel = [100 * r[f"{key}_rel"] for r in bad]
+            worst = max(abs(r[f"{key}_pull"]) for r in bad)
+            taus = (
+                "every tau"
+                if len(bad) == len([r for r in mine if math.isfinite(r[f"{key}_pull"])])
+                else "tau = " + ", ".join(f"{r['tau']:g}" for r in bad)
+            )
+            parts.append(f"{name} {percent(rel)} at {taus} (up to {worst:.1f} errors)")
+        if parts:
+            fitted = "fitted" if case["variant"] is None else "not fitted"
+            lines.append(f"- {label(case)}, {fitted}: " + "; ".join(parts))
+    return lines
+
+
+def residual_table(rows):
+    lines = [
+        "| case | tau | q_cond | law, rel., pull | q_conv | law | rel., pull | r | R | pull | "
+        "q_tot rel., pull |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {label(r['case'])} | {r['tau']:g} | {pm(r['k_cond'], r['k_cond_err'], '{:.4f}')}"
+            f" | {r['k_cond_law']:.4f}, {100 * r['k_cond_rel']:+.1f} %, {r['k_cond_pull']:+.1f} | "
+            f"{pm(r['k_conv'], r['k_conv_err'])} | {pm(r['k_conv_law'], r['k_conv_law_err'])} | "
+            f"{100 * r['k_conv_rel']:+.0f} %, {r['k_conv_pull']:+.1f} | "
+            f"{pm(r['r'], r['r_err'])} | {r['R']:.3f} | "
+            + (f"{r['r_pull']:+.1f}" if math.isfinite(r["r_pull"]) else "-")
+            + f" | {100 * r['k_eff_rel']:+.0f} %, {r['k_eff_pull']:+.1f} |"
+        )
+    return "\n".join(lines)
