@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from dryconv.core.params import CaseParameters
+from dryconv.studies.conductivity_law import forms
 
 FAIL_PULL = 2.0  # a residual beyond this many combined errors is a failure of the law
 CAMPAIGN_GRAINS = 5000  # Fig. 2's cell, whose D* the table gives beside the unbounded one
@@ -131,7 +132,27 @@ def vortex_bound(cases, fits, forms, fit_module):
             "still grow as L in every cell run, and D*_inf at I <= 1e-2 below is an "
             "extrapolation the data do not fix (its error says how far)."
         )
-    return text
+    return text + " " + without_floor(cases, fits, fit_module)
+
+
+def without_floor(cases, fits, fit_module):
+    """The vortex part alone (D_loc held at 0), the form without the local walk, against the
+    full one."""
+    fitted = [c for c in cases if fit_module.in_fit(c)]
+    try:
+        alone = fit_module.fit_part("diffusivity", fitted, held=("D_loc", 0.0))
+    except ValueError as err:
+        return f"Without D_loc the fit fails ({err})."
+    l_0 = alone.params[forms.names("diffusivity").index("l_0")]
+    smallest = min(c["L"] for c in fitted if math.isclose(c["kappa"], forms.KAPPA_REF))
+    text = (
+        f"Without the local walk (D_loc held at 0) the best chi2 is {alone.chi2:.1f} for "
+        f"{alone.dof} dof, against {fits['diffusivity'].chi2:.1f} for "
+        f"{fits['diffusivity'].dof}, at l_0 = {l_0:.3g} d"
+    )
+    if l_0 < smallest:
+        text += f", below the smallest cell ({smallest:.1f} d): that form keeps no size effect"
+    return text + "."
 
 
 def diffusivity_table(cases, fits, forms, fit_module):
