@@ -1,7 +1,7 @@
 """The conductivity law (dryconv/studies/conductivity_law/): its relaxation form against its
-limits and against the Laplace transform it is derived from, the self-diffusion D*(I, L)
-against its limits in the cell's width, the weighted least squares against data of known
-parameters, and the command on fabricated cases."""
+limits and against the Laplace transform it is derived from, the self-diffusion D*(kappa, I, L)
+against its limits in the cell's width and in kappa, against the stiffness study's D*, the
+weighted least squares against data of known parameters, and the command on fabricated cases."""
 
 import json
 import math
@@ -19,7 +19,7 @@ from helpers import ROOT
 TRUTH = {
     "conduction": np.array([0.173, 0.40, 0.36, 0.72, 0.047, 11.0, 0.93]),
     "solid_fraction": np.array([0.575, 0.186, 0.092, 0.726]),
-    "diffusivity": np.array([0.055, 0.03, 12.0, 1.5]),
+    "diffusivity": np.array([0.055, 0.03, 12.0, 1.5, 0.8, 0.03]),
     "relaxation": np.array([1.09, 2.0, 1.31, 0.566]),
 }
 
@@ -66,21 +66,89 @@ def test_the_relaxation_is_the_laplace_transform_of_the_gamma_velocity_correlati
 
 
 def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
-    d_loc, c_d, l_0, p = diff = TRUTH["diffusivity"]
+    d_loc, c_d, l_0, p, r, s = diff = TRUTH["diffusivity"]
     inertial = np.array([3e-3, 1e-2, 3e-2, 1e-1])
     vortex = l_0 * (inertial / forms.I_REF) ** (-p)
     # L -> inf: D*_inf = D_loc + c_D l(I) / d, the value at L = inf exactly
     unbounded = d_loc + c_d * vortex
-    assert np.allclose(forms.diffusivity(inertial, math.inf, diff), unbounded, rtol=1e-15)
-    assert np.allclose(forms.diffusivity(inertial, 1e12, diff), unbounded, rtol=1e-9)
+    assert np.allclose(forms.diffusivity(1e-3, inertial, math.inf, diff), unbounded, rtol=1e-15)
+    assert np.allclose(forms.diffusivity(1e-3, inertial, 1e12, diff), unbounded, rtol=1e-9)
     # l -> inf (vortices larger than any cell): D* = D_loc + c_D L / d, linear in L
     width = np.array([12.2, 16.6, 26.3])
-    huge = (d_loc, c_d, 1e15, p)
-    assert np.allclose(forms.diffusivity(1e-2, width, huge), d_loc + c_d * width, rtol=1e-12)
+    huge = (d_loc, c_d, 1e15, p, r, s)
+    assert np.allclose(forms.diffusivity(1e-3, 1e-2, width, huge), d_loc + c_d * width, rtol=1e-12)
     # between, l_eff = l L / (l + L): below both lengths, above half the smaller
-    l_eff = forms.vortex_size(inertial, 16.6, l_0, p)
+    l_eff = forms.vortex_size(1e-3, inertial, 16.6, l_0, p, r)
     assert np.allclose(l_eff, vortex * 16.6 / (vortex + 16.6), rtol=1e-14)
     assert np.all(l_eff < np.minimum(vortex, 16.6)) and np.all(l_eff > np.minimum(vortex, 16.6) / 2)
+
+
+def test_without_the_powers_of_kappa_the_diffusivity_is_the_kappa_free_form_exactly():
+    """r = s = 0: D_loc + c_D (1 / (l_0 (I / 0.01)^(-p)) + 1 / L)^(-1) at every kappa, the form
+    fitted at kappa = 1e-3 alone before; at kappa = KAPPA_REF it is that form for any r, s."""
+    d_loc, c_d, l_0, p, r, s = TRUTH["diffusivity"]
+    inertial, width = np.array([3e-3, 1e-2, 3e-2, 1e-1]), np.array([12.2, 16.6, 26.3, 60.0])
+    kappa_free = d_loc + c_d * (1 / (1 / (l_0 * (inertial / 1e-2) ** (-p)) + 1 / width))
+    for kappa in (1e-6, 1e-4, 1e-3, 1e-2):
+        got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, 0.0, 0.0))
+        assert np.array_equal(got, kappa_free), kappa
+    at_ref = forms.diffusivity(forms.KAPPA_REF, inertial, width, TRUTH["diffusivity"])
+    assert np.allclose(at_ref, kappa_free, rtol=1e-15)
+    # and kappa scales the vortex size by kappa^r and the local walk by kappa^s
+    soft = forms.diffusivity(1e-5, inertial, math.inf, TRUTH["diffusivity"])
+    expected = d_loc * 1e-2**s + c_d * l_0 * (inertial / 1e-2) ** (-p) * 1e-2**r
+    assert np.allclose(soft, expected, rtol=1e-13)
+
+
+# D* +/- error of most finished cases at kappa <= 1e-3 (summary.json of cases/, the campaign
+# and the stiffness and sizes studies; one seed per row): (kappa, I, L / d, D*, error).
+MEASURED = [
+    (1e-3, 3e-3, 16.6, 0.775, 0.152),
+    (1e-6, 1e-2, 16.6, 0.0575, 0.0046),
+    (1e-5, 1e-2, 16.6, 0.067, 0.0065),
+    (1e-4, 1e-2, 16.6, 0.147, 0.052),
+    (1e-3, 1e-2, 12.2, 0.252, 0.059),
+    (1e-3, 1e-2, 12.2, 0.305, 0.064),
+    (1e-3, 1e-2, 16.6, 0.514, 0.114),
+    (1e-3, 1e-2, 16.6, 0.315, 0.065),
+    (1e-3, 1e-2, 20.9, 0.886, 0.218),
+    (1e-3, 1e-2, 26.3, 0.796, 0.216),
+    (1e-3, 1e-2, 33.1, 0.583, 0.113),
+    (1e-3, 3e-2, 12.2, 0.127, 0.0144),
+    (1e-3, 3e-2, 16.6, 0.122, 0.017),
+    (1e-3, 3e-2, 20.9, 0.154, 0.023),
+    (1e-6, 1e-1, 16.6, 0.0485, 0.0024),
+    (1e-5, 1e-1, 16.6, 0.0532, 0.0021),
+    (1e-4, 1e-1, 16.6, 0.0574, 0.0027),
+    (1e-3, 1e-1, 12.2, 0.0664, 0.0035),
+    (1e-3, 1e-1, 16.6, 0.0698, 0.0038),
+    (1e-3, 1e-1, 20.9, 0.067, 0.0021),
+    (1e-3, 1e-1, 26.3, 0.0664, 0.0012),
+]
+
+
+def test_the_fitted_diffusivity_follows_the_stiffness_study_where_the_kappa_free_form_cannot():
+    """At I = 1e-2 D* falls about eightfold from kappa = 1e-3 to 1e-6, at I = 0.1 by a quarter:
+    a D* without kappa gives one value per (I, L) and misses the soft grains by 85 %."""
+    keys = ("kappa", "I", "L", "D", "D_err")
+    cases = [dict(zip(keys, row)) for row in MEASURED]
+    fitted = fit.fit_part("diffusivity", cases)
+    assert fitted.free.all() and fitted.chi2_per_dof < 2.5
+    kappa, inertial, width = (np.array([c[k] for c in cases]) for k in keys[:3])
+    law = forms.diffusivity(kappa, inertial, width, fitted.params)
+    pulls = (np.array([c["D"] for c in cases]) - law) / np.array([c["D_err"] for c in cases])
+    assert np.all(np.abs(pulls) < 2.5), pulls
+    d_star = forms.diffusivity(
+        np.array([1e-6, 1e-3]), np.array([[1e-2], [1e-1]]), 16.6, fitted.params
+    )
+    assert d_star[0, 1] / d_star[0, 0] > 5 and d_star[1, 1] / d_star[1, 0] < 1.6
+    # the kappa-free form, fitted at kappa = 1e-3 as before, misses the soft grains
+    stiff = [c for c in cases if c["kappa"] == 1e-3]
+    kappa_free = fit.fit_part("diffusivity", stiff, held=(("r", 0.0), ("s", 0.0))).params
+    soft = [c for c in cases if c["kappa"] < 1e-4 and c["I"] == 1e-2]
+    for c in soft:
+        missed = forms.diffusivity(c["kappa"], c["I"], c["L"], kappa_free) - c["D"]
+        assert missed > 5 * c["D_err"], (c, missed)
 
 
 def test_the_diffusivity_grows_with_the_cell_where_the_vortices_are_large_only():
@@ -88,7 +156,9 @@ def test_the_diffusivity_grows_with_the_cell_where_the_vortices_are_large_only()
     diff = TRUTH["diffusivity"]
 
     def growth(inertial):
-        return forms.diffusivity(inertial, 26.3, diff) / forms.diffusivity(inertial, 12.2, diff)
+        return forms.diffusivity(1e-3, inertial, 26.3, diff) / forms.diffusivity(
+            1e-3, inertial, 12.2, diff
+        )
 
     assert growth(3e-3) > growth(1e-2) > 1.2
     assert 1.0 < growth(1e-1) < 1.01
@@ -178,6 +248,11 @@ def test_the_fit_recovers_the_exact_parameters_of_noiseless_data_and_profiles_l_
     deltas = [delta for _, delta in curve]
     assert len(curve) == 5 and abs(deltas[2]) < 1e-6
     assert deltas[0] > deltas[1] > 0 and deltas[4] > deltas[3] > 0
+    # and so is that in r, the vortex size's power of kappa
+    curve = fit.profile(
+        "diffusivity", "r", TRUTH["diffusivity"][4] * np.array([0.5, 1, 2]), cases, fits
+    )
+    assert abs(curve[1][1]) < 1e-6 and curve[0][1] > 0 and curve[2][1] > 0
 
 
 def test_the_allowed_range_of_a_profile_is_interpolated_and_open_where_the_grid_ends():
@@ -265,20 +340,23 @@ def test_the_command_writes_the_law_from_fabricated_cases(tmp_path):
     write_case(cases / "sizes" / "I0.03_N2000", 3e-2, 1e-3, grains=2000)
     write_case(cases / "I0.1_a", 1e-1, 1e-3)
     write_case(cases / "stiffness" / "I0.1_kappa1e-4", 1e-1, 1e-4)
+    write_case(cases / "stiffness" / "I0.01_kappa1e-4", 1e-2, 1e-4)
+    write_case(cases / "stiffness" / "I0.03_kappa1e-4", 3e-2, 1e-4)
     write_case(cases / "sizes" / "I0.1_b.partial", 3e-2, 1e-3)  # unfinished: not read
     out = tmp_path / "out"
     proc = dryconv("conductivity-law", "--cases-dir", str(cases), "--out", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert "5 of 5 cases fitted" in proc.stdout
+    assert "7 of 7 cases fitted" in proc.stdout
     md = (out / "conductivity_law.md").read_text()
-    assert "5 distinct trajectories, 5 fitted" in md
+    assert "7 distinct trajectories, 7 fitted" in md
     # two kappa, three I, two widths: the exponents of nu's kappa term and of the conduction's
     # nu are fixed, and the rest, drawn from the law itself, come back
     assert md.count("fixed (not varied)") == 2
     assert "| D_loc | 0.055 |" in md and "| c_D | 0.03 |" in md and "| l_0 | 12 |" in md
     assert "| p | 1.5 |" in md and "| q | 0.566 |" in md
+    assert "| r | 0.8 |" in md and "| s | 0.03 |" in md
     # each case against D*(I, L) of its own cell: no residual in either cell at I = 1e-2
-    for row in ("| 0.01 | 16.6 | 1 | 5000 | 1 |", "| 0.01 | 26.3 | 1 | 20000 | 1 |"):
+    for row in ("| 0.01 | 0.001 | 16.6 | 1 | 5000 |", "| 0.01 | 0.001 | 26.3 | 1 | 20000 |"):
         line = next(line for line in md.splitlines() if line.startswith(row))
         assert line.endswith("| +0 % | +0.0 |"), line
     assert "L = 16.6 d" in md

@@ -4,7 +4,8 @@ their errors.
 
   conduction      k_cond at every tau of every case, against (kappa, I, tau, the case's nu);
   solid_fraction  nu of every case, against (kappa, I);
-  diffusivity     ln D* of the cases at kappa = KAPPA_REF, against I and the cell's width L;
+  diffusivity     ln D* of the cases at kappa <= DIFFUSIVITY_KAPPA_MAX, against kappa, I and
+                  the cell's width L;
   relaxation      r below each case's largest tau (data.py), against (tau, I, the measured
                   k_cond at that tau).
 Only the cases of the default model in cubic cells are fitted (data.in_fit). A parameter is
@@ -28,9 +29,13 @@ from dryconv.studies.conductivity_law.data import columns, in_fit
 WHAT = {
     "conduction": "q_cond / q_s at every tau",
     "solid_fraction": "nu of each case",
-    "diffusivity": "ln D_yy / (d^2 gammadot) of each case at kappa = 1e-3",
+    "diffusivity": "ln D_yy / (d^2 gammadot) of each case at kappa <= 1e-3",
     "relaxation": "r = q_conv / ((6 nu/pi) D* I q_s tau) below each case's largest tau",
 }
+
+
+# kappa = 1e-2 (nu = 0.84) is a different material for D* (forms.py): left out of its fit
+DIFFUSIVITY_KAPPA_MAX = 1e-3
 
 
 def distinct(values):
@@ -50,8 +55,9 @@ def free_parameters(part, kappas, inertials, taus, widths=()):
             s_c=ni >= 2 and nt >= 3,
         ),
         "solid_fraction": dict(a_I=ni >= 2, c_kappa=nk >= 2, e=nk >= 3),
-        # the floor needs a third I (the curvature of D* in I); c_D the slope in L
-        "diffusivity": dict(D_loc=ni >= 3, c_D=nw >= 2, p=ni >= 2),
+        # the floor needs a third I (the curvature of D* in I); c_D the slope in L; r, s a
+        # second kappa
+        "diffusivity": dict(D_loc=ni >= 3, c_D=nw >= 2, p=ni >= 2, r=nk >= 2, s=nk >= 2),
         "relaxation": dict(gamma=nk >= 2, s=ni >= 2, q=nt >= 2),
     }[part]
     return np.array([rules.get(name, True) for name in forms.names(part)])
@@ -72,12 +78,13 @@ def part_data(part, cases):
         x = (tau[ok], inertial[ok], k_cond[ok], tau_max[ok])
         return x, y[ok], e[ok], kappa[ok], inertial[ok], tau[ok], ()
     if part == "diffusivity":
-        cases = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF, rel_tol=1e-9)]
-        inertial, width = np.array([c["I"] for c in cases]), np.array([c["L"] for c in cases])
+        cases = [c for c in cases if c["kappa"] <= DIFFUSIVITY_KAPPA_MAX * (1 + 1e-9)]
+        kappa, inertial = np.array([c["kappa"] for c in cases]), np.array([c["I"] for c in cases])
+        width = np.array([c["L"] for c in cases])
         y, e = np.array([c["D"] for c in cases]), np.array([c["D_err"] for c in cases])
         # ln D*, of error D_err / D (first order)
-        x, n = (inertial, width), len(cases)
-        return x, np.log(y), e / y, np.full(n, forms.KAPPA_REF), inertial, np.ones(n), width
+        x = (kappa, inertial, width)
+        return x, np.log(y), e / y, kappa, inertial, np.ones(len(cases)), width
     kappa = np.array([c["kappa"] for c in cases])
     inertial = np.array([c["I"] for c in cases])
     y, e = np.array([c["nu"] for c in cases]), np.array([c["nu_err"] for c in cases])
@@ -92,16 +99,16 @@ MODELS = {
 }
 
 
-def fit_part(part, cases, held=None):
-    """least_squares.Fit of one part; held = (name, value) fixes a parameter at a value."""
+def fit_part(part, cases, held=()):
+    """least_squares.Fit of one part; held = ((name, value), ...) fixes parameters at values."""
     x, y, sigma, kappas, inertials, taus, widths = part_data(part, cases)
     if len(y) == 0:
         raise ValueError(f"{part}: no data ({WHAT[part]})")
     free = free_parameters(part, kappas, inertials, taus, widths)
     start = forms.start(part)
-    if held is not None:
-        k = forms.names(part).index(held[0])
-        free[k], start[k] = False, held[1]
+    for name, value in held:
+        k = forms.names(part).index(name)
+        free[k], start[k] = False, value
     try:
         return weighted_least_squares(MODELS[part], x, y, sigma, start, free)
     except ValueError as err:
@@ -118,7 +125,7 @@ def profile(part, name, grid, cases, fits):
     out = []
     for value in grid:
         try:
-            held = fit_part(part, fitted, held=(name, value))
+            held = fit_part(part, fitted, held=((name, value),))
         except ValueError:
             continue
         out.append((float(value), (held.chi2 - best.chi2) / scale))
@@ -192,7 +199,7 @@ def predictions(cases, fits):
         cases, ["kappa", "I", "tau", "k_cond", "tau_max", "L"]
     )
 
-    def closed(key):  # each case's own cell: D*(I, L)
+    def closed(key):  # each case's own cell: D*(kappa, I, L)
         return lambda p: forms.law(kappa, inertial, tau, p, width)[key]
 
     def relax(p):

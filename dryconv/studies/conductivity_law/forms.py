@@ -50,11 +50,12 @@ conduction keeps neighbours at one temperature; it goes from 1 (tau -> 0) to 1 +
 (tau -> inf) across tau_c, the q = 1 form of the same relaxation.
 
 Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's width L alone:
-- D* = D_yy / (d^2 gammadot) (diffusivity()), fitted at kappa = KAPPA_REF on ln D* (the block
-  errors of D_yy are relative, so weighting D* itself favours the low draws):
+- D* = D_yy / (d^2 gammadot) (diffusivity()), fitted on ln D* of the cubic cells at every
+  kappa <= KAPPA_REF (the block errors of D_yy are relative, so weighting D* itself favours the
+  low draws):
 
-      D*(I, L) = D_loc + c_D l_eff / d,   l_eff = (1 / l(I) + 1 / L)^(-1),
-      l(I) = l_0 (I / I_REF)^(-p).
+      D*(kappa, I, L) = D_loc (kappa / KAPPA_REF)^s + c_D l_eff / d,
+      l_eff = (1 / l + 1 / L)^(-1),   l(kappa, I) = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r.
 
   Kharel & Rognon, PRL 119, 178001 (2017): the self-diffusion of dense flows is a random walk
   driven by vortices of size l ~ d I^(-1/2), "limited by the system size", with D ~ l d
@@ -65,12 +66,26 @@ Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's wid
   D_yy):
   l_eff is the harmonic cut-off (vortex_size()), the simplest form with l_eff -> l as L -> inf
   and l_eff -> L as l -> inf. Its scale, L and not beta L, is a convention: where the growth
-  with L is linear only the product c_D beta is measured. D*_inf(I) = D_loc + c_D l(I) / d
+  with L is linear only the product c_D beta is measured. D*_inf = D_loc + c_D l / d
   (L = inf) is the unbounded cell's value a continuum model takes away. Without D_loc one
   power law l(I) and one c_D must give both a D* that stays flat from 12 to 26 d at I = 3e-2
   (l < 12 d there) and one that grows as L at 1e-2 (l > 26 d), which the finished cases do
   not allow (their fit falls back to no size effect); with it the vortex part can switch on
   below 3e-2 as steeply as the data say, p being free (not K&R's 1/2, found in 2D).
+  The stiffness kappa (K&R ran one stiffness). The stiffness study (cases/stiffness, 5000
+  grains, L = 16.6 d; postprocess/figures/stiffness.md) finds, from kappa = 1e-3 to 1e-6, D*
+  falling from about 0.45 to 0.057 at I = 1e-2, to within 0.01 of the value at I = 0.1
+  (0.048-0.065, where l << d and D* is nearly D_loc alone), and the velocity correlation
+  length falling with it (2.76 to 0.65 d at I = 1e-2): stiffer grains move less collectively,
+  the collective (vortex) walk fades while the local walk stays. So kappa enters the vortex
+  size, l ~ kappa^r (r = s = 0 is the kappa-free form exactly); the local walk slows a little
+  with stiffness too (D* at I = 0.1 from 0.065 to 0.048), D_loc ~ kappa^s, a weak power that
+  the cases carry at about two errors (the report's test with s = 0). No theory we know gives
+  r or s: the power laws are closures over kappa = 1e-6 ... 1e-3, with l -> 0 (D* -> D_loc)
+  as kappa -> 0, not a rigid limit. kappa = 1e-2 (nu = 0.84, overlaps of tens of % of d) is a
+  different material: at I = 0.1 its D* falls back to 0.048, below every softer case, which
+  no monotone l(kappa) gives, and with it in the fit the parameters are not determined; it is
+  left out of this fit (fit.DIFFUSIVITY_KAPPA_MAX) and its D* is an extrapolation.
 - nu = nu_0 (1 - a_I I) (1 + c_kappa (kappa / KAPPA_REF)^e) (solid_fraction()): dilatancy
   linear in I (da Cruz et al., PRE 72, 021309 (2005)) and the compression of Hertzian grains.
 """
@@ -96,7 +111,14 @@ PARAMETERS = {
         ("s_c", 0.9),
     ),
     "solid_fraction": (("nu_0", 0.575), ("a_I", 0.19), ("c_kappa", 0.09), ("e", 0.73)),
-    "diffusivity": (("D_loc", 0.06), ("c_D", 0.04), ("l_0", 30.0), ("p", 2.0)),
+    "diffusivity": (
+        ("D_loc", 0.06),
+        ("c_D", 0.04),
+        ("l_0", 30.0),
+        ("p", 2.0),
+        ("r", 0.5),
+        ("s", 0.0),
+    ),
     "relaxation": (("tau_0", 1.0), ("gamma", 1.0), ("s", 1.0), ("q", 0.6)),
 }
 
@@ -140,19 +162,22 @@ def conduction(kappa, inertial, tau, nu, cond):
     )
 
 
-def vortex_size(inertial, width, l_0, p):
-    """l_eff / d = (1 / l + 1 / L)^(-1), l = l_0 (I / I_REF)^(-p): the vortices of Kharel &
-    Rognon, PRL 119, 178001 (2017), cut off by the cell's width L (in d; inf: no cell)."""
+def vortex_size(kappa, inertial, width, l_0, p, r):
+    """l_eff / d = (1 / l + 1 / L)^(-1), l = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r: the
+    vortices of Kharel & Rognon, PRL 119, 178001 (2017), shrinking as the grains stiffen (the
+    stiffness study, module docstring), cut off by the cell's width L (in d; inf: no cell)."""
     with np.errstate(over="ignore", divide="ignore"):  # l -> inf is the full cut-off, l_eff = L
         size = l_0 * (np.asarray(inertial, dtype=float) / I_REF) ** (-p)
+        size = size * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** r
         return 1.0 / (1.0 / size + 1.0 / np.asarray(width, dtype=float))
 
 
-def diffusivity(inertial, width, diff):
-    """D* = D_yy / (d^2 gammadot) = D_loc + c_D l_eff / d in a cell of width L (in d; inf for
-    the unbounded flow); diff = (D_loc, c_D, l_0, p)."""
-    d_loc, c_d, l_0, p = diff
-    return d_loc + c_d * vortex_size(inertial, width, l_0, p)
+def diffusivity(kappa, inertial, width, diff):
+    """D* = D_yy / (d^2 gammadot) = D_loc (kappa / KAPPA_REF)^s + c_D l_eff / d in a cell of
+    width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s)."""
+    d_loc, c_d, l_0, p, r, s = diff
+    local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s  # the local walk
+    return local + c_d * vortex_size(kappa, inertial, width, l_0, p, r)
 
 
 def solid_fraction(kappa, inertial, frac):
@@ -181,10 +206,10 @@ def relaxation_model(x, p):
 
 
 def diffusivity_model(x, p):
-    """ln D* against x = (I, L): the fit is on logarithms (relative errors)."""
-    inertial, width = x
+    """ln D* against x = (kappa, I, L): the fit is on logarithms (relative errors)."""
+    kappa, inertial, width = x
     with np.errstate(invalid="ignore", divide="ignore"):  # D* <= 0: chi2 = inf, step refused
-        return np.log(diffusivity(inertial, width, p))
+        return np.log(diffusivity(kappa, inertial, width, p))
 
 
 def solid_fraction_model(x, p):
@@ -198,7 +223,7 @@ def law(kappa, inertial, tau, params, width=math.inf):
     closes (nu, D_star, tau_star, R). params: {part: array in PARAMETERS order}."""
     nu = solid_fraction(kappa, inertial, params["solid_fraction"])
     k_cond = conduction(kappa, inertial, tau, nu, params["conduction"])
-    d_star = diffusivity(inertial, width, params["diffusivity"])
+    d_star = diffusivity(kappa, inertial, width, params["diffusivity"])
     relax = params["relaxation"]
     tau_star = crossover_tau(k_cond, inertial, *relax[:3])
     r = relaxation(tau, tau_star, relax[3])

@@ -7,7 +7,9 @@
   (d) q_cond at tau = 1 against kappa, with the law at each I;
   (e) D* = D_yy / (d^2 gammadot) against I at kappa = 1e-3, coloured by the cell's width L,
       with D*(I, L) at several L and the unbounded cell's D*_inf (dashed);
-  (f) q_tot measured / law - 1 against tau.
+  (f) q_tot measured / law - 1 against tau;
+  (g) D* against kappa in the campaign's cell (L = 16.6 d), with D*(kappa, I, L) per I; kappa =
+      1e-2 hollow (not in D*'s fit).
 Colour by I (in (e) by L), marker by study; hollow markers are the cases not fitted (other
 models, other cell aspects; (e) shows kappa = 1e-3 alone).
 """
@@ -133,15 +135,31 @@ def panel_diffusivity(ax, cases, params):
         )
     inertial = np.logspace(-2.7, -0.9, 80)
     for width in widths:
-        d_star = forms.diffusivity(inertial, width, params["diffusivity"])
+        d_star = forms.diffusivity(forms.KAPPA_REF, inertial, width, params["diffusivity"])
         ax.plot(inertial, d_star, "-", color=colour_of(width), lw=0.9, label=f"L = {width:g} d")
-    d_inf = forms.diffusivity(inertial, math.inf, params["diffusivity"])
+    d_inf = forms.diffusivity(forms.KAPPA_REF, inertial, math.inf, params["diffusivity"])
     ax.plot(inertial, d_inf, "k--", lw=0.9, label="L = inf")
     top = 3 * max(c["D"] for c in mine) if mine else None
     ax.set(xscale="log", yscale="log", xlabel="I", ylabel="D_yy / (d^2 gammadot)")
     ax.set_ylim(top=top)
     ax.legend(fontsize=7, loc="upper right")
     ax.set_title("(e) self-diffusion D*(I, L) at kappa = 1e-3, by cell width L", fontsize=9)
+
+
+def panel_stiffness(ax, cases, params, kappa_max):
+    """D* against kappa in the campaign's cell, where the stiffness study ran."""
+    width = 16.6
+    mine = [c for c in cases if in_fit(c) and math.isclose(c["L"], width, rel_tol=0.01)]
+    for case in mine:
+        filled = case["kappa"] <= kappa_max * (1 + 1e-9)
+        x = case["kappa"] * jitter(cases, case, 0.04)
+        ax.errorbar(x, case["D"], yerr=case["D_err"], **style(case, filled))
+    kappa = np.logspace(-6.3, -1.7, 80)
+    for inertial in sorted({c["I"] for c in mine}):
+        d_star = forms.diffusivity(kappa, inertial, width, params["diffusivity"])
+        ax.plot(kappa, d_star, "-", color=colour(inertial), lw=0.8)
+    ax.set(xscale="log", yscale="log", xlabel="kappa", ylabel="D_yy / (d^2 gammadot)")
+    ax.set_title(f"(g) D* against kappa, L = {width:g} d, the law per I", fontsize=9)
 
 
 def legend(fig, cases):
@@ -157,15 +175,18 @@ def legend(fig, cases):
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7.5, frameon=False)
 
 
-def plot(cases, rows, fits, path):
+def plot(cases, rows, fits, path, kappa_max=forms.KAPPA_REF):
+    """kappa_max: the stiffest kappa in D*'s fit (fit.DIFFUSIVITY_KAPPA_MAX)."""
     params = parameters(fits)
-    fig, axes = plt.subplots(2, 3, figsize=(15, 9))
+    fig, axes = plt.subplots(2, 4, figsize=(20, 9))
     panel_collapse(axes[0, 0], rows, cases)
     panel_residual(axes[0, 1], rows, cases, "k_conv", "(b) q_conv: measured / law - 1")
     panel_relaxation(axes[0, 2], rows, cases, params["relaxation"])
     panel_conduction(axes[1, 0], rows, cases, params)
     panel_diffusivity(axes[1, 1], cases, params)
     panel_residual(axes[1, 2], rows, cases, "k_eff", "(f) q_tot: measured / law - 1")
+    panel_stiffness(axes[1, 3], cases, params, kappa_max)
+    axes[0, 3].axis("off")
     for ax in axes.flat:
         ax.tick_params(labelsize=7)
         ax.xaxis.label.set_size(8)

@@ -45,9 +45,10 @@ def law_text(forms):
             f"{forms.I_REF:g})^(-s_c)",
             "k_conv = (6 nu / pi) D* I tau (1 + tau_* / tau)^(-q),   tau_* = tau_0 (k_cond / "
             f"{forms.K_REF:g})^gamma (I / {forms.I_REF:g})^(-s)",
-            "D*     = D_yy / (d^2 gammadot) = D_loc + c_D l_eff / d,   l_eff = (1 / l + 1 / L)"
-            f"^(-1),   l = l_0 (I / {forms.I_REF:g})^(-p)   (L the cell's width in d; L = inf: "
-            "unbounded)",
+            f"D*     = D_yy / (d^2 gammadot) = D_loc (kappa / {forms.KAPPA_REF:g})^s + c_D l_eff "
+            "/ d,   l_eff = (1 / l + 1 / L)^(-1),   "
+            f"l = l_0 (I / {forms.I_REF:g})^(-p) (kappa / {forms.KAPPA_REF:g})^r   (L the cell's "
+            "width in d; L = inf: unbounded)",
             f"nu     = nu_0 (1 - a_I I) (1 + c_kappa (kappa / {forms.KAPPA_REF:g})^e)",
             "```",
         ]
@@ -85,7 +86,13 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "D* follows Kharel & Rognon, PRL 119, 178001 (2017): a random walk driven by vortices "
         "of size l(I), limited by the system size, D ~ l d gammadot, beside the local walk of "
         "steps ~ d (D ~ d^2 gammadot, D_loc); the two add. The periodic cell cuts the vortices "
-        "off at its width L, harmonically. Each case is compared with D*(I, L) at its own L; "
+        "off at its width L, harmonically. Stiffer grains move less collectively (the stiffness "
+        "study: D* at I = 1e-2 falls from about 0.5 to 0.057 from kappa = 1e-3 to 1e-6, close to "
+        "its value at I = 0.1, with the velocity correlation length), so the vortex size "
+        "carries kappa^r, and the local walk, slowing a little (D* at I = 0.1), kappa^s. D* is "
+        "fitted on the cubic cells at every kappa <= 1e-3: kappa = 1e-2 (nu = 0.84, overlaps "
+        "of tens of % of d) is left out as a different material (its D* at I = 0.1 falls back "
+        "below every softer case's). Each case is compared with D*(kappa, I, L) at its own L; "
         "r is a ratio within one case, so D* cancels from it and the sizes meet on R. D*_inf = "
         "D_loc + c_D l(I) / d is the unbounded flow's, what a continuum model takes away.",
         "",
@@ -100,16 +107,18 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "",
         tables.vortex_bound(cases, fits, forms, fit_module),
         "",
+        tables.kappa_test(cases, fits, forms, fit_module),
+        "",
         "What the law gives at kappa = 1e-3, unbounded (L = inf) and in the campaign's cell of "
         f"{tables.CAMPAIGN_GRAINS} grains (L = {tables.campaign_width():.1f} d; tau_* at tau = 1; "
         "the crossings and the first k_eff in that cell, on a grid of tau):",
         "",
         tables.crossings(fits, forms, fit_module, inertials),
         "",
-        "## The self-diffusion against the cell",
+        "## The self-diffusion against the cell and kappa",
         "",
-        "Every case at kappa = 1e-3 with the default model, the cells of other aspects (not "
-        "fitted) among them; the law at each case's (I, L).",
+        "Every case with the default model, the cells of other aspects (not fitted) and "
+        "kappa = 1e-2 (not in D*'s fit) among them; the law at each case's (kappa, I, L).",
         "",
         tables.diffusivity_table(cases, fits, forms, fit_module),
         "",
@@ -122,8 +131,8 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows, modules):
         "",
         tables.quality(rows, data.in_fit),
         "",
-        "q_conv at tau >= 100, where the identity holds and D*(I, L) alone sets it, per I and "
-        "kappa (fitted cases):",
+        "q_conv at tau >= 100, where the identity holds and D*(kappa, I, L) alone sets it, per I "
+        "and kappa (fitted cases):",
         "",
         tables.by_cell(rows, data.in_fit),
         "",
@@ -168,7 +177,7 @@ def main(argv=None):
             markdown(command, dirs, cases, repeats, skipped, fits, rows, (forms, fit, data, tables))
         )
     png = os.path.join(args.out, "conductivity_law.png")
-    plot.plot(cases, rows, fits, png)
+    plot.plot(cases, rows, fits, png, fit.DIFFUSIVITY_KAPPA_MAX)
     fitted = sum(data.in_fit(c) for c in cases)
     print(f"conductivity-law: wrote {md} and {png} ({fitted} of {len(cases)} cases fitted)")
     return 0

@@ -1,6 +1,7 @@
 """The tables of the conductivity law's report (report.py writes them into
 conductivity_law.md): the parameters and what the profile of l_0 allows, what the law gives per
-I, D* against the cell, the residuals by tau range and by (I, kappa), the failures, and every
+I, D* against the cell and kappa, the residuals by tau range and by (I, kappa), the failures,
+and every
 (case, tau). numpy is imported by the caller's first use of this module (report.main)."""
 
 import math
@@ -19,6 +20,7 @@ TAU_RANGES = (
     ("tau >= 100", lambda t: t >= 100.0),
 )
 PROFILE = (1.0, 1e5, 61)  # the grid of l_0 / d for its profile (log-spaced)
+PROFILE_R = (0.05, 5.0, 41)  # the grid of the vortex size's power of kappa (log-spaced)
 QUANTITIES = (
     ("k_cond", "q_cond"),
     ("k_conv", "q_conv"),
@@ -88,7 +90,7 @@ def crossings(fits, forms, fit_module, inertials):
         def d_star(cell):
             one = np.array([inertial])
             value, error = fit_module.propagate(
-                lambda p: forms.diffusivity(one, cell, p["diffusivity"]), fits
+                lambda p: forms.diffusivity(forms.KAPPA_REF, one, cell, p["diffusivity"]), fits
             )
             return pm(value[0], error[0])
 
@@ -122,7 +124,8 @@ def vortex_bound(cases, fits, forms, fit_module):
     end = curve[-1]
     text = (
         f"The profile of chi2 in l_0 (held at {len(curve)} values from {PROFILE[0]:g} to "
-        f"{PROFILE[1]:g} d, the other three refitted; delta = the rise of chi2 over the best, "
+        f"{PROFILE[1]:g} d, the other {len(forms.names('diffusivity')) - 1} refitted; delta = "
+        "the rise of chi2 over the best, "
         f"in units of its chi2/dof): within one scaled error {span(one)}, within two "
         f"{span(two)}; at l_0 = {end[0]:g} d delta = {end[1]:.2f}."
     )
@@ -139,15 +142,23 @@ def without_floor(cases, fits, fit_module):
     """The vortex part alone (D_loc held at 0), the form without the local walk, against the
     full one."""
     fitted = [c for c in cases if fit_module.in_fit(c)]
-    try:
-        alone = fit_module.fit_part("diffusivity", fitted, held=("D_loc", 0.0))
-    except ValueError as err:
-        return f"Without D_loc the fit fails ({err})."
+    # s multiplies D_loc, so it goes with it; where l is below every cell c_D and l_0 enter as
+    # their product alone (a singular fit), so l_0 is held on a grid and the best kept
+    alone = []
+    for l_0 in np.geomspace(*PROFILE[:2], 31):
+        try:
+            held = (("D_loc", 0.0), ("s", 0.0), ("l_0", l_0))
+            alone.append(fit_module.fit_part("diffusivity", fitted, held=held))
+        except ValueError:
+            continue
+    if not alone:
+        return "Without D_loc no fit converges."
+    alone = min(alone, key=lambda f: f.chi2)
     l_0 = alone.params[forms.names("diffusivity").index("l_0")]
     smallest = min(c["L"] for c in fitted if math.isclose(c["kappa"], forms.KAPPA_REF))
     text = (
         f"Without the local walk (D_loc held at 0) the best chi2 is {alone.chi2:.1f} for "
-        f"{alone.dof} dof, against {fits['diffusivity'].chi2:.1f} for "
+        f"{alone.dof - 1} dof (l_0 on a grid), against {fits['diffusivity'].chi2:.1f} for "
         f"{fits['diffusivity'].dof}, at l_0 = {l_0:.3g} d"
     )
     if l_0 < smallest:
@@ -156,29 +167,92 @@ def without_floor(cases, fits, fit_module):
 
 
 def diffusivity_table(cases, fits, forms, fit_module):
-    """Per case at kappa = KAPPA_REF with the default torques: L, D* measured and the law's at
-    the case's (I, L)."""
-    mine = [c for c in cases if math.isclose(c["kappa"], forms.KAPPA_REF)]
-    mine = [c for c in mine if c["variant"] is None or c["variant"].startswith("aspect")]
-    mine.sort(key=lambda c: (c["I"], c["aspect"], c["L"], c["seed"] or 0))
-    inertial, width = np.array([c["I"] for c in mine]), np.array([c["L"] for c in mine])
+    """Per case of the default torques at every kappa: L, D* measured and the law's at the
+    case's (kappa, I, L); the cases above DIFFUSIVITY_KAPPA_MAX are not in its fit."""
+    mine = [c for c in cases if c["variant"] is None or c["variant"].startswith("aspect")]
+    mine.sort(key=lambda c: (c["I"], c["kappa"], c["aspect"], c["L"], c["seed"] or 0))
+    kappa, inertial = np.array([c["kappa"] for c in mine]), np.array([c["I"] for c in mine])
+    width = np.array([c["L"] for c in mine])
     law, err = fit_module.propagate(
-        lambda p: forms.law(forms.KAPPA_REF, inertial, 1.0, p, width)["D_star"], fits
+        lambda p: forms.law(kappa, inertial, 1.0, p, width)["D_star"], fits
     )
     lines = [
-        "| I | L / d | aspect | N | seed | D* measured | law D*(I, L) | measured / law - 1 | "
-        "pull |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| I | kappa | L / d | aspect | N | seed | D* measured | law D*(kappa, I, L) | "
+        "measured / law - 1 | pull |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c, value, error in zip(mine, law, err):
         pull = fit_module.pull(c["D"], c["D_err"], value, error)
+        outside = c["kappa"] > fit_module.DIFFUSIVITY_KAPPA_MAX * (1 + 1e-9)
         lines.append(
-            f"| {c['I']:g} | {c['L']:.1f} | {c['aspect']:g}"
+            f"| {c['I']:g} | {c['kappa']:g}"
+            + (" (not fitted)" if outside else "")
+            + f" | {c['L']:.1f} | {c['aspect']:g}"
             + ("" if c["variant"] is None else " (not fitted)")
             + f" | {c['N']} | {c['seed']} | {pm(c['D'], c['D_err'])} | {pm(value, error)} | "
             f"{100 * (c['D'] / value - 1):+.0f} % | {pull:+.1f} |"
         )
     return "\n".join(lines)
+
+
+def kappa_test(cases, fits, forms, fit_module):
+    """What the data allow of r (the vortex size's power of kappa), from its profile, against
+    the kappa-free form (r = 0) on the same cases, and the test of the local walk's s."""
+    fitted = [c for c in cases if fit_module.in_fit(c)]
+    names = forms.names("diffusivity")
+    best = fits["diffusivity"]
+    scale = max(1.0, best.chi2_per_dof)
+    curve = fit_module.profile("diffusivity", "r", np.geomspace(*PROFILE_R), cases, fits)
+    one, two = fit_module.allowed(curve, 1.0), fit_module.allowed(curve, 4.0)
+
+    def span(bounds):  # an open side is the grid's end
+        low, high = bounds
+        if low is None and high is None and not any(d <= 4.0 for _, d in curve):
+            return "no r of the grid"
+        low = f"{low:.3g}" if low is not None else f"{PROFILE_R[0]:g} (the grid's end)"
+        return f"{low} <= r <= " + (f"{high:.3g}" if high is not None else "the grid's end")
+
+    text = (
+        f"The profile of chi2 in r (held at {len(curve)} values from {PROFILE_R[0]:g} to "
+        f"{PROFILE_R[1]:g}, the rest refitted): within one scaled error {span(one)}, within "
+        f"two {span(two)}; at r = {curve[-1][0]:g} (vortices at kappa = 1e-3 alone) delta = "
+        f"{curve[-1][1]:.2f}."
+        if curve
+        else "The profile of chi2 in r could not be computed."
+    )
+    try:
+        free_of_kappa = fit_module.fit_part("diffusivity", fitted, held=(("r", 0.0), ("s", 0.0)))
+        text += (
+            f" The kappa-free form (r = s = 0) on the same {best.dof + int(best.free.sum())} "
+            f"cases: chi2 = {free_of_kappa.chi2:.1f} for {free_of_kappa.dof} dof, delta = "
+            f"{(free_of_kappa.chi2 - best.chi2) / scale:.0f}."
+        )
+    except ValueError as err:
+        text += f" The kappa-free form (r = s = 0) does not fit the same cases ({err})."
+    r, p = best.params[names.index("r")], best.params[names.index("p")]
+    cov = best.scaled_covariance
+    i, j = names.index("r"), names.index("p")
+    ratio_err = math.sqrt(  # first order in the covariance of r and p
+        max(cov[i, i] / p**2 + r**2 * cov[j, j] / p**4 - 2 * r * cov[i, j] / p**3, 0.0)
+    )
+    text += (
+        f" r / p = {r / p:.2f} ± {ratio_err:.2f}: l is a function of I / kappa^(r/p); r / p = "
+        "1/2 would make it I / kappa^(1/2) = t_i^2 / (t_c t_gammadot) (kappa = (t_c / t_i)^2, "
+        "Rognon & Einav 2010), an observation, not imposed."
+    )
+    try:
+        without_s = fit_module.fit_part("diffusivity", fitted, held=(("s", 0.0),))
+        rise = (without_s.chi2 - best.chi2) / scale
+        text += (
+            f" With the local walk kappa-free (s = 0), chi2 = {without_s.chi2:.1f} for "
+            f"{without_s.dof} dof, delta = {rise:.1f}: s is carried at about "
+            f"{math.sqrt(max(rise, 0.0)):.1f} scaled errors, and r = "
+            f"{without_s.params[names.index('r')]:.3g} ± "
+            f"{without_s.scaled_errors[names.index('r')]:.2g} then."
+        )
+    except ValueError as err:
+        text += f" With s = 0 the fit fails ({err})."
+    return text
 
 
 def rms(values):
