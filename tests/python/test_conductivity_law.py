@@ -84,7 +84,7 @@ def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
 
 
 def test_without_the_powers_of_kappa_the_diffusivity_is_the_kappa_free_form_exactly():
-    """r = s = 0: D_loc + c_D (1 / (l_0 (I / 0.01)^(-p)) + 1 / L)^(-1) at every kappa, the form
+    """r = s_loc = 0: D_loc + c_D (1 / (l_0 (I / 0.01)^(-p)) + 1 / L)^(-1) at every kappa, the form
     fitted at kappa = 1e-3 alone before; at kappa = KAPPA_REF it is that form for any r, s."""
     d_loc, c_d, l_0, p, r, s = TRUTH["diffusivity"]
     inertial, width = np.array([3e-3, 1e-2, 3e-2, 1e-1]), np.array([12.2, 16.6, 26.3, 60.0])
@@ -144,7 +144,7 @@ def test_the_fitted_diffusivity_follows_the_stiffness_study_where_the_kappa_free
     assert d_star[0, 1] / d_star[0, 0] > 5 and d_star[1, 1] / d_star[1, 0] < 1.6
     # the kappa-free form, fitted at kappa = 1e-3 as before, misses the soft grains
     stiff = [c for c in cases if c["kappa"] == 1e-3]
-    kappa_free = fit.fit_part("diffusivity", stiff, held=(("r", 0.0), ("s", 0.0))).params
+    kappa_free = fit.fit_part("diffusivity", stiff, held=(("r", 0.0), ("s_loc", 0.0))).params
     soft = [c for c in cases if c["kappa"] < 1e-4 and c["I"] == 1e-2]
     for c in soft:
         missed = forms.diffusivity(c["kappa"], c["I"], c["L"], kappa_free) - c["D"]
@@ -354,7 +354,7 @@ def test_the_command_writes_the_law_from_fabricated_cases(tmp_path):
     assert md.count("fixed (not varied)") == 2
     assert "| D_loc | 0.055 |" in md and "| c_D | 0.03 |" in md and "| l_0 | 12 |" in md
     assert "| p | 1.5 |" in md and "| q | 0.566 |" in md
-    assert "| r | 0.8 |" in md and "| s | 0.03 |" in md
+    assert "| r | 0.8 |" in md and "| s_loc | 0.03 |" in md
     # each case against D*(I, L) of its own cell: no residual in either cell at I = 1e-2
     for row in ("| 0.01 | 0.001 | 16.6 | 1 | 5000 |", "| 0.01 | 0.001 | 26.3 | 1 | 20000 |"):
         line = next(line for line in md.splitlines() if line.startswith(row))

@@ -54,7 +54,7 @@ Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's wid
   kappa <= KAPPA_REF (the block errors of D_yy are relative, so weighting D* itself favours the
   low draws):
 
-      D*(kappa, I, L) = D_loc (kappa / KAPPA_REF)^s + c_D l_eff / d,
+      D*(kappa, I, L) = D_loc (kappa / KAPPA_REF)^s_loc + c_D l_eff / d,
       l_eff = (1 / l + 1 / L)^(-1),   l(kappa, I) = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r.
 
   Kharel & Rognon, PRL 119, 178001 (2017): the self-diffusion of dense flows is a random walk
@@ -78,10 +78,10 @@ Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's wid
   (0.048-0.065, where l << d and D* is nearly D_loc alone), and the velocity correlation
   length falling with it (2.76 to 0.65 d at I = 1e-2): stiffer grains move less collectively,
   the collective (vortex) walk fades while the local walk stays. So kappa enters the vortex
-  size, l ~ kappa^r (r = s = 0 is the kappa-free form exactly); the local walk slows a little
-  with stiffness too (D* at I = 0.1 from 0.065 to 0.048), D_loc ~ kappa^s, a weak power that
-  the cases carry at about two errors (the report's test with s = 0). No theory we know gives
-  r or s: the power laws are closures over kappa = 1e-6 ... 1e-3, with l -> 0 (D* -> D_loc)
+  size, l ~ kappa^r (r = s_loc = 0 is the kappa-free form exactly); the local walk slows a little
+  with stiffness too (D* at I = 0.1 from 0.065 to 0.048), D_loc ~ kappa^s_loc, a weak power that
+  the cases carry at about two errors (the report's test with s_loc = 0). No theory we know gives
+  r or s_loc: the power laws are closures over kappa = 1e-6 ... 1e-3, with l -> 0 (D* -> D_loc)
   as kappa -> 0, not a rigid limit. kappa = 1e-2 (nu = 0.84, overlaps of tens of % of d) is a
   different material: at I = 0.1 its D* falls back to 0.048, below every softer case, which
   no monotone l(kappa) gives, and with it in the fit the parameters are not determined; it is
@@ -117,7 +117,7 @@ PARAMETERS = {
         ("l_0", 30.0),
         ("p", 2.0),
         ("r", 0.5),
-        ("s", 0.0),
+        ("s_loc", 0.0),
     ),
     "relaxation": (("tau_0", 1.0), ("gamma", 1.0), ("s", 1.0), ("q", 0.6)),
 }
@@ -173,8 +173,8 @@ def vortex_size(kappa, inertial, width, l_0, p, r):
 
 
 def diffusivity(kappa, inertial, width, diff):
-    """D* = D_yy / (d^2 gammadot) = D_loc (kappa / KAPPA_REF)^s + c_D l_eff / d in a cell of
-    width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s)."""
+    """D* = D_yy / (d^2 gammadot) = D_loc (kappa / KAPPA_REF)^s_loc + c_D l_eff / d in a cell of
+    width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s_loc)."""
     d_loc, c_d, l_0, p, r, s = diff
     local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s  # the local walk
     return local + c_d * vortex_size(kappa, inertial, width, l_0, p, r)

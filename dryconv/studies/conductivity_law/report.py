@@ -45,8 +45,9 @@ def law_text(forms):
             f"{forms.I_REF:g})^(-s_c)",
             "k_conv = (6 nu / pi) D* I tau (1 + tau_* / tau)^(-q),   tau_* = tau_0 (k_cond / "
             f"{forms.K_REF:g})^gamma (I / {forms.I_REF:g})^(-s)",
-            f"D*     = D_yy / (d^2 gammadot) = D_loc (kappa / {forms.KAPPA_REF:g})^s + c_D l_eff "
-            "/ d,   l_eff = (1 / l + 1 / L)^(-1),   "
+            "D*     = D_yy / (d^2 gammadot) = D_loc "
+            f"(kappa / {forms.KAPPA_REF:g})^s_loc + c_D l_eff / d,   "
+            "l_eff = (1 / l + 1 / L)^(-1),   "
             f"l = l_0 (I / {forms.I_REF:g})^(-p) (kappa / {forms.KAPPA_REF:g})^r   (L the cell's "
             "width in d; L = inf: unbounded)",
             f"nu     = nu_0 (1 - a_I I) (1 + c_kappa (kappa / {forms.KAPPA_REF:g})^e)",

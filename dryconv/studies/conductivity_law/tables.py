@@ -147,7 +147,7 @@ def without_floor(cases, fits, fit_module):
     alone = []
     for l_0 in np.geomspace(*PROFILE[:2], 31):
         try:
-            held = (("D_loc", 0.0), ("s", 0.0), ("l_0", l_0))
+            held = (("D_loc", 0.0), ("s_loc", 0.0), ("l_0", l_0))
             alone.append(fit_module.fit_part("diffusivity", fitted, held=held))
         except ValueError:
             continue
@@ -221,14 +221,16 @@ def kappa_test(cases, fits, forms, fit_module):
         else "The profile of chi2 in r could not be computed."
     )
     try:
-        free_of_kappa = fit_module.fit_part("diffusivity", fitted, held=(("r", 0.0), ("s", 0.0)))
+        free_of_kappa = fit_module.fit_part(
+            "diffusivity", fitted, held=(("r", 0.0), ("s_loc", 0.0))
+        )
         text += (
-            f" The kappa-free form (r = s = 0) on the same {best.dof + int(best.free.sum())} "
+            f" The kappa-free form (r = s_loc = 0) on the same {best.dof + int(best.free.sum())} "
             f"cases: chi2 = {free_of_kappa.chi2:.1f} for {free_of_kappa.dof} dof, delta = "
             f"{(free_of_kappa.chi2 - best.chi2) / scale:.0f}."
         )
     except ValueError as err:
-        text += f" The kappa-free form (r = s = 0) does not fit the same cases ({err})."
+        text += f" The kappa-free form (r = s_loc = 0) does not fit the same cases ({err})."
     r, p = best.params[names.index("r")], best.params[names.index("p")]
     cov = best.scaled_covariance
     i, j = names.index("r"), names.index("p")
@@ -241,17 +243,17 @@ def kappa_test(cases, fits, forms, fit_module):
         "Rognon & Einav 2010), an observation, not imposed."
     )
     try:
-        without_s = fit_module.fit_part("diffusivity", fitted, held=(("s", 0.0),))
+        without_s = fit_module.fit_part("diffusivity", fitted, held=(("s_loc", 0.0),))
         rise = (without_s.chi2 - best.chi2) / scale
         text += (
-            f" With the local walk kappa-free (s = 0), chi2 = {without_s.chi2:.1f} for "
-            f"{without_s.dof} dof, delta = {rise:.1f}: s is carried at about "
+            f" With the local walk kappa-free (s_loc = 0), chi2 = {without_s.chi2:.1f} for "
+            f"{without_s.dof} dof, delta = {rise:.1f}: s_loc is carried at about "
             f"{math.sqrt(max(rise, 0.0)):.1f} scaled errors, and r = "
             f"{without_s.params[names.index('r')]:.3g} ± "
             f"{without_s.scaled_errors[names.index('r')]:.2g} then."
         )
     except ValueError as err:
-        text += f" With s = 0 the fit fails ({err})."
+        text += f" With s_loc = 0 the fit fails ({err})."
     return text
 
 
