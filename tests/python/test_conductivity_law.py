@@ -392,3 +392,21 @@ def test_the_command_refuses_without_usable_cases_and_unknown_arguments(tmp_path
     proc = dryconv("conductivity-law", "--no-such", cwd=empty)
     assert proc.returncode == 2 and "unrecognized arguments" in proc.stderr
     assert os.listdir(empty) == []
+
+
+def test_the_powers_of_kappa_are_fitted_only_where_kappa_varies():
+    """With cases at one kappa the local walk's s_loc and the vortex size's r stay at their
+    start (kappa / KAPPA_REF = 1 leaves them undetermined); with two kappa both are fitted."""
+    names = forms.names("diffusivity")
+    widths, inertials = [12.2, 16.6, 20.9], [3e-3, 1e-2, 0.1]
+    one = dict(
+        zip(names, fit.free_parameters("diffusivity", [1e-3] * 3, inertials, [1.0] * 3, widths))
+    )
+    assert not one["s_loc"] and not one["r"]
+    two = dict(
+        zip(
+            names,
+            fit.free_parameters("diffusivity", [1e-4, 1e-3, 1e-3], inertials, [1.0] * 3, widths),
+        )
+    )
+    assert two["s_loc"] and two["r"]

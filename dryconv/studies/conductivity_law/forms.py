@@ -175,8 +175,8 @@ def vortex_size(kappa, inertial, width, l_0, p, r):
 def diffusivity(kappa, inertial, width, diff):
     """D* = D_yy / (d^2 gammadot) = D_loc (kappa / KAPPA_REF)^s_loc + c_D l_eff / d in a cell of
     width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s_loc)."""
-    d_loc, c_d, l_0, p, r, s = diff
-    local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s  # the local walk
+    d_loc, c_d, l_0, p, r, s_loc = diff
+    local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s_loc  # the local walk
     return local + c_d * vortex_size(kappa, inertial, width, l_0, p, r)
 
 
