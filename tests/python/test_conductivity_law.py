@@ -410,3 +410,17 @@ def test_the_powers_of_kappa_are_fitted_only_where_kappa_varies():
         )
     )
     assert two["s_loc"] and two["r"]
+
+
+def test_a_profile_range_says_when_no_value_is_allowed():
+    """tables.span: both sides open is every value of the grid when one is within the level and
+    none when no value is (the l_0 sentence said "every" for both before)."""
+    from dryconv.studies.conductivity_law import tables
+
+    flat = [(1.0, 0.5), (10.0, 0.2), (100.0, 0.4)]
+    steep = [(1.0, 9.0), (10.0, 6.0), (100.0, 8.0)]
+    assert tables.span(fit.allowed(flat, 1.0), flat, 1.0, "l_0", " d") == "every l_0 of the grid"
+    assert tables.span(fit.allowed(steep, 4.0), steep, 4.0, "l_0", " d") == "no l_0 of the grid"
+    assert tables.span((2.0, None), flat, 1.0, "r") == "r >= 2"
+    assert tables.span((None, 30.0), flat, 1.0, "l_0", " d") == "l_0 <= 30 d"
+    assert tables.span((2.0, 30.0), flat, 1.0, "l_0", " d") == "2 <= l_0 <= 30 d"

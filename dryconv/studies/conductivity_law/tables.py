@@ -46,6 +46,21 @@ def pm(value, error, fmt="{:.3g}"):
     return fmt.format(value) + ("" if not math.isfinite(error) else " ± " + fmt.format(error))
 
 
+def span(bounds, curve, level, name, unit=""):
+    """The values of `name` a profile allows within `level`, from fit.allowed's bounds: an open
+    side is a grid's end still within (no bound there), and both open is either every value of
+    the grid or none, which the curve tells apart."""
+    low, high = bounds
+    if low is None and high is None:
+        inside = any(delta <= level for _, delta in curve)
+        return f"{'every' if inside else 'no'} {name} of the grid"
+    if high is None:
+        return f"{name} >= {low:.3g}{unit}"
+    if low is None:
+        return f"{name} <= {high:.3g}{unit}"
+    return f"{low:.3g} <= {name} <= {high:.3g}{unit}"
+
+
 def parameter_table(fits, forms, fit_module):
     lines = [
         "| part | fitted on | points | chi2 / dof | parameter | value | error |",
@@ -112,24 +127,15 @@ def vortex_bound(cases, fits, forms, fit_module):
     if not curve:
         return "The profile of chi2 in l_0 could not be computed (no refit converged)."
     one, two = fit_module.allowed(curve, 1.0), fit_module.allowed(curve, 4.0)
-
-    def span(bounds):
-        low, high = bounds
-        if low is None and high is None:
-            return "every l_0 of the grid"
-        if high is None:
-            return f"l_0 >= {low:.3g} d"
-        return f"l_0 <= {high:.3g} d" if low is None else f"{low:.3g} <= l_0 <= {high:.3g} d"
-
     end = curve[-1]
     text = (
         f"The profile of chi2 in l_0 (held at {len(curve)} values from {PROFILE[0]:g} to "
         f"{PROFILE[1]:g} d, the other {len(forms.names('diffusivity')) - 1} refitted; delta = "
-        "the rise of chi2 over the best, "
-        f"in units of its chi2/dof): within one scaled error {span(one)}, within two "
-        f"{span(two)}; at l_0 = {end[0]:g} d delta = {end[1]:.2f}."
+        "the rise of chi2 over the best, in units of its chi2/dof): within one scaled error "
+        f"{span(one, curve, 1.0, 'l_0', ' d')}, within two {span(two, curve, 4.0, 'l_0', ' d')}; "
+        f"at l_0 = {end[0]:g} d delta = {end[1]:.2f}."
     )
-    if two[1] is None:
+    if two[0] is not None and two[1] is None:
         text += (
             f" So l(I = {forms.I_REF:g}) is bounded from below only: D* there may "
             "still grow as L in every cell run, and D*_inf at I <= 1e-2 below is an "
@@ -204,19 +210,11 @@ def kappa_test(cases, fits, forms, fit_module):
     scale = max(1.0, best.chi2_per_dof)
     curve = fit_module.profile("diffusivity", "r", np.geomspace(*PROFILE_R), cases, fits)
     one, two = fit_module.allowed(curve, 1.0), fit_module.allowed(curve, 4.0)
-
-    def span(bounds):  # an open side is the grid's end
-        low, high = bounds
-        if low is None and high is None and not any(d <= 4.0 for _, d in curve):
-            return "no r of the grid"
-        low = f"{low:.3g}" if low is not None else f"{PROFILE_R[0]:g} (the grid's end)"
-        return f"{low} <= r <= " + (f"{high:.3g}" if high is not None else "the grid's end")
-
     text = (
         f"The profile of chi2 in r (held at {len(curve)} values from {PROFILE_R[0]:g} to "
-        f"{PROFILE_R[1]:g}, the rest refitted): within one scaled error {span(one)}, within "
-        f"two {span(two)}; at r = {curve[-1][0]:g} (vortices at kappa = 1e-3 alone) delta = "
-        f"{curve[-1][1]:.2f}."
+        f"{PROFILE_R[1]:g}, the rest refitted): within one scaled error "
+        f"{span(one, curve, 1.0, 'r')}, within two {span(two, curve, 4.0, 'r')}; "
+        f"at r = {curve[-1][0]:g} (vortices at kappa = 1e-3 alone) delta = {curve[-1][1]:.2f}."
         if curve
         else "The profile of chi2 in r could not be computed."
     )
