@@ -18,6 +18,7 @@ import os
 import numpy as np
 
 from dryconv.read.cases import case_folders
+from dryconv.read.least_squares import Fit
 from dryconv.read.stats import replica_mean
 from dryconv.read.velocity_correlation import case_correlation
 
@@ -122,6 +123,7 @@ COLUMNS = [
     ("hertz_closure", "q_cond / Hertz estimate", "{:.3f}"),
     ("correlation_length", "corr. length/d", "{:.2f}"),
 ]
+TITLES = {name: title for name, title, _ in COLUMNS}
 
 
 def cell(q, name, fmt):
@@ -164,11 +166,9 @@ def power_fit(points):
         return None
     cov = np.linalg.inv(normal)
     coef = cov @ a.T @ (w * y)
-    chi2 = float((w * (y - a @ coef) ** 2).sum() / max(len(pts) - n_par, 1))
-    scale = max(1.0, chi2) if known else chi2
-    return [float(c) for c in coef[1:]], [
-        float(math.sqrt(cov[i, i] * scale)) for i in range(1, n_par)
-    ]
+    fit = Fit(coef, cov, (w * (y - a @ coef) ** 2).sum(), len(pts) - n_par, np.ones(n_par, bool))
+    errors = fit.scaled_errors if known else fit.errors * math.sqrt(fit.chi2_per_dof)
+    return [float(c) for c in coef[1:]], [float(e) for e in errors[1:]]
 
 
 def stiffness_fit(rows, inertial, name="q_cond"):
@@ -204,7 +204,7 @@ def size_lines(rows):
             if both is not None:
                 (bl, bh), (el, eh) = both
                 lines.append(
-                    f"  - {dict((c[0], c[1]) for c in COLUMNS)[name]} over all {len(at_i)} "
+                    f"  - {TITLES[name]} over all {len(at_i)} "
                     f"cells of this I (aspects too) ~ L^({bl:+.2f} ± {el:.2f}) "
                     f"H^({bh:+.2f} ± {eh:.2f}) (L the width in x and z, H the height)"
                 )
