@@ -36,6 +36,7 @@ from dryconv.studies import campaign, grids
 from dryconv.studies.bench_against import AGAINST_TITLE, against, against_instructions
 from dryconv.studies.bench_common import RUNNER_TITLE
 from dryconv.studies.bench_common import (
+    CAMPAIGN_NOTES_TITLE,
     CAMPAIGN_TITLE,
     CASE,
     COUNTS_TITLE,
@@ -176,28 +177,34 @@ def run_all():
     ]
     lines += kept_section(AGAINST_TITLE) + kept_section(TIMES_TITLE) + kept_section(COUNTS_TITLE)
     lines += kept_section(L3_COUNTS_TITLE) + kept_section(L3_READING_TITLE)
-    lines += kept_section(RUNNER_TITLE) + campaign_section()
+    lines += kept_section(RUNNER_TITLE) + campaign_section()  # read before the file is emptied
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))
 
 
 def campaign_section():
-    """The cost of the paper campaign's finished cases (`python3 -m dryconv campaign times`)."""
+    """The cost of the paper campaign's finished cases (`python3 -m dryconv campaign times`),
+    its notes written by hand (kept as they are) and the studies' costs. Call it before
+    BENCHMARKS.md is opened for writing: it reads the notes from there."""
     opts = campaign.options(["times"])
-    return [
-        CAMPAIGN_TITLE,
-        "",
-        f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
-        "the measured parts in core-seconds (LIGGGHTS loop times, one rank each: wall time, "
-        "with two cases at a time on the two cores and whatever else ran beside them), and "
-        "the wall clock of each invocation. Command: "
-        "`make campaign`; this section is rewritten by `make bench` or by "
-        "`python3 -m dryconv bench --campaign-only`.",
-        "",
-        campaign.times(opts, campaign.case_arguments(opts)),
-        "",
-    ] + studies_section()
+    return (
+        [
+            CAMPAIGN_TITLE,
+            "",
+            f"`make campaign` (PRESET paper) on {machine()}: per case, the shared warm-up and "
+            "the measured parts in core-seconds (LIGGGHTS loop times, one rank each: wall time, "
+            "with two cases at a time on the two cores and whatever else ran beside them), and "
+            "the wall clock of each invocation. Command: "
+            "`make campaign`; this section is rewritten by `make bench` or by "
+            "`python3 -m dryconv bench --campaign-only`.",
+            "",
+            campaign.times(opts, campaign.case_arguments(opts)),
+            "",
+        ]
+        + kept_section(CAMPAIGN_NOTES_TITLE)
+        + studies_section()
+    )
 
 
 def studies_section():
@@ -220,12 +227,15 @@ def studies_section():
 
 
 def rewrite_campaign_section():
+    """BENCHMARKS.md with its campaign section and everything after it rewritten
+    (campaign_section: the campaign's notes kept), the sections before it as they are."""
     path = os.path.join(ROOT, "BENCHMARKS.md")
     with open(path) as f:
         text = f.read()
     head = text.split(CAMPAIGN_TITLE)[0].rstrip("\n") + "\n\n"
+    section = campaign_section()
     with open(path, "w") as f:
-        f.write(head + "\n".join(campaign_section()))
+        f.write(head + "\n".join(section))
 
 
 def main(argv):

@@ -184,6 +184,9 @@ def machine():
 
 
 CAMPAIGN_TITLE = "## The paper campaign"
+# What the campaign's numbers do not say (what ran beside it, an earlier run to compare with):
+# written by hand, kept when the campaign's section is rewritten (it follows that section).
+CAMPAIGN_NOTES_TITLE = "## The paper campaign: notes"
 # A section measured by hand (its text says how) that a full bench keeps.
 RUNNER_TITLE = "## What the case runner adds to a case"
 # The sections of `bench --sizes` (dryconv/studies/bench_sizes.py), kept by a full bench.

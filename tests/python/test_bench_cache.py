@@ -174,3 +174,27 @@ def test_last_level_needs_instructions():
     assert stop.value.code == 2
     with pytest.raises(SystemExit):
         bench.main(["--last-level", "l4"])
+
+
+def test_campaign_rewrite_keeps_its_notes(tmp_path, monkeypatch):
+    """`bench --campaign-only` rewrites the campaign's and the studies' costs; the notes written
+    by hand after the campaign's table survive (they were dropped before), and so does every
+    section before the campaign's."""
+    from dryconv.studies import bench_common, campaign, grids
+
+    notes = f"{bench_common.CAMPAIGN_NOTES_TITLE}\n\nThis run shared the cores (by hand)."
+    (tmp_path / "BENCHMARKS.md").write_text(
+        f"# Benchmarks\n\n{COUNTS_TITLE}\n\nL2 table\n\n{bench_common.CAMPAIGN_TITLE}\n\n"
+        f"old campaign table\n\n{notes}\n\n## The studies of issue 15\n\nold studies\n"
+    )
+    for module in (bench, bench_common):
+        monkeypatch.setattr(module, "ROOT", str(tmp_path))
+    monkeypatch.setattr(campaign, "times", lambda opts, cases: "new campaign table")
+    monkeypatch.setattr(grids, "times", lambda name, folder: f"new {name} table")
+    bench.main(["--campaign-only"])
+    text = (tmp_path / "BENCHMARKS.md").read_text()
+    assert text.startswith(f"# Benchmarks\n\n{COUNTS_TITLE}\n\nL2 table\n\n")
+    assert "old campaign table" not in text and "old studies" not in text
+    campaign_at, notes_at = text.index("new campaign table"), text.index(notes)
+    assert campaign_at < notes_at < text.index("new sizes table")
+    assert text.count(bench_common.CAMPAIGN_NOTES_TITLE) == 1
