@@ -55,7 +55,7 @@ KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENER
     HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR NAME FORCE LAUNCHER PYTHON DEPS \
     LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
     SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS CASE OUT SIZES BENCH_RANKS \
-    INSTRUCTIONS LAST_LEVEL
+    INSTRUCTIONS LAST_LEVEL L2_CAPACITIES
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -125,10 +125,11 @@ BENCH_RANKS ?= 1 2
 INSTRUCTIONS ?= no
 LAST_LEVEL  ?= l2
 
-## bench-sizes: time per particle-step against the cell size, into BENCHMARKS.md [SIZES="5000 20000 50000" BENCH_RANKS="1 2" INSTRUCTIONS=yes LAST_LEVEL=l3]
+## bench-sizes: time per particle-step against the cell size, into BENCHMARKS.md [SIZES="5000 20000 50000" BENCH_RANKS="1 2" INSTRUCTIONS=yes LAST_LEVEL=l3 | INSTRUCTIONS=yes L2_CAPACITIES="262144 1048576 4194304"]
 bench-sizes: build
 	@$(DRYCONV) bench --sizes=$(call quote,$(SIZES)) --ranks=$(call quote,$(BENCH_RANKS)) \
-	  $(if $(filter yes,$(INSTRUCTIONS)),--instructions --last-level=$(call quote,$(LAST_LEVEL)))
+	  $(if $(filter yes,$(INSTRUCTIONS)),--instructions \
+	    $(if $(L2_CAPACITIES),--l2-capacities=$(call quote,$(L2_CAPACITIES)),--last-level=$(call quote,$(LAST_LEVEL))))
 
 ## format: lay out the Python (black) and the C++ (clang-format) as their configurations say
 format:

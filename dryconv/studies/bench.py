@@ -41,6 +41,7 @@ from dryconv.studies.bench_common import (
     CASE,
     COUNTS_TITLE,
     GRAINS,
+    L2_CAPACITY_TITLE,
     L3_COUNTS_TITLE,
     L3_READING_TITLE,
     REPEATS,
@@ -176,7 +177,8 @@ def run_all():
         "",
     ]
     lines += kept_section(AGAINST_TITLE) + kept_section(TIMES_TITLE) + kept_section(COUNTS_TITLE)
-    lines += kept_section(L3_COUNTS_TITLE) + kept_section(L3_READING_TITLE)
+    lines += kept_section(L3_COUNTS_TITLE) + kept_section(L2_CAPACITY_TITLE)
+    lines += kept_section(L3_READING_TITLE)
     lines += kept_section(RUNNER_TITLE) + campaign_section()  # read before the file is emptied
     with open(os.path.join(ROOT, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(lines))
@@ -285,6 +287,13 @@ def main(argv):
         "only, into a section of its own)",
     )
     ap.add_argument(
+        "--l2-capacities",
+        metavar="BYTES",
+        help="with --sizes --instructions: L2 capacities in bytes, separated by commas or "
+        "spaces, each simulated as cachegrind's last level (the cases' sort only, into a "
+        "section of its own): whether the misses large cells add are the L2's capacity",
+    )
+    ap.add_argument(
         "--config",
         default="case",
         help="with --sizes: the configuration to run (one of --compare's), default %(default)s",
@@ -301,6 +310,17 @@ def main(argv):
         ap.error(f"--ranks takes comma-separated integers, got {a.ranks!r}")
     if a.last_level != "l2" and not (a.sizes and a.instructions):
         ap.error("--last-level goes with --sizes --instructions")
+    capacities = None
+    if a.l2_capacities is not None:
+        if not (a.sizes and a.instructions) or a.last_level != "l2":
+            ap.error("--l2-capacities goes with --sizes --instructions (and no --last-level)")
+        words = re.split(r"[,\s]+", a.l2_capacities.strip())
+        # cachegrind's caches have a power of two of sets: powers of two of bytes here
+        if not all(w.isdigit() and int(w) >= 65536 and not int(w) & (int(w) - 1) for w in words):
+            ap.error(
+                f"--l2-capacities takes powers of two of bytes >= 65536, got {a.l2_capacities!r}"
+            )
+        capacities = [int(w) for w in words]
     if a.campaign_only:
         rewrite_campaign_section()
     elif a.sizes:
@@ -309,7 +329,9 @@ def main(argv):
         if a.config not in inputs():
             ap.error(f"unknown configuration {a.config}; known: {', '.join(inputs())}")
         sizes = re.split(r"[,\s]+", a.sizes.strip())
-        if a.instructions:
+        if capacities:
+            bench_cache.l2_capacity_counts(sizes, a.config, capacities)
+        elif a.instructions:
             bench_cache.counts(sizes, a.config, a.last_level)
         else:
             bench_sizes.times(sizes, ranks or [1, 2], a.config)

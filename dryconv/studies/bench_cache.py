@@ -13,6 +13,7 @@ from dryconv.core.paths import driver
 from dryconv.run.liggghts import mpi_environment
 from dryconv.studies.bench_common import (
     COUNTS_TITLE,
+    L2_CAPACITY_TITLE,
     L3_COUNTS_TITLE,
     WORK,
     machine,
@@ -112,15 +113,17 @@ def summary(stderr, stdout=""):
     return found
 
 
-def cachegrind(script, steps, tag, last_level="l2"):
+def cachegrind(script, steps, tag, last_level="l2", geometry=None):
     """Totals of instructions, L1 data misses and last-level (the L2 or the L3) data misses of
-    one run, and the last-level data misses per function ("functions")."""
+    one run, and the last-level data misses per function ("functions"). `geometry`, cachegrind's
+    cache options, replaces cache_geometry(last_level)'s."""
     path = os.path.join(WORK, f"in.{tag}")
     with open(path, "w") as f:
         f.write(re.sub(r"^run \d+$", f"run {steps}", script, flags=re.M))
     out_file = f"{path}.cg"
     out = subprocess.run(
-        ["valgrind", "--tool=cachegrind", "--cache-sim=yes", *cache_geometry(last_level)]
+        ["valgrind", "--tool=cachegrind", "--cache-sim=yes"]
+        + (geometry or cache_geometry(last_level))
         + [f"--cachegrind-out-file={out_file}", driver(), "-in", path, "-log", "none"],
         cwd=WORK,
         capture_output=True,
@@ -200,6 +203,67 @@ def counts(sizes, config, last_level="l2"):
         *function_table(functions, level=last_level.upper()),
     ]
     replace_section(title, lines, after=after)
+    print("\n".join(lines))
+
+
+# Passes over every grain whose arrays stay in a 1 MB L2 between steps at 5000 grains only: the
+# columns of the capacity table (names as short_name gives them).
+STREAMING_PASSES = ("FixNVESphere::initial_integrate", "Neighbor::check_distance")
+
+
+def l2_capacity_counts(sizes, config, capacities):
+    """cachegrind's L2 data misses per particle-step (one rank, the cases' sort) with the L2 set
+    to each capacity in bytes (8 ways up to 1 MB, 16 above, 64 B lines; the L1 data cache as
+    cache_geometry's), beside the grains per MB of L2: if the misses large cells add are the
+    L2's capacity, rows with the same grains per MB agree whatever the size. Writes
+    L2_CAPACITY_TITLE after the L3 section (or the L2 one)."""
+    os.makedirs(WORK, exist_ok=True)
+    states = prepare_sizes(sizes)
+    short, long = COUNT_STEPS
+    l1 = [a for a in cache_geometry() if a.startswith("--D1=")]
+    rows = []
+    for grains, (copies, box) in states.items():
+        script = size_input(config, grains, copies, VARIANTS[-1], short)
+        for capacity in capacities:
+            geometry = l1 + [f"--LL={capacity},{8 if capacity <= 1 << 20 else 16},64"]
+            tag = f"capacity_{grains}_{capacity}"
+            a, b = (cachegrind(script, n, f"{tag}_{n}", geometry=geometry) for n in COUNT_STEPS)
+            n = grains * (long - short)
+            per = {k: (b[k] - a[k]) / n for k in ("Ir", "LLd")}
+            passes = [
+                (b["functions"].get(f, 0) - a["functions"].get(f, 0)) / n for f in STREAMING_PASSES
+            ]
+            rows.append(
+                f"| {grains} | {' x '.join(f'{v:.0f}' for v in box)} | {capacity / 2**20:g} | "
+                f"{grains * 2**20 / capacity:.0f} | {per['Ir']:.0f} | {per['LLd']:.1f} | "
+                + " | ".join(f"{p:.2f}" for p in passes)
+                + " |"
+            )
+            print(f"bench: {rows[-1]}", flush=True)
+    header = (
+        "| grains | box (d) | L2 (MB) | grains per MB of L2 | instructions | L2 data misses | "
+        + " | ".join(f"`{f}`" for f in STREAMING_PASSES)
+        + " |"
+    )
+    listed = ",".join(str(c) for c in capacities)
+    lines = [
+        L2_CAPACITY_TITLE,
+        "",
+        f"Written by `python3 -m dryconv bench --sizes {','.join(sizes)} --config {config} "
+        f"--instructions --l2-capacities {listed}` on {machine()}, {datetime.date.today()}, "
+        f"configuration `{config}`, one rank, `{VARIANTS[-1]}`: cachegrind's L2 data misses per "
+        f"particle-step (runs of {short} and {long} steps, their difference) with its last level "
+        "set to an L2 of each capacity (8 ways up to 1 MB, 16 above, 64 B lines; "
+        f"{' '.join(l1) or 'the default L1'}). This machine's L2 is 1 MB per core. The last two "
+        "columns are the misses of two passes over every grain. Counts do not depend on the "
+        "machine's load.",
+        "",
+        header,
+        "|---|" + "---|" * (header.count("|") - 2),
+        *rows,
+        "",
+    ]
+    replace_section(L2_CAPACITY_TITLE, lines, after=L3_COUNTS_TITLE)
     print("\n".join(lines))
 
 

@@ -5,7 +5,12 @@ section goes in BENCHMARKS.md. Nothing here runs cachegrind or LIGGGHTS."""
 import pytest
 
 from dryconv.studies import bench, bench_cache
-from dryconv.studies.bench_common import COUNTS_TITLE, L3_COUNTS_TITLE, place_section
+from dryconv.studies.bench_common import (
+    COUNTS_TITLE,
+    L2_CAPACITY_TITLE,
+    L3_COUNTS_TITLE,
+    place_section,
+)
 
 # getconf as on this project's machine (AMD EPYC, Zen 5, in a virtual machine): an L3 of the
 # socket's size with associativity 0.
@@ -96,15 +101,24 @@ def fake_run(monkeypatch, tmp_path):
         bench_cache, "last_level_cache", lambda level="l2": ((1, 1, 1), "a stated constant")
     )
 
-    def cachegrind(script, steps, tag, last_level="l2"):
+    def cachegrind(script, steps, tag, last_level="l2", geometry=None):
         grains = int(tag.split("_")[1])
         n = grains * steps
+        misses = 25 if last_level == "l2" else 2
+        if geometry:  # an L2 of the given capacity: misses per grain as 25 at 1 MB per 5000
+            written.setdefault("geometries", []).append(geometry)
+            capacity = int(geometry[-1].split("=")[1].split(",")[0])
+            misses = 25 * min(1.0, grains / 5000 * 2**20 / capacity)
         return {
             "Ir": 3700 * n,
             "D1": 50 * n,
-            "LLd": (25 if last_level == "l2" else 2) * n,
+            "LLd": misses * n,
             "memory": 16.0 * grains / 5000,
-            "functions": {"Pair::compute": 20 * n, "Fix::pass": 5 * n},
+            "functions": {
+                "Pair::compute": 20 * n,
+                "Fix::pass": 5 * n,
+                "FixNVESphere::initial_integrate": misses / 10 * n,
+            },
         }
 
     monkeypatch.setattr(bench_cache, "cachegrind", cachegrind)
@@ -198,3 +212,42 @@ def test_campaign_rewrite_keeps_its_notes(tmp_path, monkeypatch):
     campaign_at, notes_at = text.index("new campaign table"), text.index(notes)
     assert campaign_at < notes_at < text.index("new sizes table")
     assert text.count(bench_common.CAMPAIGN_NOTES_TITLE) == 1
+
+
+def test_l2_capacity_table(monkeypatch, tmp_path, capsys):
+    written = fake_run(monkeypatch, tmp_path)
+    bench.main(["--sizes", "5000,20000", "--instructions", "--l2-capacities", "1048576,4194304"])
+    lines = written["lines"]
+    assert written["title"] == L2_CAPACITY_TITLE and written["after"] == L3_COUNTS_TITLE
+    assert "--instructions --l2-capacities 1048576,4194304` on a machine" in lines[2]
+    assert lines[4] == (
+        "| grains | box (d) | L2 (MB) | grains per MB of L2 | instructions | L2 data misses | "
+        "`FixNVESphere::initial_integrate` | `Neighbor::check_distance` |"
+    )
+    assert lines[5] == "|---|---|---|---|---|---|---|---|"
+    # each capacity reaches cachegrind (8 ways up to 1 MB, 16 above), in that order per size
+    assert [g[-1] for g in written["geometries"]] == 2 * [
+        "--LL=1048576,8,64",
+        "--LL=1048576,8,64",
+        "--LL=4194304,16,64",
+        "--LL=4194304,16,64",
+    ]
+    assert lines[6] == "| 5000 | 17 x 15 x 17 | 1 | 5000 | 3700 | 25.0 | 2.50 | 0.00 |"
+    assert lines[7] == "| 5000 | 17 x 15 x 17 | 4 | 1250 | 3700 | 6.2 | 0.62 | 0.00 |"
+    # the same grains per MB, the same misses: what the table is there to show
+    assert lines[9] == "| 20000 | 68 x 15 x 17 | 4 | 5000 | 3700 | 25.0 | 2.50 | 0.00 |"
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--sizes", "5000", "--l2-capacities", "1048576"],  # counts only
+        ["--sizes", "5000", "--instructions", "--l2-capacities", "3000000"],  # not a power of 2
+        ["--sizes", "5000", "--instructions", "--l2-capacities", "1024"],  # below 64 kB
+        ["--sizes", "5000", "--instructions", "--last-level", "l3", "--l2-capacities", "1048576"],
+    ],
+)
+def test_l2_capacities_are_checked(args, capsys):
+    with pytest.raises(SystemExit) as stop:
+        bench.main(args)
+    assert stop.value.code == 2 and "--l2-capacities" in capsys.readouterr().err
