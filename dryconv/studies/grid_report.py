@@ -3,8 +3,8 @@ postprocess/figures/<study>.md (a table, the commands, the cases' cost) and <stu
 
   sizes        against the box width L/d, per I (several seeds merged as the campaign's):
                q_conv / (q_s tau) at tau >= 1e4 (Eq. (3) on the transients), D_yy / (d^2
-               gammadot), q_cond at tau = 1, mu, nu, and the velocity correlation length;
-               cells of another aspect apart.
+               gammadot), q_cond at tau = 1, mu, nu, the velocity correlation length, the
+               shear band index and mu's fluctuations; cells of another aspect apart.
   stiffness    q_cond at tau = 1 against kappa with the fitted exponent (against the 1/3 of
                Hertzian contacts), the same fit with the contact density factored out
                (hertz_closure below), and the same quantities.
@@ -19,7 +19,7 @@ import numpy as np
 
 from dryconv.read.cases import case_folders
 from dryconv.read.least_squares import power_fit
-from dryconv.read import shear_bands, velocity_correlation
+from dryconv.read import shear_bands, stress_fluctuations, velocity_correlation
 from dryconv.read.stats import converged_from, replica_mean
 
 LARGE_TAU = 1e4
@@ -77,6 +77,10 @@ def quantities(case_dir):
     if bands is not None:
         out["band_index"] = bands[:2]
         out["band_floor"] = (bands[2], float("nan"))  # stated in the report's header
+    fluct = stress_fluctuations.case_fluctuations(case_dir)
+    if fluct is not None:
+        out["mu_std"] = fluct[:2]
+        out["mu_ke_corr"] = (fluct[2], float("nan"))
     key = {
         "I": p["inertial_number"],
         "N": p["grains"],
@@ -127,7 +131,11 @@ COLUMNS = [
     ("hertz_closure", "q_cond / Hertz estimate", "{:.3f}"),
     ("correlation_length", "corr. length/d", "{:.2f}"),
     ("band_index", "shear band index", "{:.3f}"),
+    ("mu_std", "std of mu", "{:.4f}"),
+    ("mu_ke_corr", "corr(mu, KE_fluct)", "{:+.2f}"),
 ]
+# Quantities no power of the cell's size describes: closures, and a correlation (can be < 0).
+NOT_POWERS = ("z", "hertz_closure", "nu", "mu_ke_corr")
 TITLES = {name: title for name, title, _ in COLUMNS}
 
 
@@ -191,7 +199,7 @@ def size_lines(rows):
             continue
         parts = []
         for name, title, _ in COLUMNS:
-            if name in ("z", "hertz_closure", "nu"):
+            if name in NOT_POWERS:
                 continue
             cube = power_fit([((k["L"],), q[name]) for k, q in cubes if name in q])
             if cube is not None:
@@ -352,7 +360,10 @@ def report(name, cases_dir, out_dir):
         f"the imposed one, less 1, over the last {shear_bands.DUMPS} dumps (0: affine; 1: half "
         "the cell carries the "
         f"shear; its noise floor, from the grains' velocity fluctuations, {floors}; "
-        "dryconv/read/shear_bands.py).",
+        "dryconv/read/shear_bands.py); the std of mu is that of mu's series over the steady "
+        "window (every 0.01 strain; it falls as N^(-1/2) = L^(-3/2) where the cell averages "
+        "independent regions) and corr(mu, KE_fluct) its correlation with the fluctuating "
+        "kinetic energy (dryconv/read/stress_fluctuations.py).",
         "",
         table(rows, lead),
         "",

@@ -96,7 +96,7 @@ def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
         )
     md = report("sensitivity", str(tmp_path / "cases"), str(tmp_path / "out"))
     text = open(md).read()
-    assert text.count("| 0.1 | 1 |") == 2 and "D_yy" in text
+    assert text.count("| 0.1 | 1 |") == 2 and "D_yy" in text and "| std of mu |" in text
     assert "I = 0.1, torques rolling_twisting, mu_r 0.4, e 0.8: nothing beyond its error" in text
     assert "I = 0.1, torques none" in text and "mu -" in text
     assert (tmp_path / "out" / "sensitivity.png").stat().st_size > 10000

@@ -1,0 +1,59 @@
+"""How the macroscopic friction mu = sigma_xy / sigma_yy fluctuates in time (issue 15: why mu falls
+in the large cells at I = 3e-3): its standard deviation over the steady window, with an error,
+and its correlation with the fluctuating kinetic energy per grain, from timeseries.dat.
+
+A cell made of independent regions averages their stresses: the std of mu then falls as
+N^(-1/2), L^(-3/2) in cubic cells. A std that stays or grows with the cell says the stress
+fluctuates over the whole cell at once (collective events: the friction drops while the grains
+are agitated, a negative correlation with the kinetic energy, Kharel & Rognon's vortices at the
+cell's size), so that no such cell is yet a representative volume."""
+
+import json
+import math
+import os
+
+import numpy as np
+
+from dryconv.read.stats import block_standard_error
+from dryconv.read.tables import read_timeseries
+
+# Fewest samples of the steady window for a std and a correlation: block errors need blocks
+# (block_standard_error's 8) of several samples each.
+MIN_SAMPLES = 64
+
+
+def fluctuations(mu, ke):
+    """(std of mu, its error, corr(mu, ke)) of two series over the same samples.
+
+    The error: mu's variance is the mean of (mu - <mu>)^2, a correlated series whose mean has a
+    block error (Flyvbjerg & Petersen, stats.block_standard_error); the std's error is that
+    over 2 std (d sqrt(v) = dv / (2 sqrt(v))). None for fewer than MIN_SAMPLES samples or a
+    series that does not vary (no correlation to speak of)."""
+    mu, ke = np.asarray(mu, dtype=float), np.asarray(ke, dtype=float)
+    if len(mu) < MIN_SAMPLES or len(ke) != len(mu):
+        return None
+    dev2 = (mu - mu.mean()) ** 2
+    var = float(dev2.mean())
+    # a spread at the round-off of the values is no variation
+    if not (var > (1e-12 * np.abs(mu).max()) ** 2) or not (np.std(ke) > 1e-12 * np.abs(ke).max()):
+        return None
+    std = math.sqrt(var)
+    var_err, _ = block_standard_error(dev2)
+    return std, var_err / (2.0 * std), float(np.corrcoef(mu, ke)[0, 1])
+
+
+def case_fluctuations(case_dir):
+    """fluctuations() of a finished case over its steady window (summary.json's strain_avg),
+    the kinetic energy per grain; None without a summary, a steady window or enough samples."""
+    summary = os.path.join(case_dir, "summary.json")
+    series_path = os.path.join(case_dir, "timeseries.dat")
+    if not (os.path.exists(summary) and os.path.exists(series_path)):
+        return None
+    with open(summary) as f:
+        s = json.load(f)
+    if not s.get("steady") or "strain_avg" not in s:
+        return None
+    series = read_timeseries(series_path)
+    lo, hi = s["strain_avg"]
+    window = (series["strain"] >= lo) & (series["strain"] <= hi)
+    return fluctuations(series["mu"][window], series["ke_fluct"][window] / s["N"])
