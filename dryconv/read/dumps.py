@@ -1,6 +1,8 @@
 """The raw VTK dumps of a case as LIGGGHTS writes them (cases/templates/dumps.in): which steps
 there are, the files of a step, the tilted cell of that step and the dump's columns by name."""
 
+import copy
+import functools
 import glob
 import os
 import re
@@ -98,11 +100,28 @@ def theta_column(cols, k, nfields):
     return column(cols, f"f_heat_theta[{k}]")
 
 
+# Dumps parsed lately, kept: a study's report reads a case's last dumps for two measures (the
+# velocity correlation, then the shear bands), and parsing the text is most of the cost.
+PARSED_KEPT = 12
+
+
+@functools.lru_cache(maxsize=PARSED_KEPT)
+def _parsed(path, mtime_ns, size):
+    return vtk_legacy.read(path)
+
+
+def read_vtk(path):
+    """vtk_legacy.read(path), parsed once while the file is unchanged (its time and size); each
+    caller gets a copy of its own, so that changing one changes no other."""
+    info = os.stat(path)
+    return copy.deepcopy(_parsed(os.path.abspath(path), info.st_mtime_ns, info.st_size))
+
+
 def read_grains(case_dir, step):
     """(the grains' VtkData, their point columns by name, the cell Box) of one dump step; a
     step without its bounding-box file gets an untilted box around the grains."""
     files = dump_files(case_dir, step)
-    grains = vtk_legacy.read(files["grains"])
+    grains = read_vtk(files["grains"])
     if os.path.exists(files["box"]):
         box = Box(vtk_legacy.read(files["box"]).points)
     else:
