@@ -19,7 +19,7 @@ from dryconv.studies.bench_common import (
     machine,
     replace_section,
 )
-from dryconv.studies.bench_sizes import VARIANTS, prepare_sizes, size_input
+from dryconv.studies.bench_sizes import VARIANTS, prepare_sizes, size_input, size_label
 
 COUNT_STEPS = (50, 150)  # two run lengths: their difference is per-step work
 
@@ -148,13 +148,13 @@ def counts(sizes, config, last_level="l2"):
     digits = 1 if last_level == "l2" else 2  # the L3's misses: few, down to none
     short, long = COUNT_STEPS
     rows, functions = [], {}
-    for grains, (copies, box) in states.items():
+    for (grains, copies), box in states.items():
         for variant in variants:
             script = size_input(config, grains, copies, variant, short)
-            tag = f"count_{grains}_{variant.replace('/', '_')}"
+            tag = f"count_{grains}_{'x'.join(map(str, copies))}_{variant.replace('/', '_')}"
             a, b = (cachegrind(script, n, f"{tag}_{n}", last_level) for n in COUNT_STEPS)
             per = {k: (b[k] - a[k]) / (grains * (long - short)) for k in ("Ir", "D1", "LLd")}
-            functions[(grains, variant)] = {
+            functions[((grains, copies), variant)] = {
                 f: (b["functions"].get(f, 0) - a["functions"].get(f, 0)) / (grains * (long - short))
                 for f in b["functions"]
             }
@@ -222,11 +222,11 @@ def l2_capacity_counts(sizes, config, capacities):
     short, long = COUNT_STEPS
     l1 = [a for a in cache_geometry() if a.startswith("--D1=")]
     rows = []
-    for grains, (copies, box) in states.items():
+    for (grains, copies), box in states.items():
         script = size_input(config, grains, copies, VARIANTS[-1], short)
         for capacity in capacities:
             geometry = l1 + [f"--LL={capacity},{8 if capacity <= 1 << 20 else 16},64"]
-            tag = f"capacity_{grains}_{capacity}"
+            tag = f"capacity_{grains}_{'x'.join(map(str, copies))}_{capacity}"
             a, b = (cachegrind(script, n, f"{tag}_{n}", geometry=geometry) for n in COUNT_STEPS)
             n = grains * (long - short)
             per = {k: (b[k] - a[k]) / n for k in ("Ir", "LLd")}
@@ -269,16 +269,17 @@ def l2_capacity_counts(sizes, config, capacities):
 
 def function_table(functions, shown=10, level="L2"):
     """The `level` data misses per particle-step of the functions with the most at the largest
-    size (sorted by its last variant), at the smallest and the largest size, every variant."""
-    sizes = sorted({grains for grains, _ in functions})
+    size (sorted by its last variant), at the smallest and the largest size, every variant;
+    `functions` maps ((grains, copies), variant) to the misses per function."""
+    sizes = sorted({size for size, _ in functions})
     variants = [v for v in VARIANTS if any(key[1] == v for key in functions)]
     columns = [(g, v) for g in (sizes[0], sizes[-1]) for v in variants]
     last = functions[(sizes[-1], variants[-1])]
     top = sorted(last, key=lambda f: -last[f])[:shown]
-    header = " | ".join(f"{g} grains, {v}" for g, v in columns)
+    header = " | ".join(f"{size_label(g, sizes)}, {v}" for g, v in columns)
     lines = [
         f"Where the {level} data misses are (per particle-step, the functions with the most at "
-        f"{sizes[-1]} grains):",
+        f"{size_label(sizes[-1], sizes)}):",
         "",
         f"| function | {header} |",
         "|---|" + "---|" * len(columns),

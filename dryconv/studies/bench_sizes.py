@@ -121,7 +121,8 @@ def data_name(grains, copies, variant):
 def prepare_sizes(sizes):
     """The copied states, as LIGGGHTS leaves them (its sort) and as fix triclinic/sort leaves
     them (one step with a sort; the cases' parts start from such an order, read back from the
-    restart of the part before). Returns {grains: (copies, box lengths)}."""
+    restart of the part before). Returns {(grains, copies): box lengths}, in the order given:
+    sizes of the same grains in other copies (other shapes) are sizes of their own."""
     prepare()
     with open(os.path.join(WORK, "sheared_tri.data")) as f:
         text = f.read()
@@ -139,8 +140,16 @@ def prepare_sizes(sizes):
             + f"run 1\nwrite_data {data_name(grains, copies, 'sorted')}\n"
         )
         run_input(f"sort_{grains}", driver(), script, what=f"sorting {grains} grains")
-        states[grains] = (copies, box)
+        states[(grains, copies)] = box
     return states
+
+
+def size_label(key, keys):
+    """'N grains', with the copies when another size of the same N is among `keys`."""
+    grains, copies = key
+    if sum(1 for g, _ in keys if g == grains) > 1:
+        return f"{grains} grains ({'x'.join(str(c) for c in copies)})"
+    return f"{grains} grains"
 
 
 def size_input(config, grains, copies, variant, steps):
@@ -185,13 +194,13 @@ def times(sizes, ranks_list, config):
     loads = []
     for ranks in ranks_list:
         for rep in range(ROUNDS):
-            for grains in order:
-                copies = states[grains][0]
+            for key in order:
+                grains, copies = key
                 steps = max(1, PARTICLE_STEPS // grains)
                 for variant in VARIANTS:
-                    tag = f"size_{grains}_{variant.replace('/', '_')}"
+                    tag = f"size_{grains}_{'x'.join(map(str, copies))}_{variant.replace('/', '_')}"
                     t = loop_seconds(tag, size_input(config, grains, copies, variant, steps), ranks)
-                    per.setdefault((grains, variant, ranks), []).append(t / (grains * steps))
+                    per.setdefault((key, variant, ranks), []).append(t / (grains * steps))
                     loads.append(os.getloadavg()[0])
                     print(
                         f"bench: {grains:6d} grains, {variant:14s} {ranks} rank(s) try "
@@ -201,12 +210,13 @@ def times(sizes, ranks_list, config):
     ref = order[0]
     rows = []
     for ranks in ranks_list:
-        for grains in order:
-            box = " x ".join(f"{v:.0f}" for v in states[grains][1])
+        for key in order:
+            grains = key[0]
+            box = " x ".join(f"{v:.0f}" for v in states[key])
             for variant in VARIANTS:
-                mine = per[(grains, variant, ranks)]
+                mine = per[(key, variant, ranks)]
                 to_ref = [a / b for a, b in zip(mine, per[(ref, variant, ranks)])]
-                to_liggghts = [a / b for a, b in zip(mine, per[(grains, "liggghts", ranks)])]
+                to_liggghts = [a / b for a, b in zip(mine, per[(key, "liggghts", ranks)])]
                 rows.append(
                     f"| {grains} | {box} | {ranks} | {variant} | {1e9 * min(mine):.0f} | "
                     f"{spread(to_ref)} | "
@@ -234,11 +244,12 @@ def times(sizes, ranks_list, config):
         "run less that of the same input with `run 0`), which leaves out the time other work "
         "held the core; on 2 ranks LIGGGHTS's loop (wall) time. Ratios: median [min, max] "
         "over the rounds of the "
-        f"time per particle-step over that of {ref} grains of the same variant in the same "
+        f"time per particle-step over that of {size_label(ref, order)} of the same variant in "
+        "the same "
         "round, and over LIGGGHTS's sort at the same size.",
         "",
         "| grains | box (d) | ranks | sort | ns per particle-step (best) | "
-        f"/ {ref} grains | / LIGGGHTS's sort |",
+        f"/ {size_label(ref, order)} | / LIGGGHTS's sort |",
         "|---|---|---|---|---|---|---|",
         *rows,
         "",

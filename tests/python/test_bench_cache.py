@@ -83,6 +83,14 @@ def test_misses_by_function(tmp_path):
     }
 
 
+def fake_layout(size):
+    """(grains, copies) as bench_sizes.layout: "N" copies in x, "N:AxBxC" as given."""
+    if ":" in size:
+        grains, copies = size.split(":")
+        return int(grains), tuple(int(c) for c in copies.split("x"))
+    return int(size), (int(size) // 5000, 1, 1)
+
+
 def fake_run(monkeypatch, tmp_path):
     """counts() on canned cachegrind totals: misses grow with the grains and the steps."""
     written = {}
@@ -91,7 +99,8 @@ def fake_run(monkeypatch, tmp_path):
         bench_cache,
         "prepare_sizes",
         lambda sizes: {
-            int(s): ((int(s) // 5000, 1, 1), (17.0 * int(s) / 5000, 15.0, 17.0)) for s in sizes
+            fake_layout(s): (17.0 * fake_layout(s)[1][0], 15.0, 17.0 * fake_layout(s)[1][2])
+            for s in sizes
         },
     )
     monkeypatch.setattr(bench_cache, "size_input", lambda *args: "run 50\n")
@@ -251,3 +260,60 @@ def test_l2_capacities_are_checked(args, capsys):
     with pytest.raises(SystemExit) as stop:
         bench.main(args)
     assert stop.value.code == 2 and "--l2-capacities" in capsys.readouterr().err
+
+
+def test_sizes_of_the_same_grains_in_other_shapes_are_rows_of_their_own(monkeypatch, tmp_path):
+    """20000 grains as 4 x 1 x 1 and as 1 x 1 x 4 copies: two rows, two function columns (one
+    row, the last shape's, before: the states were keyed by the grain count)."""
+    written = fake_run(monkeypatch, tmp_path)
+    bench_cache.counts(["5000", "20000:4x1x1", "20000:1x1x4"], "case")
+    rows = [line for line in written["lines"] if line.startswith("| 20000 |")]
+    assert rows == [
+        "| 20000 | 68 x 15 x 17 | liggghts | 3700 | 50.0 | 25.0 |",
+        "| 20000 | 68 x 15 x 17 | triclinic/sort | 3700 | 50.0 | 25.0 |",
+        "| 20000 | 17 x 15 x 68 | liggghts | 3700 | 50.0 | 25.0 |",
+        "| 20000 | 17 x 15 x 68 | triclinic/sort | 3700 | 50.0 | 25.0 |",
+    ]
+    text = "\n".join(written["lines"])
+    assert "the most at 20000 grains (4x1x1)):" in text
+    assert "| function | 5000 grains, liggghts | 5000 grains, triclinic/sort | " in text
+
+
+def test_size_times_on_canned_runs(monkeypatch, tmp_path):
+    """bench --sizes' timing table (bench_sizes.times) on canned loop times: every shape its
+    rows, ratios to the first size in the same round and to LIGGGHTS's sort."""
+    from dryconv.studies import bench_sizes
+
+    written = {}
+    monkeypatch.setattr(bench_sizes, "WORK", str(tmp_path))
+    monkeypatch.setattr(
+        bench_sizes,
+        "prepare_sizes",
+        lambda sizes: {fake_layout(s): (17.0 * fake_layout(s)[1][0], 15.0, 17.0) for s in sizes},
+    )
+    monkeypatch.setattr(bench_sizes, "size_input", lambda *args: "")
+    monkeypatch.setattr(bench_sizes, "machine", lambda: "a machine")
+    # ns per particle-step: 300 at 5000 grains, 360 at 20000 (4x1x1), 330 (2x1x2); the sort 0.9
+    cost = {"5000_1x1x1": 300, "20000_4x1x1": 360, "20000_2x1x2": 330}
+
+    def loop_seconds(tag, script, ranks):
+        grains, copies = tag.split("_")[1:3]
+        factor = 1.0 if tag.endswith("liggghts") else 0.9
+        steps = bench_sizes.PARTICLE_STEPS // int(grains)
+        return 1e-9 * cost[f"{grains}_{copies}"] * factor * int(grains) * steps
+
+    monkeypatch.setattr(bench_sizes, "loop_seconds", loop_seconds)
+    monkeypatch.setattr(
+        bench_sizes, "replace_section", lambda title, lines: written.update(lines=lines)
+    )
+    sizes = ["5000:1x1x1", "20000:4x1x1", "20000:2x1x2"]
+    bench_sizes.times(sizes, [1], "case")
+    rows = [line for line in written["lines"] if line.startswith("| 20000 |")]
+    assert rows == [
+        "| 20000 | 68 x 15 x 17 | 1 | liggghts | 360 | 1.200 [1.200, 1.200] |  |",
+        "| 20000 | 68 x 15 x 17 | 1 | triclinic/sort | 324 | 1.200 [1.200, 1.200] | "
+        "0.900 [0.900, 0.900] |",
+        "| 20000 | 34 x 15 x 17 | 1 | liggghts | 330 | 1.100 [1.100, 1.100] |  |",
+        "| 20000 | 34 x 15 x 17 | 1 | triclinic/sort | 297 | 1.100 [1.100, 1.100] | "
+        "0.900 [0.900, 0.900] |",
+    ]
