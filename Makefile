@@ -55,7 +55,7 @@ KNOWN_VARIABLES := I tau PRESET N STRAIN NP KAPPA SEED M TORQUES VTK_STRAIN ENER
     HEAT_METHOD ASPECT RESTITUTION ROLLING_FRICTION CASES_DIR NAME FORCE LAUNCHER PYTHON DEPS \
     LIGGGHTS_ROOT CAMPAIGN_I CAMPAIGN_SEEDS CAMPAIGN_TAU CAMPAIGN_NP CAMPAIGN_PRESET HOURS \
     SLURM_PARTITION SLURM_SETUP SLURM_SCRIPT STUDY STUDY_STRAIN JOBS CASE OUT SIZES BENCH_RANKS \
-    INSTRUCTIONS LAST_LEVEL L2_CAPACITIES
+    INSTRUCTIONS LAST_LEVEL L2_CAPACITIES WITH_LARGEST
 UNKNOWN_VARIABLES := $(filter-out $(KNOWN_VARIABLES),$(foreach v,$(.VARIABLES),\
     $(if $(filter command line,$(origin $(v))),$(v))))
 ifneq ($(strip $(UNKNOWN_VARIABLES)),)
@@ -228,9 +228,10 @@ sizes stiffness sensitivity: build
 
 study-runs: $(STUDY_RUNS)
 
-## sizes-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array
+## sizes-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array [sizes: WITH_LARGEST=yes adds the 40000- and 80000-grain cells on 2 ranks]
 sizes-slurm stiffness-slurm sensitivity-slurm:
 	@$(DRYCONV) study $(@:-slurm=) slurm --strain=$(call quote,$(STUDY_STRAIN)) \
+	  $(if $(and $(filter yes,$(WITH_LARGEST)),$(filter sizes-slurm,$@)),--with-largest) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(@:-slurm=)) \
 	  --hours=$(call quote,$(or $(HOURS),24)) --partition=$(call quote,$(SLURM_PARTITION)) \
 	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON)) \

@@ -15,8 +15,9 @@ interrupted one resumes), or one Slurm array task per case.
                2000 ... 20000 at I = 3e-3 and 0.1, two seeds (four at I = 1e-2 up to 10000);
                at N = 2000, 5000, 10000 also cells twice as high as wide (ASPECT = 2, the
                paper's note [13]) and the converse (ASPECT = 0.5, long in x and z, short in
-               y); 80000 grains (about 42 d) on 2 ranks with
-               --with-largest. Tau in {1, 10, 100, 1e4, 1e5}.
+               y); with --with-largest, 80000 grains (about 42 d) on 2 ranks at I = 1e-2
+               and 3e-2, and at I = 3e-3, where nothing had converged by 26 d, 40000 (two
+               seeds) and 80000 on 2 ranks. Tau in {1, 10, 100, 1e4, 1e5}.
   stiffness    kappa = 1e-6 (the landslide row of Table I), 1e-5, 1e-4, 1e-3, 1e-2 at I = 0.1
                and 1e-2, 5000 grains (the step follows kappa^(1/3): 1e-6 takes 10 times the
                steps of 1e-3).
@@ -62,6 +63,10 @@ def size_cases(with_largest=False):
                     cases.append(dict(I=inertial, N=grains, seed=1, aspect=aspect))
             if with_largest:
                 cases.append(dict(I=inertial, N=80000, seed=1, np=2))
+        if inertial == 3e-3 and with_largest:
+            # D_yy ~ L^3 and mu falling to 26 d (docs/results.md "Cell size"): larger cells
+            cases += [dict(I=inertial, N=40000, seed=seed, np=2) for seed in SEEDS]
+            cases.append(dict(I=inertial, N=80000, seed=1, np=2))
     return cases
 
 

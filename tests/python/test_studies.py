@@ -29,6 +29,8 @@ def test_the_study_knobs_reach_the_cases(tmp_path):
     assert {s.get("aspect") for s in sizes} == {None, 2.0, 0.5}
     assert max(s["N"] for s in sizes) == 40000
     assert max(s["N"] for s in grids.study("sizes", with_largest=True)) == 80000
+    largest = [(s["I"], s["N"]) for s in grids.study("sizes", with_largest=True)]
+    assert largest.count((3e-3, 40000)) == 2 and (3e-3, 80000) in largest
     kappas = {parse(grids.arguments(s, str(tmp_path)))[0].kappa for s in grids.study("stiffness")}
     assert kappas == {1e-6, 1e-5, 1e-4, 1e-3, 1e-2}
     models = {
