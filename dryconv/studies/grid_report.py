@@ -143,7 +143,8 @@ def cell(q, name, fmt):
     if name not in q:
         return "-"
     v, e = q[name]
-    return fmt.format(v) + ("" if math.isnan(e) else " ± " + fmt.format(e))
+    # an error has no sign, also where the value's format shows one
+    return fmt.format(v) + ("" if math.isnan(e) else " ± " + fmt.replace("+", "").format(e))
 
 
 def table(rows, lead):

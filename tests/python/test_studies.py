@@ -157,6 +157,17 @@ def test_the_hertz_estimate_of_conduction_and_the_stiffness_fit():
     assert stiffness_fit(rows, 0.01) is None
 
 
+def test_a_table_cell_writes_an_error_without_a_sign():
+    """A value whose format shows its sign (a correlation) and its error, seeds merged (the
+    error read '± +0.01' before)."""
+    from dryconv.studies.grid_report import cell
+
+    assert cell({"c": (-0.42, 0.013)}, "c", "{:+.2f}") == "-0.42 ± 0.01"
+    assert cell({"c": (0.42, float("nan"))}, "c", "{:+.2f}") == "+0.42"
+    assert cell({"m": (0.5, 0.01)}, "m", "{:.3f}") == "0.500 ± 0.010"
+    assert cell({}, "m", "{:.3f}") == "-"
+
+
 def test_power_fits_in_the_cell_lengths():
     """power_fit recovers exact exponents in one and two lengths, refuses lengths that do not
     vary apart (cubes only: H = L), fits unweighted where an error is unknown, and scales its
