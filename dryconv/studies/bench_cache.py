@@ -183,9 +183,7 @@ def counts(sizes, config, last_level="l2"):
             "| grains | box (d) | sort | LIGGGHTS's memory per rank (MB) | instructions | "
             "L1 data misses | L3 data misses |"
         )
-    lines = [
-        title,
-        "",
+    intro = (
         f"Written by `python3 -m dryconv bench --sizes {','.join(sizes)} --config {config} "
         "--instructions"
         + ("" if last_level == "l2" else f" --last-level {last_level}")
@@ -194,14 +192,17 @@ def counts(sizes, config, last_level="l2"):
         + f"`) on {machine()}, {datetime.date.today()}, configuration `{config}`, one rank: "
         "cachegrind's counts per particle-step (runs of "
         f"{short} and {long} steps, their difference), with its caches set to this machine's "
-        f"{caches} Counts do not depend on the machine's load.",
-        "",
-        header,
-        "|---|" + "---|" * (header.count("|") - 2),
-        *rows,
-        "",
-        *function_table(functions, level=last_level.upper()),
-    ]
+        f"{caches} Counts do not depend on the machine's load."
+    )
+    write_table(
+        title, intro, header, rows, after, function_table(functions, level=last_level.upper())
+    )
+
+
+def write_table(title, intro, header, rows, after, tail=()):
+    """A section of BENCHMARKS.md: its title, a paragraph, a table and what follows it."""
+    lines = [title, "", intro, "", header, "|---|" + "---|" * (header.count("|") - 2), *rows, ""]
+    lines += list(tail)
     replace_section(title, lines, after=after)
     print("\n".join(lines))
 
@@ -246,9 +247,7 @@ def l2_capacity_counts(sizes, config, capacities):
         + " |"
     )
     listed = ",".join(str(c) for c in capacities)
-    lines = [
-        L2_CAPACITY_TITLE,
-        "",
+    intro = (
         f"Written by `python3 -m dryconv bench --sizes {','.join(sizes)} --config {config} "
         f"--instructions --l2-capacities {listed}` on {machine()}, {datetime.date.today()}, "
         f"configuration `{config}`, one rank, `{VARIANTS[-1]}`: cachegrind's L2 data misses per "
@@ -256,15 +255,9 @@ def l2_capacity_counts(sizes, config, capacities):
         "set to an L2 of each capacity (8 ways up to 1 MB, 16 above, 64 B lines; "
         f"{' '.join(l1) or 'the default L1'}). This machine's L2 is 1 MB per core. The last two "
         "columns are the misses of two passes over every grain. Counts do not depend on the "
-        "machine's load.",
-        "",
-        header,
-        "|---|" + "---|" * (header.count("|") - 2),
-        *rows,
-        "",
-    ]
-    replace_section(L2_CAPACITY_TITLE, lines, after=L3_COUNTS_TITLE)
-    print("\n".join(lines))
+        "machine's load."
+    )
+    write_table(L2_CAPACITY_TITLE, intro, header, rows, L3_COUNTS_TITLE)
 
 
 def function_table(functions, shown=10, level="L2"):
