@@ -25,6 +25,10 @@ COMMANDS = {
         "Figs. 1(b), 1(c), 4(a) rendered by " "ParaView's pvbatch (make paraview)",
     ),
     "energy-budget": ("dryconv.read.energy_budget_cli", "a case's energy budget table"),
+    "fluctuations": (
+        "dryconv.read.stress_fluctuations",
+        "mu's mean, std and corr(mu, KE) of cases, over their window or sub-windows",
+    ),
     "study": ("dryconv.studies.grids", "issue 15's grids: sizes, stiffness, sensitivity"),
     "conductivity-law": (
         "dryconv.studies.conductivity_law.report",

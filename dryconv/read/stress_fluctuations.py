@@ -57,3 +57,54 @@ def case_fluctuations(case_dir):
     lo, hi = s["strain_avg"]
     window = (series["strain"] >= lo) & (series["strain"] <= hi)
     return fluctuations(series["mu"][window], series["ke_fluct"][window] / s["N"])
+
+
+def windows(strain_range, length):
+    """Consecutive windows of `length` strain within [lo, hi], the last one cut where it ends
+    (dropped when shorter than half a window)."""
+    lo, hi = strain_range
+    out = []
+    while lo < hi - 0.5 * length:
+        out.append((lo, min(lo + length, hi)))
+        lo += length
+    return out
+
+
+def main(argv):
+    """`python3 -m dryconv fluctuations CASE... [--window STRAIN]`: mu's mean, its std and
+    corr(mu, KE_fluct) of each case over its steady window and, with --window, over
+    consecutive windows of that strain (how much one window of that length scatters)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python3 -m dryconv fluctuations", description=main.__doc__)
+    ap.add_argument("cases", nargs="+", help="finished case folders")
+    ap.add_argument("--window", type=float, help="strain of each sub-window (e.g. 5)")
+    a = ap.parse_args(argv)
+    if a.window is not None and not a.window > 0:
+        ap.error(f"--window takes a strain > 0, got {a.window}")
+    print("| case | strain | mean mu | std of mu | corr(mu, KE_fluct) |")
+    print("|---|---|---|---|---|")
+    status = 0
+    for case in a.cases:
+        summary = os.path.join(case, "summary.json")
+        found = case_fluctuations(case)
+        if found is None:
+            print(f"fluctuations: {case}: no steady window of {MIN_SAMPLES} samples or more")
+            status = 2
+            continue
+        with open(summary) as f:
+            s = json.load(f)
+        series = read_timeseries(os.path.join(case, "timeseries.dat"))
+        spans = [tuple(s["strain_avg"])] + (windows(s["strain_avg"], a.window) if a.window else [])
+        for lo, hi in spans:
+            inside = (series["strain"] >= lo) & (series["strain"] <= hi)
+            part = fluctuations(series["mu"][inside], series["ke_fluct"][inside] / s["N"])
+            if part is None:
+                continue
+            std, err, corr = part
+            mean = float(np.mean(series["mu"][inside]))
+            print(
+                f"| {os.path.basename(os.path.normpath(case))} | {lo:.2f}-{hi:.2f} | {mean:.4f} | "
+                f"{std:.4f} ± {err:.4f} | {corr:+.2f} |"
+            )
+    return status

@@ -70,3 +70,24 @@ def test_a_case_uses_its_steady_window_and_energy_per_grain(tmp_path):
     write_case(tmp_path / "unsteady", strain, mu, ke, steady=False)
     assert sf.case_fluctuations(tmp_path / "unsteady") is None
     assert sf.case_fluctuations(tmp_path / "missing") is None
+
+
+def test_consecutive_windows():
+    assert sf.windows((2.0, 12.0), 5.0) == [(2.0, 7.0), (7.0, 12.0)]
+    assert sf.windows((2.0, 12.5), 5.0) == [(2.0, 7.0), (7.0, 12.0)]  # 0.5 left: dropped
+    assert sf.windows((2.0, 15.0), 5.0) == [(2.0, 7.0), (7.0, 12.0), (12.0, 15.0)]
+
+
+def test_the_command_prints_the_window_and_sub_windows(tmp_path, capsys):
+    strain = np.arange(0.0, 12.0, 0.01)
+    rng = np.random.default_rng(7)
+    mu = 0.43 + np.where(strain < 7.0, 0.01, 0.03) * rng.normal(0.0, 1.0, len(strain))
+    write_case(tmp_path / "run", strain, mu, 100 * (1 + rng.random(len(strain))), window=(2, 12))
+    write_case(tmp_path / "short", strain[:30], mu[:30], np.ones(30) + strain[:30])
+    code = sf.main([str(tmp_path / "run"), str(tmp_path / "short"), "--window", "5"])
+    lines = capsys.readouterr().out.splitlines()
+    rows = [line.split(" | ") for line in lines if line.startswith("| run |")]
+    assert [r[1] for r in rows] == ["2.00-12.00", "2.00-7.00", "7.00-12.00"]
+    stds = [float(r[3].split(" ± ")[0]) for r in rows]
+    assert stds[1] == pytest.approx(0.01, rel=0.2) and stds[2] == pytest.approx(0.03, rel=0.2)
+    assert code == 2 and any("short: no steady window" in line for line in lines)
