@@ -1,12 +1,13 @@
-"""How the macroscopic friction mu = sigma_xy / sigma_yy fluctuates in time (issue 15: why mu falls
-in the large cells at I = 3e-3): its standard deviation over the steady window, with an error,
-and its correlation with the fluctuating kinetic energy per grain, from timeseries.dat.
+"""How the macroscopic friction mu = sigma_xy / sigma_yy fluctuates in time (issue 15: the cell
+size at I = 3e-3): its standard deviation over the steady window, with an error, and its
+correlation with the fluctuating kinetic energy per grain, from timeseries.dat.
 
 A cell made of independent regions averages their stresses: the std of mu then falls as
 N^(-1/2), L^(-3/2) in cubic cells. A std that stays or grows with the cell says the stress
-fluctuates over the whole cell at once (collective events: the friction drops while the grains
-are agitated, a negative correlation with the kinetic energy, Kharel & Rognon's vortices at the
-cell's size), so that no such cell is yet a representative volume."""
+fluctuates over the whole cell at once, so that no such cell is yet a representative volume.
+The block error assumes the fluctuations are shorter than the longest blocks; where episodes
+outlast them, windows of one case differ by more than it says (`python3 -m dryconv
+fluctuations CASE --window STRAIN` shows it)."""
 
 import json
 import math
