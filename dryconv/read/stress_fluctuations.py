@@ -43,9 +43,9 @@ def fluctuations(mu, ke):
     return std, var_err / (2.0 * std), float(np.corrcoef(mu, ke)[0, 1])
 
 
-def case_fluctuations(case_dir):
-    """fluctuations() of a finished case over its steady window (summary.json's strain_avg),
-    the kinetic energy per grain; None without a summary, a steady window or enough samples."""
+def steady_series(case_dir):
+    """(summary.json, timeseries.dat's columns) of a finished case with a steady window, else
+    None."""
     summary = os.path.join(case_dir, "summary.json")
     series_path = os.path.join(case_dir, "timeseries.dat")
     if not (os.path.exists(summary) and os.path.exists(series_path)):
@@ -54,10 +54,26 @@ def case_fluctuations(case_dir):
         s = json.load(f)
     if not s.get("steady") or "strain_avg" not in s:
         return None
-    series = read_timeseries(series_path)
-    lo, hi = s["strain_avg"]
-    window = (series["strain"] >= lo) & (series["strain"] <= hi)
-    return fluctuations(series["mu"][window], series["ke_fluct"][window] / s["N"])
+    return s, read_timeseries(series_path)
+
+
+def window_fluctuations(series, grains, lo, hi):
+    """(mean of mu, fluctuations()) over the rows with lo <= strain <= hi, the kinetic energy
+    per grain; None where fluctuations() refuses."""
+    inside = (series["strain"] >= lo) & (series["strain"] <= hi)
+    found = fluctuations(series["mu"][inside], series["ke_fluct"][inside] / grains)
+    return None if found is None else (float(np.mean(series["mu"][inside])), found)
+
+
+def case_fluctuations(case_dir):
+    """fluctuations() of a finished case over its steady window (summary.json's strain_avg),
+    the kinetic energy per grain; None without a summary, a steady window or enough samples."""
+    found = steady_series(case_dir)
+    if found is None:
+        return None
+    s, series = found
+    part = window_fluctuations(series, s["N"], *s["strain_avg"])
+    return None if part is None else part[1]
 
 
 def windows(strain_range, length):
@@ -87,23 +103,21 @@ def main(argv):
     print("|---|---|---|---|---|")
     status = 0
     for case in a.cases:
-        summary = os.path.join(case, "summary.json")
-        found = case_fluctuations(case)
-        if found is None:
+        found, rows = steady_series(case), []
+        if found:
+            s, series = found
+            spans = [tuple(s["strain_avg"])] + (
+                windows(s["strain_avg"], a.window) if a.window else []
+            )
+            rows = [(lo, hi, window_fluctuations(series, s["N"], lo, hi)) for lo, hi in spans]
+        if not rows or rows[0][2] is None:  # the whole steady window refused
             print(f"fluctuations: {case}: no steady window of {MIN_SAMPLES} samples or more")
             status = 2
             continue
-        with open(summary) as f:
-            s = json.load(f)
-        series = read_timeseries(os.path.join(case, "timeseries.dat"))
-        spans = [tuple(s["strain_avg"])] + (windows(s["strain_avg"], a.window) if a.window else [])
-        for lo, hi in spans:
-            inside = (series["strain"] >= lo) & (series["strain"] <= hi)
-            part = fluctuations(series["mu"][inside], series["ke_fluct"][inside] / s["N"])
+        for lo, hi, part in rows:
             if part is None:
                 continue
-            std, err, corr = part
-            mean = float(np.mean(series["mu"][inside]))
+            mean, (std, err, corr) = part
             print(
                 f"| {os.path.basename(os.path.normpath(case))} | {lo:.2f}-{hi:.2f} | {mean:.4f} | "
                 f"{std:.4f} ± {err:.4f} | {corr:+.2f} |"
