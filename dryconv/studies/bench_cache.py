@@ -19,7 +19,13 @@ from dryconv.studies.bench_common import (
     machine,
     replace_section,
 )
-from dryconv.studies.bench_sizes import VARIANTS, prepare_sizes, size_input, size_label
+from dryconv.studies.bench_sizes import (
+    VARIANTS,
+    prepare_sizes,
+    size_input,
+    size_label,
+    size_tag,
+)
 
 COUNT_STEPS = (50, 150)  # two run lengths: their difference is per-step work
 
@@ -151,7 +157,7 @@ def counts(sizes, config, last_level="l2"):
     for (grains, copies), box in states.items():
         for variant in variants:
             script = size_input(config, grains, copies, variant, short)
-            tag = f"count_{grains}_{'x'.join(map(str, copies))}_{variant.replace('/', '_')}"
+            tag = f"count_{size_tag(grains, copies)}_{variant.replace('/', '_')}"
             a, b = (cachegrind(script, n, f"{tag}_{n}", last_level) for n in COUNT_STEPS)
             per = {k: (b[k] - a[k]) / (grains * (long - short)) for k in ("Ir", "D1", "LLd")}
             functions[((grains, copies), variant)] = {
@@ -227,7 +233,7 @@ def l2_capacity_counts(sizes, config, capacities):
         script = size_input(config, grains, copies, VARIANTS[-1], short)
         for capacity in capacities:
             geometry = l1 + [f"--LL={capacity},{8 if capacity <= 1 << 20 else 16},64"]
-            tag = f"capacity_{grains}_{'x'.join(map(str, copies))}_{capacity}"
+            tag = f"capacity_{size_tag(grains, copies)}_{capacity}"
             a, b = (cachegrind(script, n, f"{tag}_{n}", geometry=geometry) for n in COUNT_STEPS)
             n = grains * (long - short)
             per = {k: (b[k] - a[k]) / n for k in ("Ir", "LLd")}

@@ -113,9 +113,15 @@ def copied_state(text, copies, shear_rate):
     return "\n".join(lines) + "\n", (nx * lx, ny * ly, nz * lz)
 
 
+def size_tag(grains, copies):
+    """'N_AxBxC': a size's part of file names and run tags (two shapes of N apart)."""
+    return f"{grains}_" + "x".join(str(c) for c in copies)
+
+
 def data_name(grains, copies, variant):
-    tag = "x".join(str(c) for c in copies)
-    return f"size_{grains}_{tag}" + ("_sorted" if variant != "liggghts" else "") + ".data"
+    return (
+        f"size_{size_tag(grains, copies)}" + ("_sorted" if variant != "liggghts" else "") + ".data"
+    )
 
 
 def prepare_sizes(sizes):
@@ -198,7 +204,7 @@ def times(sizes, ranks_list, config):
                 grains, copies = key
                 steps = max(1, PARTICLE_STEPS // grains)
                 for variant in VARIANTS:
-                    tag = f"size_{grains}_{'x'.join(map(str, copies))}_{variant.replace('/', '_')}"
+                    tag = f"size_{size_tag(grains, copies)}_{variant.replace('/', '_')}"
                     t = loop_seconds(tag, size_input(config, grains, copies, variant, steps), ranks)
                     per.setdefault((key, variant, ranks), []).append(t / (grains * steps))
                     loads.append(os.getloadavg()[0])
