@@ -264,8 +264,7 @@ def diffusivity(kappa, inertial, width, diff):
     d_loc, c_d, l_0, p, r, s_loc, m = diff
     local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s_loc  # the local walk
     vortex = vortex_size(kappa, inertial, width, l_0, p, r)
-    # m = 1 exactly as before (x ** 1.0 is x): the walk of K&R
-    return local + c_d * (vortex if m == 1 else vortex**m)
+    return local + c_d * vortex**m  # m = 1: the former form bit for bit (pow(x, 1) is x in IEEE)
 
 
 def solid_fraction(kappa, inertial, frac):
