@@ -91,3 +91,10 @@ def test_the_command_prints_the_window_and_sub_windows(tmp_path, capsys):
     stds = [float(r[3].split(" ± ")[0]) for r in rows]
     assert stds[1] == pytest.approx(0.01, rel=0.2) and stds[2] == pytest.approx(0.03, rel=0.2)
     assert code == 2 and any("short: no steady window" in line for line in lines)
+
+
+@pytest.mark.parametrize("window", ["0", "-5"])
+def test_a_window_of_no_strain_is_refused(window, tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        sf.main([str(tmp_path), "--window", window])
+    assert stop.value.code == 2 and "--window takes a strain > 0" in capsys.readouterr().err
