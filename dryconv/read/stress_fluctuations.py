@@ -43,18 +43,21 @@ def fluctuations(mu, ke):
     return std, var_err / (2.0 * std), float(np.corrcoef(mu, ke)[0, 1])
 
 
-def steady_series(case_dir):
+def steady_series(case_dir, summary=None):
     """(summary.json, timeseries.dat's columns) of a finished case with a steady window, else
-    None."""
-    summary = os.path.join(case_dir, "summary.json")
+    None; `summary`: its summary.json already read (read here otherwise)."""
+    summary_path = os.path.join(case_dir, "summary.json")
     series_path = os.path.join(case_dir, "timeseries.dat")
-    if not (os.path.exists(summary) and os.path.exists(series_path)):
+    if not os.path.exists(series_path):
         return None
-    with open(summary) as f:
-        s = json.load(f)
-    if not s.get("steady") or "strain_avg" not in s:
+    if summary is None:
+        if not os.path.exists(summary_path):
+            return None
+        with open(summary_path) as f:
+            summary = json.load(f)
+    if not summary.get("steady") or "strain_avg" not in summary:
         return None
-    return s, read_timeseries(series_path)
+    return summary, read_timeseries(series_path)
 
 
 def window_fluctuations(series, grains, lo, hi):
@@ -65,10 +68,11 @@ def window_fluctuations(series, grains, lo, hi):
     return None if found is None else (float(np.mean(series["mu"][inside])), found)
 
 
-def case_fluctuations(case_dir):
+def case_fluctuations(case_dir, summary=None):
     """fluctuations() of a finished case over its steady window (summary.json's strain_avg),
-    the kinetic energy per grain; None without a summary, a steady window or enough samples."""
-    found = steady_series(case_dir)
+    the kinetic energy per grain; None without a summary, a steady window or enough samples.
+    `summary`: its summary.json already read."""
+    found = steady_series(case_dir, summary)
     if found is None:
         return None
     s, series = found

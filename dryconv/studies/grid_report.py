@@ -77,7 +77,7 @@ def quantities(case_dir):
     if bands is not None:
         out["band_index"] = bands[:2]
         out["band_floor"] = (bands[2], float("nan"))  # stated in the report's header
-    fluct = stress_fluctuations.case_fluctuations(case_dir)
+    fluct = stress_fluctuations.case_fluctuations(case_dir, s)
     if fluct is not None:
         out["mu_std"] = fluct[:2]
         out["mu_ke_corr"] = (fluct[2], float("nan"))

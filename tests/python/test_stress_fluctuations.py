@@ -72,6 +72,18 @@ def test_a_case_uses_its_steady_window_and_energy_per_grain(tmp_path):
     assert sf.case_fluctuations(tmp_path / "missing") is None
 
 
+def test_a_summary_already_read_is_used_not_read_again(tmp_path):
+    strain = np.arange(0.0, 5.0, 0.01)
+    mu = 0.43 + 0.01 * np.sin(40 * strain)
+    write_case(tmp_path / "case", strain, mu, 1.0 + strain)
+    summary = json.loads((tmp_path / "case" / "summary.json").read_text())
+    (tmp_path / "case" / "summary.json").unlink()  # a report that read it passes it on
+    std, _, _ = sf.case_fluctuations(tmp_path / "case", summary)
+    inside = (strain >= 2.0) & (strain <= 4.0)
+    assert std == pytest.approx(np.std(mu[inside]), rel=1e-12)
+    assert sf.case_fluctuations(tmp_path / "case") is None  # nor read when none is passed
+
+
 def test_consecutive_windows():
     assert sf.windows((2.0, 12.0), 5.0) == [(2.0, 7.0), (7.0, 12.0)]
     assert sf.windows((2.0, 12.5), 5.0) == [(2.0, 7.0), (7.0, 12.0)]  # 0.5 left: dropped
