@@ -41,6 +41,11 @@ def summary(rows, in_fit):
     return out
 
 
+def form_summaries(rows_by_form, in_fit):
+    """summary() of each form's rows, computed once for the table and the verdict."""
+    return {part: summary(rows_by_form[part], in_fit) for part, _ in FORMS}
+
+
 def parameter_count(fits, part):
     """Free parameters of a conduction form and of the closures only it needs (z: the Hertz
     form's)."""
@@ -48,8 +53,8 @@ def parameter_count(fits, part):
     return count + (int(fits["coordination"].free.sum()) if part == "conduction" else 0)
 
 
-def table(rows_by_form, fits, in_fit):
-    """Both forms, each in the law with every other part alike (its own tau_* through
+def table(summaries, fits):
+    """Both forms (summaries: form_summaries()), each in the law with every other part alike (its own tau_* through
     k_cond): rms of measured / law - 1 per subset, the fit's chi2/dof, the parameters."""
     lines = [
         "| form | free parameters | chi2 / dof of its fit | subset | points | rms q_cond | "
@@ -64,19 +69,18 @@ def table(rows_by_form, fits, in_fit):
             + (f" + {int(fits['coordination'].free.sum())} of z" if part == "conduction" else ""),
             f"{f.chi2_per_dof:.1f}",
         ]
-        for k, (name, values) in enumerate(summary(rows_by_form[part], in_fit).items()):
+        for k, (name, values) in enumerate(summaries[part].items()):
             cells = (head if k == 0 else ["", "", ""]) + [name, str(values[0])]
             cells += [f"{v:.2f} %" for v in values[1:4]] + [f"{values[4]:.1f}"]
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def verdict(rows_by_form, fits, in_fit):
-    """Which form the law takes, by the rule: better where the former failed (kappa = 1e-6,
-    1e-2) and not worse elsewhere beyond the errors (the mean squared residual of q_cond over
-    its measured errors no larger)."""
-    new = summary(rows_by_form["conduction"], in_fit)
-    old = summary(rows_by_form["conduction_power"], in_fit)
+def verdict(summaries, fits):
+    """Which form the law takes (summaries: form_summaries()), by the rule: better where the
+    former failed (kappa = 1e-6, 1e-2) and not worse elsewhere beyond the errors (the mean
+    squared residual of q_cond over its measured errors no larger)."""
+    new, old = summaries["conduction"], summaries["conduction_power"]
     rest = "1e-5 <= kappa <= 1e-3"
     extremes = all(new[s][1] < old[s][1] for s in ("kappa = 1e-6", "kappa = 1e-2"))
     adopted = extremes and new[rest][4] <= old[rest][4]

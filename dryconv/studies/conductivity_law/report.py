@@ -61,6 +61,7 @@ def law_text(forms):
 def markdown(command, dirs, cases, repeats, skipped, fits, rows_by_form, modules):
     forms, fit_module, data, tables, compare = modules
     rows = rows_by_form["conduction"]
+    summaries = compare.form_summaries(rows_by_form, data.in_fit)
     fitted = [c for c in cases if data.in_fit(c)]
     inertials = sorted({c["I"] for c in fitted})
     lines = [
@@ -141,9 +142,9 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows_by_form, modules
         "R alike; its own k_cond enters tau_*); kappa' = kappa / 1e-3. The free parameters "
         "are the form's and those of the closure only it needs (z).",
         "",
-        compare.table(rows_by_form, fits, data.in_fit),
+        compare.table(summaries, fits),
         "",
-        compare.verdict(rows_by_form, fits, data.in_fit),
+        compare.verdict(summaries, fits),
         "",
         "The coordination closure z(kappa, I) against each (I, kappa) (fitted cases; mean and "
         "range over the cases of measured / law - 1, the mean pull); a relative error e of z "
