@@ -54,8 +54,9 @@ def parameter_count(fits, part):
 
 
 def table(summaries, fits):
-    """Both forms (summaries: form_summaries()), each in the law with every other part alike (its own tau_* through
-    k_cond): rms of measured / law - 1 per subset, the fit's chi2/dof, the parameters."""
+    """Both forms (summaries: form_summaries()), each in the law with every other part alike
+    (its own tau_* through k_cond): rms of measured / law - 1 per subset, the fit's chi2/dof,
+    the parameters."""
     lines = [
         "| form | free parameters | chi2 / dof of its fit | subset | points | rms q_cond | "
         "rms q_tot | rms q_tot, tau <= 1 | q_cond: mean ((measured - law) / error)^2 |",
