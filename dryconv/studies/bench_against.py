@@ -18,8 +18,8 @@ from dryconv.studies.bench_common import (
     inputs,
     machine,
     prepare,
-    replace_section,
     time_one,
+    write_table,
 )
 
 
@@ -108,19 +108,12 @@ def against_instructions(names, baseline):
             f"{per_step['baseline']:.6g}: new / baseline {ratio:.6f}",
             flush=True,
         )
-    lines = [
-        AGAINST_TITLE,
-        "",
+    intro = (
         f"Written by `python3 -m dryconv bench --compare {','.join(names)} --baseline "
         f"DRIVER --instructions` on {machine()}, {datetime.date.today()}: the "
         "instructions per step (callgrind, runs of "
         f"{short} and {long} steps, their difference) of this build's driver and of "
         f"`{baseline}`, on the bench state ({GRAINS} grains, one rank). Counts do not "
-        "depend on the machine's load.",
-        "",
-        "| configuration | this build | baseline | ratio |",
-        "|---|---|---|---|",
-        *rows,
-        "",
-    ]
-    replace_section(AGAINST_TITLE, lines)
+        "depend on the machine's load."
+    )
+    write_table(AGAINST_TITLE, intro, "| configuration | this build | baseline | ratio |", rows)

@@ -17,7 +17,7 @@ from dryconv.studies.bench_common import (
     L3_COUNTS_TITLE,
     WORK,
     machine,
-    replace_section,
+    write_table,
 )
 from dryconv.studies.bench_sizes import (
     VARIANTS,
@@ -203,14 +203,6 @@ def counts(sizes, config, last_level="l2"):
     write_table(
         title, intro, header, rows, after, function_table(functions, level=last_level.upper())
     )
-
-
-def write_table(title, intro, header, rows, after, tail=()):
-    """A section of BENCHMARKS.md: its title, a paragraph, a table and what follows it."""
-    lines = [title, "", intro, "", header, "|---|" + "---|" * (header.count("|") - 2), *rows, ""]
-    lines += list(tail)
-    replace_section(title, lines, after=after)
-    print("\n".join(lines))
 
 
 # Passes over every grain whose arrays stay in a 1 MB L2 between steps at 5000 grains only: the

@@ -228,6 +228,16 @@ def replace_section(title, lines, after=None):
         f.write(place_section(text, title, lines, after))
 
 
+def write_table(title, intro, header, rows, after=None, tail=()):
+    """A section of BENCHMARKS.md (replace_section) laid out as every bench table is: its
+    title, a paragraph, a table (`header` and its rule, `rows`) and the lines that follow it;
+    printed as written."""
+    lines = [title, "", intro, "", header, "|---|" + "---|" * (header.count("|") - 2), *rows, ""]
+    lines += list(tail)
+    replace_section(title, lines, after=after)
+    print("\n".join(lines))
+
+
 def kept_section(title):
     """The section `title` of the current BENCHMARKS.md (kept by a full bench), or []."""
     path = os.path.join(ROOT, "BENCHMARKS.md")

@@ -24,9 +24,9 @@ from dryconv.studies.bench_common import (
     inputs,
     machine,
     prepare,
-    replace_section,
     run_input,
     time_one,
+    write_table,
 )
 
 SIZES = (5000, 20000, 50000)
@@ -229,9 +229,7 @@ def times(sizes, ranks_list, config):
                     + ("" if variant == "liggghts" else spread(to_liggghts))
                     + " |"
                 )
-    lines = [
-        TIMES_TITLE,
-        "",
+    intro = (
         f"Written by `python3 -m dryconv bench --sizes {','.join(sizes)} --ranks "
         f"{','.join(str(r) for r in ranks_list)} --config {config}` (`make bench-sizes`) on "
         f"{machine()}, {datetime.date.today()}, configuration `{config}`; the 1-minute load "
@@ -252,18 +250,17 @@ def times(sizes, ranks_list, config):
         "over the rounds of the "
         f"time per particle-step over that of {size_label(ref, order)} of the same variant in "
         "the same "
-        "round, and over LIGGGHTS's sort at the same size.",
-        "",
+        "round, and over LIGGGHTS's sort at the same size."
+    )
+    header = (
         "| grains | box (d) | ranks | sort | ns per particle-step (best) | "
-        f"/ {size_label(ref, order)} | / LIGGGHTS's sort |",
-        "|---|---|---|---|---|---|---|",
-        *rows,
-        "",
+        f"/ {size_label(ref, order)} | / LIGGGHTS's sort |"
+    )
+    sorts = (
         "- liggghts: `atom_modify sort` as LIGGGHTS 3.8 does it (every 1000 steps; in a "
         "triclinic box it splits the grains into at most 8 groups and keeps their order); "
         "triclinic/sort: plus `fix triclinic/sort`, from the order it leaves "
         "(fixes/fix_triclinic_sort.h).",
         "",
-    ]
-    replace_section(TIMES_TITLE, lines)
-    print("\n".join(lines))
+    )
+    write_table(TIMES_TITLE, intro, header, rows, tail=sorts)

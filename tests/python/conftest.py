@@ -7,6 +7,15 @@ import pytest
 from helpers import DRIVER, PACKING_GRAINS, compress
 
 
+@pytest.fixture(autouse=True)
+def benchmarks_md_in_tmp(tmp_path, monkeypatch):
+    """No test writes the project's BENCHMARKS.md: a bench table a test forgets to catch goes
+    to the test's own folder (bench_common writes it under its ROOT)."""
+    from dryconv.studies import bench_common
+
+    monkeypatch.setattr(bench_common, "ROOT", str(tmp_path))
+
+
 @pytest.fixture
 def driver():
     if not os.access(DRIVER, os.X_OK):

@@ -4,7 +4,7 @@ section goes in BENCHMARKS.md. Nothing here runs cachegrind or LIGGGHTS."""
 
 import pytest
 
-from dryconv.studies import bench, bench_cache
+from dryconv.studies import bench, bench_cache, bench_common
 from dryconv.studies.bench_common import (
     COUNTS_TITLE,
     L2_CAPACITY_TITLE,
@@ -132,7 +132,7 @@ def fake_run(monkeypatch, tmp_path):
 
     monkeypatch.setattr(bench_cache, "cachegrind", cachegrind)
     monkeypatch.setattr(
-        bench_cache,
+        bench_common,  # every bench table goes through bench_common.write_table
         "replace_section",
         lambda title, lines, after=None: written.update(title=title, lines=lines, after=after),
     )
@@ -304,7 +304,9 @@ def test_size_times_on_canned_runs(monkeypatch, tmp_path):
 
     monkeypatch.setattr(bench_sizes, "loop_seconds", loop_seconds)
     monkeypatch.setattr(
-        bench_sizes, "replace_section", lambda title, lines: written.update(lines=lines)
+        bench_common,
+        "replace_section",
+        lambda title, lines, after=None: written.update(lines=lines),
     )
     sizes = ["5000:1x1x1", "20000:4x1x1", "20000:2x1x2"]
     bench_sizes.times(sizes, [1], "case")
@@ -317,3 +319,15 @@ def test_size_times_on_canned_runs(monkeypatch, tmp_path):
         "| 20000 | 34 x 15 x 17 | 1 | triclinic/sort | 297 | 1.100 [1.100, 1.100] | "
         "0.900 [0.900, 0.900] |",
     ]
+
+
+def test_a_table_no_test_catches_stays_out_of_the_projects_benchmarks(tmp_path):
+    """The suite's guard (conftest.benchmarks_md_in_tmp): a bench table written without a
+    monkeypatch lands in the test's folder, not in the project's BENCHMARKS.md."""
+    from dryconv.core.paths import ROOT
+
+    path = f"{ROOT}/BENCHMARKS.md"
+    before = open(path).read()
+    bench_common.write_table("## A test's table", "Intro.", "| a | b |", ["| 1 | 2 |"])
+    assert open(path).read() == before
+    assert "| 1 | 2 |" in (tmp_path / "BENCHMARKS.md").read_text()
