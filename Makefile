@@ -212,26 +212,30 @@ campaign-slurm:
 
 # Issue 15's studies (dryconv/studies/grids.py), run like the campaign: one case per job of
 # make's job server, finished cases kept, interrupted ones resumed; their cases and estimated
-# cost: `python3 -m dryconv study NAME list`. STUDY_STRAIN changes the measured strain.
-STUDY_STRAIN ?= 5
-.PHONY: sizes stiffness sensitivity study-runs sizes-slurm stiffness-slurm sensitivity-slurm
+# cost: `python3 -m dryconv study NAME list`. STUDY_STRAIN changes the measured strain (default:
+# the study's, 5; sizes-long 20).
+STUDY_STRAIN ?=
+STUDY_STRAIN_OPTION = $(if $(STUDY_STRAIN),--strain=$(call quote,$(STUDY_STRAIN)))
+.PHONY: sizes sizes-long stiffness sensitivity study-runs sizes-slurm sizes-long-slurm \
+  stiffness-slurm sensitivity-slurm
 ifneq ($(STUDY),)
 STUDY_RUNS := $(addprefix study/,$(shell seq 0 $$(( $$($(DRYCONV) study $(STUDY) count) - 1 ))))
 .PHONY: $(STUDY_RUNS)
 endif
 
 ## sizes: the cell size study (N = 2000 ... 40000, box aspect 2 and 0.5; ~8 core-hours)
+## sizes-long: the slow flow (I = 3e-3) over 20 strains, N = 2000, 5000, 10000, two seeds (~5.5 core-hours)
 ## stiffness: kappa = 1e-6 ... 1e-2 at I = 0.1 and 1e-2 (~1.5 core-hours)
 ## sensitivity: torques, mu_r and restitution at I = 0.1 and 1e-2 (~0.4 core-hours)
-sizes stiffness sensitivity: build
+sizes sizes-long stiffness sensitivity: build
 	@$(MAKE) --no-print-directory -j $(JOBS) study-runs STUDY=$@
 
 study-runs: $(STUDY_RUNS)
 
-## sizes-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array [sizes: WITH_LARGEST=yes adds the 40000- and 80000-grain cells on 2 ranks]
-sizes-slurm stiffness-slurm sensitivity-slurm:
-	@$(DRYCONV) study $(@:-slurm=) slurm --strain=$(call quote,$(STUDY_STRAIN)) \
-	  $(if $(and $(filter yes,$(WITH_LARGEST)),$(filter sizes-slurm,$@)),--with-largest) \
+## sizes-slurm, sizes-long-slurm, stiffness-slurm, sensitivity-slurm: write NAME.sbatch, the study as a Slurm job array [WITH_LARGEST=yes: sizes adds the 40000- and 80000-grain cells on 2 ranks, sizes-long 20000 and 40000]
+sizes-slurm sizes-long-slurm stiffness-slurm sensitivity-slurm:
+	@$(DRYCONV) study $(@:-slurm=) slurm $(STUDY_STRAIN_OPTION) \
+	  $(if $(and $(filter yes,$(WITH_LARGEST)),$(filter sizes-slurm sizes-long-slurm,$@)),--with-largest) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(@:-slurm=)) \
 	  --hours=$(call quote,$(or $(HOURS),24)) --partition=$(call quote,$(SLURM_PARTITION)) \
 	  --setup=$(call quote,$(SLURM_SETUP)) --python=$(call quote,$(PYTHON)) \
@@ -239,7 +243,7 @@ sizes-slurm stiffness-slurm sensitivity-slurm:
 	  $(if $(SLURM_SCRIPT),--script=$(call quote,$(abspath $(SLURM_SCRIPT))))
 
 $(STUDY_RUNS): study/%:
-	@$(DRYCONV) study $(STUDY) run $* --strain=$(call quote,$(STUDY_STRAIN)) \
+	@$(DRYCONV) study $(STUDY) run $* $(STUDY_STRAIN_OPTION) \
 	  --launcher=$(call quote,$(LAUNCHER)) \
 	  --cases-dir=$(call quote,$(CASES_ABS)/$(STUDY))
 

@@ -260,7 +260,7 @@ def sensitivity_lines(rows):
     return lines
 
 
-def plot(name, rows, png):
+def plot(name, kind, rows, png):
     import matplotlib
 
     matplotlib.use("agg")
@@ -270,7 +270,7 @@ def plot(name, rows, png):
     ncols = 4
     nrows = -(-len(panels) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(16, 3.5 * nrows + 0.5), squeeze=False)
-    xname = {"sizes": "L", "stiffness": "kappa", "sensitivity": "I"}[name]
+    xname = {"sizes": "L", "stiffness": "kappa", "sensitivity": "I"}[kind]
     for ax, (qname, title, _) in zip(axes.flat, panels):
         groups = {}
         for key, q in rows:
@@ -278,7 +278,7 @@ def plot(name, rows, png):
                 label = (
                     f"I = {key['I']:g}"
                     + (f", aspect {key['aspect']:g}" if key["aspect"] != 1.0 else "")
-                    if name != "sensitivity"
+                    if kind != "sensitivity"
                     else f"{key['torques']}, mu_r {key['rolling_friction']:g}, "
                     f"e {key['restitution']:g}"
                 )
@@ -316,26 +316,36 @@ def plot(name, rows, png):
     plt.close(fig)
 
 
+# the report each study takes: sizes-long is the size study's slow flow over longer runs
+KIND = {
+    "sizes": "sizes",
+    "sizes-long": "sizes",
+    "stiffness": "stiffness",
+    "sensitivity": "sensitivity",
+}
+
+
 def report(name, cases_dir, out_dir):
     """Write <out_dir>/<name>.md and .png from the finished cases under cases_dir."""
     found = [quantities(d) for d in case_folders(cases_dir)]
     if not found:
         return None
+    kind = KIND[name]
     group = {
         "sizes": ("I", "N", "aspect"),
         "stiffness": ("I", "kappa"),
         "sensitivity": ("I", "torques", "rolling_friction", "restitution"),
-    }[name]
+    }[kind]
     rows = sorted(merge(found, group), key=lambda r: tuple(r[0][g] for g in group))
     lead = [(lambda k: f"{k['I']:g}", "I"), (lambda k: str(k["seeds"]), "seeds")]
-    if name == "sizes":
+    if kind == "sizes":
         lead += [
             (lambda k: str(k["N"]), "N"),
             (lambda k: f"{k['aspect']:g}", "aspect"),
             (lambda k: f"{k['L']:.1f}", "L/d"),
             (lambda k: f"{k['H']:.1f}", "H/d"),
         ]
-    elif name == "stiffness":
+    elif kind == "stiffness":
         lead += [(lambda k: f"{k['kappa']:g}", "kappa")]
     else:
         lead += [
@@ -369,7 +379,7 @@ def report(name, cases_dir, out_dir):
         table(rows, lead),
         "",
     ]
-    if name == "stiffness":
+    if kind == "stiffness":
         for inertial in sorted({k["I"] for k, _ in rows}):
             fit = stiffness_fit(rows, inertial)
             closure = stiffness_fit(rows, inertial, "hertz_closure")
@@ -380,13 +390,13 @@ def report(name, cases_dir, out_dir):
                     f"factored out, q_cond / (nu z)^(2/3) ~ kappa^(1/3 {closure[0]:+.3f} ± "
                     f"{closure[1]:.3f}) (the Hertz estimate's ratio, hertz_closure)"
                 )
-    if name == "sizes":
+    if kind == "sizes":
         lines += [
             "Power laws in the cell's lengths (weighted fits in logs, errors scaled by the "
             "scatter; an exponent within 2 errors of 0 is no size effect seen):",
             "",
         ] + size_lines(rows)
-    if name == "sensitivity":
+    if kind == "sensitivity":
         lines += [
             "Each choice against the default (rolling and twisting torques, mu_r = 0.4, "
             "e = 0.8) of its I: the quantities that move by more than their combined "
@@ -397,5 +407,5 @@ def report(name, cases_dir, out_dir):
     md = os.path.join(out_dir, f"{name}.md")
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")
-    plot(name, rows, os.path.join(out_dir, f"{name}.png"))
+    plot(name, kind, rows, os.path.join(out_dir, f"{name}.png"))
     return md

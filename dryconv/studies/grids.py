@@ -18,6 +18,11 @@ interrupted one resumes), or one Slurm array task per case.
                y); with --with-largest, 80000 grains (about 42 d) on 2 ranks at I = 1e-2
                and 3e-2, and at I = 3e-3, where nothing had converged by 26 d, 40000 (two
                seeds) and 80000 on 2 ranks. Tau in {1, 10, 100, 1e4, 1e5}.
+  sizes-long   the slow flow over 20 strains (I = 3e-3, where one 5-strain cell's mu
+               scatters as much as the size trend): N = 2000, 5000, 10000 (about 12-21 d), two
+               seeds, tau in {1, 1e5} (q_cond, and q_conv for the diffusion identity); with
+               --with-largest, 20000 (two seeds) and 40000 grains (about 26 and 33 d) on 2
+               ranks.
   stiffness    kappa = 1e-6 (the landslide row of Table I), 1e-5, 1e-4, 1e-3, 1e-2 at I = 0.1
                and 1e-2, 5000 grains (the step follows kappa^(1/3): 1e-6 takes 10 times the
                steps of 1e-3).
@@ -37,6 +42,9 @@ from dryconv.core.paths import CASES, FIGURES, ROOT
 from dryconv.studies import slurm
 
 TAUS = "1 10 100 1e4 1e5"
+# per study where it differs from TAUS and STRAIN (`--strain` overrides the strain)
+STUDY_TAUS = {"sizes-long": "1 1e5"}
+STUDY_STRAIN = {"sizes-long": 20.0}
 PARTICLE_STEPS_PER_CORE_SECOND = 1.75e6  # BENCHMARKS.md, the paper campaign's cases
 STRAIN = 5.0
 SEEDS = (1, 2)
@@ -70,6 +78,16 @@ def size_cases(with_largest=False):
     return cases
 
 
+def long_size_cases(with_largest=False):
+    # at I = 3e-3 a 5-strain window's mu scatters by +-0.015 and D_yy by a factor of 2 between
+    # windows (docs/results.md "Cell size"): 20 strains per case
+    cases = [dict(I=3e-3, N=grains, seed=seed) for grains in (2000, 5000, 10000) for seed in SEEDS]
+    if with_largest:
+        cases += [dict(I=3e-3, N=20000, seed=seed, np=2) for seed in SEEDS]
+        cases.append(dict(I=3e-3, N=40000, seed=1, np=2))
+    return cases
+
+
 def stiffness_cases():
     return [
         dict(I=inertial, N=5000, seed=1, kappa=kappa)
@@ -89,7 +107,13 @@ def sensitivity_cases():
     return [dict(I=inertial, N=5000, seed=1, **v) for inertial in (1e-1, 1e-2) for v in variants]
 
 
-STUDIES = {"sizes": size_cases, "stiffness": stiffness_cases, "sensitivity": sensitivity_cases}
+STUDIES = {
+    "sizes": size_cases,
+    "sizes-long": long_size_cases,
+    "stiffness": stiffness_cases,
+    "sensitivity": sensitivity_cases,
+}
+WITH_LARGEST = ("sizes", "sizes-long")  # the studies whose grid --with-largest extends
 OPTION = {
     "I": "--I",
     "N": "--N",
@@ -103,9 +127,14 @@ OPTION = {
 }
 
 
-def arguments(spec, cases_dir, strain=STRAIN):
+def strain_of(name, strain=None):
+    """The measured strain of study `name`'s cases: `strain` if given, else the study's."""
+    return strain if strain is not None else STUDY_STRAIN.get(name, STRAIN)
+
+
+def arguments(spec, cases_dir, strain=STRAIN, taus=TAUS):
     """The `python3 -m dryconv case` arguments of one case of a study."""
-    args = [f"--tau={TAUS}", f"--strain={strain:g}", f"--cases-dir={cases_dir}"]
+    args = [f"--tau={taus}", f"--strain={strain:g}", f"--cases-dir={cases_dir}"]
     return args + [
         f"{OPTION[k]}={v:g}" if isinstance(v, float) else f"{OPTION[k]}={v}"
         for k, v in spec.items()
@@ -124,15 +153,16 @@ def cost(spec, strain=STRAIN):
 def study(name, with_largest=False):
     """The cases of study `name`, the costliest first (a job server then ends soonest)."""
     make = STUDIES[name]
-    cases = make(with_largest) if name == "sizes" else make()
+    cases = make(with_largest) if name in WITH_LARGEST else make()
     return sorted(cases, key=cost, reverse=True)
 
 
-def times(name, cases_dir, strain=STRAIN):
+def times(name, cases_dir, strain=None):
     """Markdown table of the study's finished cases: the warm-up and the measured parts in
     core-seconds (read.cases.case_core_seconds) beside the estimate `list` gives."""
     import json
 
+    strain = strain_of(name, strain)
     from dryconv.read.cases import case_core_seconds, case_folders
 
     rows = [
@@ -170,7 +200,13 @@ def options(argv):
     ap.add_argument("action", choices=("list", "count", "run", "slurm", "report", "times"))
     ap.add_argument("index", nargs="?", type=int, help="the case of `run`")
     ap.add_argument("--cases-dir", default=None, help="default: cases/<name>")
-    ap.add_argument("--strain", type=float, default=STRAIN, help="measured strain per case")
+    ap.add_argument(
+        "--strain",
+        type=float,
+        default=None,
+        help=f"measured strain per case (default {STRAIN:g}; sizes-long "
+        f"{STUDY_STRAIN['sizes-long']:g})",
+    )
     ap.add_argument(
         "--launcher",
         default="",
@@ -178,7 +214,10 @@ def options(argv):
     )
     ap.add_argument("--out", default=FIGURES, help="where `report` writes NAME.md and NAME.png")
     ap.add_argument(
-        "--with-largest", action="store_true", help="sizes: also 80000 grains on 2 ranks"
+        "--with-largest",
+        action="store_true",
+        help="sizes: also 80000 grains on 2 ranks (and 40000 at I = 3e-3); sizes-long: 20000 "
+        "and 40000 grains on 2 ranks",
     )
     slurm.add_options(ap, "")
     return ap.parse_args(argv)
@@ -186,6 +225,8 @@ def options(argv):
 
 def main(argv):
     a = options(argv)
+    a.strain = strain_of(a.name, a.strain)
+    taus = STUDY_TAUS.get(a.name, TAUS)
     cases_dir = a.cases_dir or f"{CASES}/{a.name}"
     cases = study(a.name, a.with_largest)
     if a.action == "count":
@@ -237,7 +278,7 @@ def main(argv):
             total += cost(spec, a.strain)
             print(
                 f"# ~{cost(spec, a.strain) / 60:.0f} core-min\npython3 -m dryconv case "
-                + " ".join(f"'{x}'" for x in arguments(spec, cases_dir, a.strain))
+                + " ".join(f"'{x}'" for x in arguments(spec, cases_dir, a.strain, taus))
             )
         print(f"# {len(cases)} cases, ~{total / 3600:.1f} core-hours in all")
         return 0
@@ -247,4 +288,4 @@ def main(argv):
     from dryconv.case import command
 
     launch = [f"--launcher={a.launcher}"] if a.launcher else []
-    return command.main(arguments(cases[a.index], cases_dir, a.strain) + launch)
+    return command.main(arguments(cases[a.index], cases_dir, a.strain, taus) + launch)

@@ -15,9 +15,11 @@ from helpers import PYTHON, ROOT, project_env
 def test_every_case_of_a_study_is_a_valid_case_of_its_own(name, tmp_path):
     cases = grids.study(name, with_largest=True)
     names = set()
+    taus = grids.STUDY_TAUS.get(name, grids.TAUS)
     for spec in cases:
-        case, opts, cases_dir, _ = parse(grids.arguments(spec, str(tmp_path)))
-        assert cases_dir == str(tmp_path) and case.tau == [1.0, 10.0, 100.0, 1e4, 1e5]
+        args = grids.arguments(spec, str(tmp_path), grids.strain_of(name), taus)
+        case, opts, cases_dir, _ = parse(args)
+        assert cases_dir == str(tmp_path) and case.tau == [float(t) for t in taus.split()]
         names.add(case_name(case, opts))
     assert len(names) == len(cases)
     costs = [grids.cost(spec) for spec in cases]
@@ -72,6 +74,66 @@ def test_a_study_as_a_slurm_array(tmp_path):
     assert f"--output={tmp_path}/stiffness/study-stiffness-%A_%a.out" in text
     assert 'study stiffness run "$SLURM_ARRAY_TASK_ID"' in text
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
+
+
+def test_the_long_size_study_runs_20_strains_unless_told(tmp_path):
+    """sizes-long: its own strain (20) and heat fields (tau = 1, 1e5) in every command, a
+    --strain that overrides it, and its larger cells as a Slurm array on 2 ranks."""
+
+    def study(*args):
+        out = subprocess.run(
+            [PYTHON, "-m", "dryconv", "study", "sizes-long", *args, f"--cases-dir={tmp_path}"],
+            capture_output=True,
+            text=True,
+            env=project_env(),
+            timeout=60,
+        )
+        assert out.returncode == 0, out.stderr
+        return out.stdout
+
+    commands = [line for line in study("list").splitlines() if line.startswith("python3")]
+    assert len(commands) == 6 and all("'--strain=20'" in c for c in commands)
+    assert all("'--tau=1 1e5'" in c and "'--I=0.003'" in c for c in commands)
+    assert all("'--strain=5'" in c for c in study("list", "--strain=5").splitlines()[1::2])
+    script = tmp_path / "long.sbatch"
+    study("slurm", "--with-largest", f"--script={script}")
+    text = script.read_text()
+    assert "#SBATCH --array=0-8" in text and "#SBATCH --ntasks=2" in text
+    assert "--strain=20" in text and "--with-largest" in text
+    assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
+    # the make target passes no strain of its own: the study's holds
+    made = subprocess.run(
+        ["make", "-s", "-C", ROOT, "sizes-long-slurm", f"CASES_DIR={tmp_path}"],
+        capture_output=True,
+        text=True,
+        env=project_env(),
+        timeout=60,
+    )
+    assert made.returncode == 0, made.stderr
+    path = made.stdout.split("wrote ")[1].split(":")[0]
+    text = open(path).read()
+    subprocess.run(["rm", "-f", path])
+    assert "--strain=20" in text and "#SBATCH --array=0-5" in text
+
+
+def test_the_long_size_study_reports_as_the_size_study(tmp_path, monkeypatch):
+    """report('sizes-long') lays out the size study's table (L/d, H/d) and its power laws in
+    L, from canned cases of three widths."""
+    from dryconv.studies import grid_report
+
+    def quantities(case_dir):
+        width = float(case_dir)
+        key = dict(I=3e-3, N=int(width**3), kappa=1e-3, aspect=1.0, torques="rolling_twisting")
+        key.update(rolling_friction=0.4, restitution=0.8, L=width, H=width, seed=1, wall=10.0)
+        return key, {"mu": (0.45 - 0.001 * width, 0.002), "D_yy": (0.01 * width**2, 0.01)}
+
+    monkeypatch.setattr(grid_report, "case_folders", lambda folder: ["12", "17", "21"])
+    monkeypatch.setattr(grid_report, "quantities", quantities)
+    text = open(grid_report.report("sizes-long", "cases", str(tmp_path))).read()
+    assert text.startswith("# Study 'sizes-long'") and "| L/d | H/d |" in text
+    assert "- I = 0.003, cubic cells 12.0-21.0 d:" in text
+    assert "~ L^(+2.000" in text  # D_yy ~ L^2 exactly
+    assert (tmp_path / "sizes-long.png").stat().st_size > 10000
 
 
 def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
