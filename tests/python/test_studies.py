@@ -48,18 +48,10 @@ def test_the_study_knobs_reach_the_cases(tmp_path):
     }
 
 
-def test_a_study_as_a_slurm_array(tmp_path):
-    script = tmp_path / "s.sbatch"
+def made_slurm_script(target, cases_dir, *variables):
+    """The text of the script `make TARGET` writes (removed from the checkout afterwards)."""
     out = subprocess.run(
-        [
-            "make",
-            "-s",
-            "-C",
-            ROOT,
-            "stiffness-slurm",
-            f"CASES_DIR={tmp_path}",
-            "SLURM_SETUP=module load openmpi",
-        ],
+        ["make", "-s", "-C", ROOT, target, f"CASES_DIR={cases_dir}", *variables],
         capture_output=True,
         text=True,
         env=project_env(),
@@ -69,6 +61,12 @@ def test_a_study_as_a_slurm_array(tmp_path):
     path = out.stdout.split("wrote ")[1].split(":")[0]
     text = open(path).read()
     subprocess.run(["rm", "-f", path])
+    return text
+
+
+def test_a_study_as_a_slurm_array(tmp_path):
+    script = tmp_path / "s.sbatch"
+    text = made_slurm_script("stiffness-slurm", tmp_path, "SLURM_SETUP=module load openmpi")
     script.write_text(text)
     assert "#SBATCH --array=0-9" in text and "module load openmpi" in text
     assert f"--output={tmp_path}/stiffness/study-stiffness-%A_%a.out" in text
@@ -102,17 +100,7 @@ def test_the_long_size_study_runs_20_strains_unless_told(tmp_path):
     assert "--strain=20" in text and "--with-largest" in text
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
     # the make target passes no strain of its own: the study's holds
-    made = subprocess.run(
-        ["make", "-s", "-C", ROOT, "sizes-long-slurm", f"CASES_DIR={tmp_path}"],
-        capture_output=True,
-        text=True,
-        env=project_env(),
-        timeout=60,
-    )
-    assert made.returncode == 0, made.stderr
-    path = made.stdout.split("wrote ")[1].split(":")[0]
-    text = open(path).read()
-    subprocess.run(["rm", "-f", path])
+    text = made_slurm_script("sizes-long-slurm", tmp_path)
     assert "--strain=20" in text and "#SBATCH --array=0-5" in text
 
 
