@@ -16,7 +16,7 @@ import os
 import numpy as np
 
 from dryconv.read.stats import block_standard_error
-from dryconv.read.tables import read_timeseries
+from dryconv.read.tables import columns, read_timeseries
 
 # Fewest samples of the steady window for a std and a correlation: block errors need blocks
 # (block_standard_error's 8) of several samples each.
@@ -80,6 +80,30 @@ def case_fluctuations(case_dir, summary=None):
     return None if part is None else part[1]
 
 
+def displacement_table(case_dir):
+    """fix displacement/y's columns of a case (transients.dat of a heat case, diffusion.dat of
+    a mechanics one) and its shear rate, or None."""
+    for name in ("transients.dat", "diffusion.dat"):
+        path = os.path.join(case_dir, name)
+        if os.path.exists(path):
+            table = columns(path)
+            if "dy_vy_covariance" in table:
+                with open(os.path.join(case_dir, "params.json")) as f:
+                    return table, json.load(f)["shear_rate"]
+    return None
+
+
+def window_diffusivity(table, shear_rate, lo, hi):
+    """(D_yy, its block error) in d^2 gammadot over the rows with lo <= strain <= hi: the
+    covariance estimator of summary.json's D_yy, <Cov(dy, v_y)> / gammadot
+    (dryconv/summary/diffusion.py); None with fewer than MIN_SAMPLES rows."""
+    inside = (table["strain"] >= lo) & (table["strain"] <= hi)
+    if inside.sum() < MIN_SAMPLES:
+        return None
+    covariance = table["dy_vy_covariance"][inside]
+    return float(covariance.mean()) / shear_rate, block_standard_error(covariance)[0] / shear_rate
+
+
 def windows(strain_range, length):
     """Consecutive windows of `length` strain within [lo, hi], the last one cut where it ends
     (dropped when shorter than half a window)."""
@@ -92,9 +116,10 @@ def windows(strain_range, length):
 
 
 def main(argv):
-    """`python3 -m dryconv fluctuations CASE... [--window STRAIN]`: mu's mean, its std and
-    corr(mu, KE_fluct) of each case over its steady window and, with --window, over
-    consecutive windows of that strain (how much one window of that length scatters)."""
+    """`python3 -m dryconv fluctuations CASE... [--window STRAIN]`: mu's mean, its std,
+    corr(mu, KE_fluct) and D_yy (where the case has fix displacement/y's table) of each case
+    over its steady window and, with --window, over consecutive windows of that strain (how
+    much one window of that length scatters)."""
     import argparse
 
     ap = argparse.ArgumentParser(prog="python3 -m dryconv fluctuations", description=main.__doc__)
@@ -103,8 +128,8 @@ def main(argv):
     a = ap.parse_args(argv)
     if a.window is not None and not a.window > 0:
         ap.error(f"--window takes a strain > 0, got {a.window}")
-    print("| case | strain | mean mu | std of mu | corr(mu, KE_fluct) |")
-    print("|---|---|---|---|---|")
+    print("| case | strain | mean mu | std of mu | corr(mu, KE_fluct) | D_yy (d^2 gammadot) |")
+    print("|---|---|---|---|---|---|")
     status = 0
     for case in a.cases:
         found, rows = steady_series(case), []
@@ -118,12 +143,15 @@ def main(argv):
             print(f"fluctuations: {case}: no steady window of {MIN_SAMPLES} samples or more")
             status = 2
             continue
+        displacement = displacement_table(case)
         for lo, hi, part in rows:
             if part is None:
                 continue
             mean, (std, err, corr) = part
+            diffusion = displacement and window_diffusivity(*displacement, lo, hi)
             print(
                 f"| {os.path.basename(os.path.normpath(case))} | {lo:.2f}-{hi:.2f} | {mean:.4f} | "
-                f"{std:.4f} ± {err:.4f} | {corr:+.2f} |"
+                f"{std:.4f} ± {err:.4f} | {corr:+.2f} | "
+                + (f"{diffusion[0]:.3f} ± {diffusion[1]:.3f} |" if diffusion else "- |")
             )
     return status

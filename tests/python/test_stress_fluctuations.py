@@ -105,6 +105,27 @@ def test_the_command_prints_the_window_and_sub_windows(tmp_path, capsys):
     assert code == 2 and any("short: no steady window" in line for line in lines)
 
 
+def test_the_command_gives_each_windows_diffusivity(tmp_path, capsys):
+    """D_yy per window: the mean of Cov(dy, v_y) over its rows over the shear rate (the
+    covariance estimator of summary.json); '-' for a case without fix displacement/y's table."""
+    strain = np.arange(0.0, 12.0, 0.01)
+    rng = np.random.default_rng(11)
+    mu = 0.43 + 0.02 * rng.normal(0.0, 1.0, len(strain))
+    write_case(tmp_path / "run", strain, mu, 1.0 + rng.random(len(strain)), window=(2, 12))
+    covariance = np.where(strain < 7.0, 0.6e-3, 1.2e-3)  # D_yy 0.2 then 0.4 at gammadot 3e-3
+    rows = "\n".join(f"{x!r} {c!r}" for x, c in zip(strain, covariance))
+    (tmp_path / "run" / "transients.dat").write_text(f"# strain dy_vy_covariance\n{rows}\n")
+    (tmp_path / "run" / "params.json").write_text(json.dumps({"shear_rate": 3e-3}))
+    write_case(tmp_path / "bare", strain, mu, 1.0 + strain, window=(2, 12))
+    assert sf.main([str(tmp_path / "run"), str(tmp_path / "bare"), "--window", "5"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    d = [line.split(" | ")[5] for line in lines if line.startswith("| run |")]
+    values = [float(x.split(" ± ")[0]) for x in d]
+    whole = covariance[(strain >= 2) & (strain <= 12)].mean() / 3e-3
+    assert values == [pytest.approx(whole, rel=1e-3), pytest.approx(0.2), pytest.approx(0.4)]
+    assert all(line.endswith("| - |") for line in lines if line.startswith("| bare |"))
+
+
 @pytest.mark.parametrize("window", ["0", "-5"])
 def test_a_window_of_no_strain_is_refused(window, tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
