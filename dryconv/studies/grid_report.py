@@ -316,6 +316,55 @@ def plot(name, kind, rows, png):
     plt.close(fig)
 
 
+# A study of longer runs, compared cell by cell with the study of the same cells' shorter runs
+# (in the sibling folder of its cases): what one short window misses.
+SHORTER_RUNS = {"sizes-long": "sizes"}
+COMPARED = ("mu", "D_yy", "q_conv_per_tau", "mu_std")
+
+
+def case_key(case_dir):
+    """(I, N, aspect) of a finished case from its params.json (cheaper than quantities())."""
+    with open(os.path.join(case_dir, "params.json")) as f:
+        p = json.load(f)
+    return p["inertial_number"], p["grains"], p.get("aspect", 1.0)
+
+
+def run_length_table(rows, short_rows, long_name, short_name):
+    """Per cell (I, N, aspect) in both studies: each COMPARED quantity from the short and the
+    long runs, with their difference in combined errors; None where no cell is in both."""
+    from dryconv.studies.grids import strain_of
+
+    group = ("I", "N", "aspect")
+    short = {tuple(k[g] for g in group): (k, q) for k, q in short_rows}
+    strains = f"{strain_of(short_name):g} / {strain_of(long_name):g}"
+    lines = [
+        f"| I | N | L/d | seeds ({strains} strain) | "
+        + " | ".join(f"{TITLES[n]}: {strains} strain (difference)" for n in COMPARED)
+        + " |",
+        "|" + "---|" * (4 + len(COMPARED)),
+    ]
+    for key, q in rows:
+        match = short.get(tuple(key[g] for g in group))
+        if match is None:
+            continue
+        k_short, q_short = match
+        cells = []
+        for name in COMPARED:
+            if name not in q or name not in q_short:
+                cells.append("-")
+                continue
+            fmt = next(f for n, _, f in COLUMNS if n == name)
+            (a, ea), (b, eb) = q_short[name], q[name]
+            err = math.hypot(ea, eb)
+            pulls = f"{(b - a) / err:+.1f} errors" if err > 0 else "no error"
+            cells.append(f"{fmt.format(a)} / {fmt.format(b)} ({pulls})")
+        lines.append(
+            f"| {key['I']:g} | {key['N']} | {key['L']:.1f} | {k_short['seeds']} / "
+            f"{key['seeds']} | " + " | ".join(cells) + " |"
+        )
+    return "\n".join(lines) if len(lines) > 2 else None
+
+
 # the report each study takes: sizes-long is the size study's slow flow over longer runs
 KIND = {
     "sizes": "sizes",
@@ -323,6 +372,18 @@ KIND = {
     "stiffness": "stiffness",
     "sensitivity": "sensitivity",
 }
+
+
+def shorter_rows(name, cases_dir, rows, group):
+    """The merged rows of the shorter-run study of `name` (SHORTER_RUNS) for the cells of
+    `rows`, from its folder beside cases_dir; [] where there is none."""
+    other = SHORTER_RUNS.get(name)
+    if other is None:
+        return []
+    folder = os.path.join(os.path.dirname(os.path.abspath(cases_dir)), other)
+    wanted = {tuple(k[g] for g in group) for k, _ in rows}
+    found = [quantities(d) for d in case_folders(folder) if case_key(d) in wanted]
+    return merge(found, group) if found else []
 
 
 def report(name, cases_dir, out_dir):
@@ -396,6 +457,17 @@ def report(name, cases_dir, out_dir):
             "scatter; an exponent within 2 errors of 0 is no size effect seen):",
             "",
         ] + size_lines(rows)
+    short = shorter_rows(name, cases_dir, rows, group)
+    compared = short and run_length_table(rows, short, name, SHORTER_RUNS[name])
+    if compared:
+        lines += [
+            "",
+            f"The same cells in study '{SHORTER_RUNS[name]}' (shorter runs; folder beside "
+            "this one), seeds merged alike: how far one short window's value lies from the "
+            "long runs'.",
+            "",
+            compared,
+        ]
     if kind == "sensitivity":
         lines += [
             "Each choice against the default (rolling and twisting torques, mu_r = 0.4, "

@@ -115,7 +115,9 @@ def test_the_long_size_study_reports_as_the_size_study(tmp_path, monkeypatch):
         key.update(rolling_friction=0.4, restitution=0.8, L=width, H=width, seed=1, wall=10.0)
         return key, {"mu": (0.45 - 0.001 * width, 0.002), "D_yy": (0.01 * width**2, 0.01)}
 
-    monkeypatch.setattr(grid_report, "case_folders", lambda folder: ["12", "17", "21"])
+    monkeypatch.setattr(  # no shorter runs beside them (run_length_table has its own test)
+        grid_report, "case_folders", lambda folder: ["12", "17", "21"] if folder == "cases" else []
+    )
     monkeypatch.setattr(grid_report, "quantities", quantities)
     text = open(grid_report.report("sizes-long", "cases", str(tmp_path))).read()
     assert text.startswith("# Study 'sizes-long'") and "| L/d | H/d |" in text
@@ -263,3 +265,25 @@ def test_convergence_with_the_cell_width():
     cubes = [({"L": w}, {"mu": (0.44, 0.01), "D_yy": v}) for w, v in growing]
     line = convergence_line(cubes)
     assert "from 12.0 d: mu" in line and "not by 33.0 d: D_yy" in line
+
+
+def test_long_runs_set_against_the_short_runs_of_the_same_cells():
+    """run_length_table: one line per cell in both studies, each quantity short / long with
+    their difference in combined errors; a cell of one study alone is left out, and no common
+    cell is no table."""
+    from dryconv.studies.grid_report import run_length_table
+
+    def row(n, seeds, mu, d_yy):
+        key = dict(I=3e-3, N=n, aspect=1.0, L=12.2 * (n / 2000) ** (1 / 3), seeds=seeds)
+        return key, {"mu": mu, "D_yy": d_yy}
+
+    long = [row(2000, 2, (0.431, 0.003), (0.27, 0.03)), row(5000, 1, (0.415, 0.004), (0.9, 0.1))]
+    short = [row(2000, 2, (0.435, 0.004), (0.34, 0.04)), row(10000, 2, (0.41, 0.01), (1.8, 0.3))]
+    lines = run_length_table(long, short, "sizes-long", "sizes").splitlines()
+    assert lines[0].startswith("| I | N | L/d | seeds (5 / 20 strain) | mu: 5 / 20 strain")
+    assert len(lines) == 3  # the 2000-grain cell only
+    assert lines[2] == (
+        "| 0.003 | 2000 | 12.2 | 2 / 2 | 0.4350 / 0.4310 (-0.8 errors) | 0.340 / 0.270 "
+        "(-1.4 errors) | - | - |"
+    )
+    assert run_length_table(long[1:], short, "sizes-long", "sizes") is None
