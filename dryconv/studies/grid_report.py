@@ -7,119 +7,18 @@ postprocess/figures/<study>.md (a table, the commands, the cases' cost) and <stu
                shear band index and mu's fluctuations; cells of another aspect apart.
   stiffness    q_cond at tau = 1 against kappa with the fitted exponent (against the 1/3 of
                Hertzian contacts), the same fit with the contact density factored out
-               (hertz_closure below), and the same quantities.
+               (grid_cases.hertz_closure), and the same quantities; sizes-long as sizes.
   sensitivity  each model choice against the default of its I, in units of the combined error.
 """
 
-import json
 import math
 import os
 
-import numpy as np
-
 from dryconv.read.cases import case_folders
 from dryconv.read.least_squares import power_fit
-from dryconv.read import shear_bands, stress_fluctuations, velocity_correlation
-from dryconv.read.stats import converged_from, replica_mean
-
-LARGE_TAU = 1e4
-
-
-def heat_entry(summary, tau):
-    for h in summary.get("heat", []):
-        if math.isclose(h["tau"], tau, rel_tol=1e-9):
-            return h
-    return None
-
-
-def hertz_closure(q_cond, nu, z, kappa):
-    """q_cond / q_s over its mean-field Hertz estimate 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3),
-    with its error: (value, error).
-
-    The estimate: an affine temperature (dT_c = G r_cy across every contact) in
-    q_cond = (1/V) sum_c 2 k_s a_c dT_c r_c gives q_cond / q_s = (2/pi) nu z <a>/d for
-    N_c / V = 3 nu z / (pi d^3) contacts of length d and isotropic normals (<n_y^2> = 1/3); the
-    Love-Weber stress sigma_yy = (1/V) sum_c F_c r_cy n_cy with Hertz's F = E a^3 / d gives
-    <a^3> / d^3 = pi kappa / (nu z) alike. So the ratio is <a> / <a^3>^(1/3) times what the
-    affine field, isotropy and monodispersity leave out: constant while the contact radii keep
-    their distribution's shape, and q_cond ~ (nu z)^(2/3) kappa^(1/3) then."""
-    scale = 2.0 * math.pi ** (-2.0 / 3.0) * (nu[0] * z[0]) ** (2.0 / 3.0) * kappa ** (1.0 / 3.0)
-    value = q_cond[0] / scale
-    rel = math.sqrt(
-        (q_cond[1] / q_cond[0]) ** 2
-        + (2.0 / 3.0) ** 2 * ((nu[1] / nu[0]) ** 2 + (z[1] / z[0]) ** 2)
-    )
-    return value, value * rel
-
-
-def quantities(case_dir):
-    """The numbers a study compares, (value, error) each, from one finished case."""
-    with open(os.path.join(case_dir, "summary.json")) as f:
-        s = json.load(f)
-    with open(os.path.join(case_dir, "params.json")) as f:
-        p = json.load(f)
-    out = {"mu": (s["mu"], s["mu_err"]), "nu": (s["nu"], s["nu_err"]), "z": (s["z"], s["z_err"])}
-    cond = heat_entry(s, 1.0)
-    if cond:
-        out["q_cond"] = (cond["q_cond_transients"], cond["q_cond_transients_err"])
-        out["hertz_closure"] = hertz_closure(out["q_cond"], out["nu"], out["z"], p["kappa"])
-    large = [h for h in s.get("heat", []) if h["tau"] >= LARGE_TAU]
-    if large:
-        vals = [h["q_conv_eq3_transients"] / h["tau"] for h in large]
-        errs = [h["q_conv_eq3_transients_err"] / h["tau"] for h in large]
-        out["q_conv_per_tau"] = (float(np.mean(vals)), float(np.mean(errs)))
-    if s.get("diffusion"):
-        out["D_yy"] = (s["diffusion"]["D_yy"], s["diffusion"]["D_yy_err"])
-    corr = velocity_correlation.case_correlation(case_dir)
-    if corr is not None:
-        out["correlation_length"] = (corr[2], float("nan"))
-    bands = shear_bands.band_index(case_dir)
-    if bands is not None:
-        out["band_index"] = bands[:2]
-        out["band_floor"] = (bands[2], float("nan"))  # stated in the report's header
-    fluct = stress_fluctuations.case_fluctuations(case_dir, s)
-    if fluct is not None:
-        out["mu_std"] = fluct[:2]
-        out["mu_ke_corr"] = (fluct[2], float("nan"))
-    key = {
-        "I": p["inertial_number"],
-        "N": p["grains"],
-        "kappa": p["kappa"],
-        "aspect": p.get("aspect", 1.0),
-        "torques": p["torques"],
-        "rolling_friction": p.get("rolling_friction", 0.4),
-        "restitution": p.get("restitution", 0.8),
-        "L": p["cell_width"],
-        "H": s["height"],
-        "seed": p["seed"],
-        "wall": s.get("total_wall_s", float("nan")),
-    }
-    return key, out
-
-
-def merge(rows, group):
-    """Rows of the same `group` key (several seeds) merged by stats.replica_mean."""
-    merged = {}
-    for key, q in rows:
-        merged.setdefault(tuple(key[g] for g in group), []).append((key, q))
-    out = []
-    for members in merged.values():
-        key = dict(members[0][0], seeds=len(members))
-        names = set.intersection(*(set(q) for _, q in members))
-        q = {}
-        for name in names:
-            vals = [m[1][name][0] for m in members]
-            errs = [m[1][name][1] for m in members]
-            if any(math.isnan(e) for e in errs):
-                q[name] = (
-                    float(np.mean(vals)),
-                    float(np.std(vals) / math.sqrt(len(vals))) if len(vals) > 1 else float("nan"),
-                )
-            else:
-                q[name] = replica_mean(vals, errs)[:2]
-        out.append((key, q))
-    return out
-
+from dryconv.read import shear_bands, velocity_correlation
+from dryconv.read.stats import converged_from
+from dryconv.studies.grid_cases import case_key, merge, quantities
 
 COLUMNS = [
     ("q_conv_per_tau", "q_conv/(q_s tau), tau>=1e4", "{:.3e}"),
@@ -320,13 +219,6 @@ def plot(name, kind, rows, png):
 # (in the sibling folder of its cases): what one short window misses.
 SHORTER_RUNS = {"sizes-long": "sizes"}
 COMPARED = ("mu", "D_yy", "q_conv_per_tau", "mu_std")
-
-
-def case_key(case_dir):
-    """(I, N, aspect) of a finished case from its params.json (cheaper than quantities())."""
-    with open(os.path.join(case_dir, "params.json")) as f:
-        p = json.load(f)
-    return p["inertial_number"], p["grains"], p.get("aspect", 1.0)
 
 
 def run_length_table(rows, short_rows, long_name, short_name):

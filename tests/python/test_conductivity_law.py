@@ -218,8 +218,8 @@ def test_the_conduction_rises_from_its_quasi_static_value_by_delta():
 def test_at_fixed_nu_z_the_conduction_goes_as_kappa_to_one_third_times_its_closure():
     """k_cond / [C_0 (1 - c_k kappa'^(1/3))] = 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3) [tau factor]:
     kappa^(1/3) exactly at fixed nu z (c_k = 0: k_cond itself), the product nu z alone, and
-    the stiffness study's estimate (grid_report.hertz_closure) as the scale."""
-    from dryconv.studies.grid_report import hertz_closure
+    the stiffness study's estimate (grid_cases.hertz_closure) as the scale."""
+    from dryconv.studies.grid_cases import hertz_closure
 
     cond = TRUTH["conduction"]
     kappa = np.array([1e-6, 1e-5, 1e-4, 1e-3, 1e-2])

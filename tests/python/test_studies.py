@@ -184,7 +184,8 @@ def test_the_hertz_estimate_of_conduction_and_the_stiffness_fit():
     the exponent of an exact power law and of the closure built from it."""
     import math
 
-    from dryconv.studies.grid_report import hertz_closure, stiffness_fit
+    from dryconv.studies.grid_cases import hertz_closure
+    from dryconv.studies.grid_report import stiffness_fit
 
     nu, z, kappa = 0.6, 5.0, 1e-3
     exact = 2 * math.pi ** (-2 / 3) * (nu * z) ** (2 / 3) * kappa ** (1 / 3)

@@ -41,7 +41,7 @@ R being the Laplace transform of the normalised velocity autocorrelation at 1 / 
   above says gamma = 1 and s = 1, and both are left free.
 
 Conduction (conduction()), built on the stiffness study's mean-field Hertz estimate
-(dryconv/studies/grid_report.py, hertz_closure, where the derivation is; the stiffness study,
+(dryconv/studies/grid_cases.py, hertz_closure, where the derivation is; the stiffness study,
 postprocess/figures/stiffness.md):
 
     k_cond = C(kappa) H [1 + delta / (1 + tau_c / tau)],   H = 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3),
@@ -204,7 +204,7 @@ def tau_rise(tau, inertial, delta, tau_c0, s_c):
 
 def hertz_estimate(kappa, nu, z):
     """H = 2 pi^(-2/3) (nu z)^(2/3) kappa^(1/3): q_cond / q_s of an affine temperature field
-    over Hertzian contacts (grid_report.hertz_closure has the derivation)."""
+    over Hertzian contacts (grid_cases.hertz_closure has the derivation)."""
     nu_z = np.asarray(nu, dtype=float) * np.asarray(z, dtype=float)
     return 2.0 * math.pi ** (-2.0 / 3.0) * nu_z ** (2.0 / 3.0) * np.asarray(kappa) ** (1.0 / 3.0)
 

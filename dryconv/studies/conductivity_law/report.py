@@ -89,7 +89,7 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows_by_form, modules
         "R -> 1 - q tau_*/tau as tau -> inf (the identity), R -> (tau/tau_*)^q as tau -> 0.",
         "",
         "k_cond is the stiffness study's mean-field Hertz estimate (dryconv/studies/"
-        "grid_report.py, hertz_closure): an affine temperature across every contact and the "
+        "grid_cases.py, hertz_closure): an affine temperature across every contact and the "
         "Love-Weber stress with Hertz's F = E a^3/d give q_cond / q_s = 2 pi^(-2/3) (nu z)^(2/3) "
         "kappa^(1/3) times C = <a>/<a^3>^(1/3) times the network's departure from the affine "
         "field (its upper bound), so C <= 1; C's fall with kappa (0.90-0.93 at kappa <= 1e-5, "
