@@ -215,10 +215,11 @@ def studies_section():
     lines = [
         "## The studies of issue 15",
         "",
-        f"`make sizes`, `make stiffness`, `make sensitivity` on {machine()}: per finished case, "
-        "the warm-up and the measured parts (5 strain, 5 tau fields) in core-seconds (wall "
-        "time times ranks, with up to 5 other runs sharing the 2 cores: an upper bound of the "
-        "CPU time), beside the estimate of `python3 -m dryconv study NAME list`. Command: "
+        f"`make sizes`, `make sizes-long`, `make stiffness`, `make sensitivity` on {machine()}: "
+        "per finished case, the warm-up and the measured parts (5 strain and 5 tau fields; "
+        "sizes-long 20 strain and 2) in core-seconds (wall time times ranks, with up to 5 "
+        "other runs sharing the 2 cores: an upper bound of the CPU time), beside the estimate "
+        "of `python3 -m dryconv study NAME list` (the campaign's speed, 15 tau fields). Command: "
         "`python3 -m dryconv study NAME times`; rewritten with the campaign's section.",
         "",
     ]
