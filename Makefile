@@ -224,7 +224,7 @@ STUDY_RUNS := $(addprefix study/,$(shell seq 0 $$(( $$($(DRYCONV) study $(STUDY)
 endif
 
 ## sizes: the cell size study (N = 2000 ... 40000, box aspect 2 and 0.5; ~8 core-hours)
-## sizes-long: the slow flow (I = 3e-3) over 20 strains, N = 2000, 5000, 10000, two seeds (~5.5 core-hours)
+## sizes-long: the slow flow (I = 3e-3) over 20 strains, N = 2000, 5000, 10000, two seeds (~6 core-hours)
 ## stiffness: kappa = 1e-6 ... 1e-2 at I = 0.1 and 1e-2 (~1.5 core-hours)
 ## sensitivity: torques, mu_r and restitution at I = 0.1 and 1e-2 (~0.4 core-hours)
 sizes sizes-long stiffness sensitivity: build
