@@ -216,9 +216,12 @@ def studies_section():
         "## The studies of issue 15",
         "",
         f"`make sizes`, `make sizes-long`, `make stiffness`, `make sensitivity` on {machine()}: "
-        "per finished case, the warm-up and the measured parts (5 strain and 5 tau fields; "
-        "sizes-long 20 strain and 2) in core-seconds (wall time times ranks, with up to 5 "
-        "other runs sharing the 2 cores: an upper bound of the CPU time), beside the estimate "
+        "per finished case, the warm-up and the measured parts "
+        f"({grids.STRAIN:g} strain and {len(grids.TAUS.split())} tau fields; sizes-long "
+        f"{grids.strain_of('sizes-long'):g} strain and "
+        f"{len(grids.STUDY_TAUS['sizes-long'].split())}) in core-seconds (wall time times "
+        "ranks, with up to 5 other runs sharing the 2 cores: an upper bound of the CPU time), "
+        "beside the estimate "
         "of `python3 -m dryconv study NAME list` (the campaign's speed, 15 tau fields). Command: "
         "`python3 -m dryconv study NAME times`; rewritten with the campaign's section.",
         "",

@@ -12,6 +12,7 @@ from dryconv.read import shear_bands, stress_fluctuations, velocity_correlation
 from dryconv.read.stats import replica_mean
 
 LARGE_TAU = 1e4
+SIZE_CELL = ("I", "N", "aspect")  # what makes a cell of the size studies: case_key's order
 
 
 def heat_entry(summary, tau):
@@ -111,7 +112,8 @@ def merge(rows, group):
 
 
 def case_key(case_dir):
-    """(I, N, aspect) of a finished case from its params.json (cheaper than quantities())."""
+    """A finished case's cell, the values of SIZE_CELL, from its params.json (cheaper than
+    quantities())."""
     with open(os.path.join(case_dir, "params.json")) as f:
         p = json.load(f)
     return p["inertial_number"], p["grains"], p.get("aspect", 1.0)

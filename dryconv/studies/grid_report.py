@@ -18,7 +18,8 @@ from dryconv.read.cases import case_folders
 from dryconv.read.least_squares import power_fit
 from dryconv.read import shear_bands, velocity_correlation
 from dryconv.read.stats import converged_from
-from dryconv.studies.grid_cases import case_key, merge, quantities
+from dryconv.studies.grid_cases import SIZE_CELL, case_key, merge, quantities
+from dryconv.studies.grids import strain_of
 
 COLUMNS = [
     ("q_conv_per_tau", "q_conv/(q_s tau), tau>=1e4", "{:.3e}"),
@@ -36,6 +37,7 @@ COLUMNS = [
 # Quantities no power of the cell's size describes: closures, and a correlation (can be < 0).
 NOT_POWERS = ("z", "hertz_closure", "nu", "mu_ke_corr")
 TITLES = {name: title for name, title, _ in COLUMNS}
+FORMATS = {name: fmt for name, _, fmt in COLUMNS}
 
 
 def cell(q, name, fmt):
@@ -222,12 +224,9 @@ COMPARED = ("mu", "D_yy", "q_conv_per_tau", "mu_std")
 
 
 def run_length_table(rows, short_rows, long_name, short_name):
-    """Per cell (I, N, aspect) in both studies: each COMPARED quantity from the short and the
+    """Per cell (SIZE_CELL) in both studies: each COMPARED quantity from the short and the
     long runs, with their difference in combined errors; None where no cell is in both."""
-    from dryconv.studies.grids import strain_of
-
-    group = ("I", "N", "aspect")
-    short = {tuple(k[g] for g in group): (k, q) for k, q in short_rows}
+    short = {tuple(k[g] for g in SIZE_CELL): (k, q) for k, q in short_rows}
     strains = f"{strain_of(short_name):g} / {strain_of(long_name):g}"
     lines = [
         f"| I | N | L/d | seeds ({strains} strain) | "
@@ -236,7 +235,7 @@ def run_length_table(rows, short_rows, long_name, short_name):
         "|" + "---|" * (4 + len(COMPARED)),
     ]
     for key, q in rows:
-        match = short.get(tuple(key[g] for g in group))
+        match = short.get(tuple(key[g] for g in SIZE_CELL))
         if match is None:
             continue
         k_short, q_short = match
@@ -245,7 +244,7 @@ def run_length_table(rows, short_rows, long_name, short_name):
             if name not in q or name not in q_short:
                 cells.append("-")
                 continue
-            fmt = next(f for n, _, f in COLUMNS if n == name)
+            fmt = FORMATS[name]
             (a, ea), (b, eb) = q_short[name], q[name]
             err = math.hypot(ea, eb)
             pulls = f"{(b - a) / err:+.1f} errors" if err > 0 else "no error"
@@ -266,16 +265,16 @@ KIND = {
 }
 
 
-def shorter_rows(name, cases_dir, rows, group):
-    """The merged rows of the shorter-run study of `name` (SHORTER_RUNS) for the cells of
-    `rows`, from its folder beside cases_dir; [] where there is none."""
+def shorter_rows(name, cases_dir, rows):
+    """The merged rows of the shorter-run study of `name` (SHORTER_RUNS) for the cells
+    (SIZE_CELL) of `rows`, from its folder beside cases_dir; [] where there is none."""
     other = SHORTER_RUNS.get(name)
     if other is None:
         return []
     folder = os.path.join(os.path.dirname(os.path.abspath(cases_dir)), other)
-    wanted = {tuple(k[g] for g in group) for k, _ in rows}
+    wanted = {tuple(k[g] for g in SIZE_CELL) for k, _ in rows}
     found = [quantities(d) for d in case_folders(folder) if case_key(d) in wanted]
-    return merge(found, group) if found else []
+    return merge(found, SIZE_CELL) if found else []
 
 
 def report(name, cases_dir, out_dir):
@@ -285,7 +284,7 @@ def report(name, cases_dir, out_dir):
         return None
     kind = KIND[name]
     group = {
-        "sizes": ("I", "N", "aspect"),
+        "sizes": SIZE_CELL,
         "stiffness": ("I", "kappa"),
         "sensitivity": ("I", "torques", "rolling_friction", "restitution"),
     }[kind]
@@ -349,7 +348,7 @@ def report(name, cases_dir, out_dir):
             "scatter; an exponent within 2 errors of 0 is no size effect seen):",
             "",
         ] + size_lines(rows)
-    short = shorter_rows(name, cases_dir, rows, group)
+    short = shorter_rows(name, cases_dir, rows)
     compared = short and run_length_table(rows, short, name, SHORTER_RUNS[name])
     if compared:
         lines += [
