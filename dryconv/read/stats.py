@@ -50,6 +50,15 @@ def block_standard_error(series, min_blocks=8):
     return float(best_err), best_len
 
 
+def covariance_diffusivity(covariance, shear_rate):
+    """(D_yy, its block error) in d^2 gammadot from rows of Cov(dy, v_y) = (1/2) d Var(dy)/dt
+    (fixes/fix_displacement_y.h, in d^2 per time): D_yy = <Cov(dy, v_y)> / gammadot, the
+    covariance estimator of summary.json (dryconv/summary/diffusion.py) and of
+    `python3 -m dryconv fluctuations --window` (dryconv/read/stress_fluctuations.py)."""
+    covariance = np.asarray(covariance, dtype=float)
+    return float(covariance.mean()) / shear_rate, block_standard_error(covariance)[0] / shear_rate
+
+
 def linear_fit(x, y):
     """Slope, intercept and coefficient of determination R^2 of y = a x + b."""
     x = np.asarray(x, dtype=float)

@@ -15,7 +15,7 @@ import os
 
 import numpy as np
 
-from dryconv.read.stats import block_standard_error
+from dryconv.read.stats import block_standard_error, covariance_diffusivity
 from dryconv.read.tables import columns, read_timeseries
 
 # Fewest samples of the steady window for a std and a correlation: block errors need blocks
@@ -94,14 +94,12 @@ def displacement_table(case_dir):
 
 
 def window_diffusivity(table, shear_rate, lo, hi):
-    """(D_yy, its block error) in d^2 gammadot over the rows with lo <= strain <= hi: the
-    covariance estimator of summary.json's D_yy, <Cov(dy, v_y)> / gammadot
-    (dryconv/summary/diffusion.py); None with fewer than MIN_SAMPLES rows."""
+    """(D_yy, its block error) in d^2 gammadot over the rows with lo <= strain <= hi, by
+    summary.json's estimator (dryconv/read/stats.py); None with fewer than MIN_SAMPLES rows."""
     inside = (table["strain"] >= lo) & (table["strain"] <= hi)
     if inside.sum() < MIN_SAMPLES:
         return None
-    covariance = table["dy_vy_covariance"][inside]
-    return float(covariance.mean()) / shear_rate, block_standard_error(covariance)[0] / shear_rate
+    return covariance_diffusivity(table["dy_vy_covariance"][inside], shear_rate)
 
 
 def windows(strain_range, length):

@@ -25,7 +25,7 @@ import os
 import numpy as np
 
 from dryconv.core.layouts import per_tau_name
-from dryconv.read.stats import block_standard_error, linear_fit
+from dryconv.read.stats import block_standard_error, covariance_diffusivity, linear_fit
 from dryconv.read.tables import columns, read_transients
 
 SLOPE_BLOCKS = 4
@@ -53,9 +53,10 @@ def slope_estimate(strain, variance):
 def diffusion_estimates(strain, covariance, variance, shear_rate):
     """D_yy from both estimators over the rows given (the diffusive window)."""
     slope, slope_err = slope_estimate(strain, variance)
+    d_yy, d_yy_err = covariance_diffusivity(covariance, shear_rate)
     return {
-        "D_yy": float(covariance.mean()) / shear_rate,
-        "D_yy_err": block_standard_error(covariance)[0] / shear_rate,
+        "D_yy": d_yy,
+        "D_yy_err": d_yy_err,
         "D_yy_slope": slope,
         "D_yy_slope_err": slope_err,
     }

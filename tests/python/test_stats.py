@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from dryconv.read.stats import block_standard_error, linear_fit, mser_truncation, replica_mean
+from dryconv.read.stats import (
+    block_standard_error,
+    covariance_diffusivity,
+    linear_fit,
+    mser_truncation,
+    replica_mean,
+)
 
 
 def ar1(n, phi, rng):
@@ -83,3 +89,21 @@ def test_replica_error_covers_the_truth_although_each_block_error_is_2_6_times_t
         inside_blocks += abs(mean) <= 2 * np.sqrt(3) * (s / 2.6) / 3
     assert 0.80 < inside / trials < 0.95
     assert inside_blocks / trials < 0.65
+
+
+def test_diffusivity_of_a_random_walk_is_its_covariance_over_the_shear_rate():
+    """A walk of steps of variance 2 D dt: Cov(dy, v_y) scatters around D, so D_yy = D /
+    gammadot within the block error; the summary's and the per-window estimator are this one."""
+    from dryconv.read.stress_fluctuations import window_diffusivity
+    from dryconv.summary.diffusion import diffusion_estimates
+
+    rng = np.random.default_rng(5)
+    strain = np.arange(0.0, 20.0, 0.01)
+    covariance = 0.9e-3 + 0.3e-3 * ar1(len(strain), 0.8, rng)  # D = 0.9e-3 d^2 per time
+    d_yy, err = covariance_diffusivity(covariance, 3e-3)
+    assert abs(d_yy - 0.3) < 3 * err and 0 < err < 0.02
+    variance = 2.0 * np.cumsum(covariance) * 0.01 / 3e-3
+    summary = diffusion_estimates(strain, covariance, variance, 3e-3)
+    table = {"strain": strain, "dy_vy_covariance": covariance}
+    assert (summary["D_yy"], summary["D_yy_err"]) == (d_yy, err)
+    assert window_diffusivity(table, 3e-3, 0.0, 20.0) == (d_yy, err)
