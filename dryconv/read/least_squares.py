@@ -54,7 +54,8 @@ def jacobian(model, x, params, free):
         up, down = base.copy(), base.copy()
         up[k] += h
         down[k] -= h
-        columns.append((np.asarray(model(x, up)) - np.asarray(model(x, down))) / (2 * h))
+        with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: the callers refuse it
+            columns.append((np.asarray(model(x, up)) - np.asarray(model(x, down))) / (2 * h))
     return np.array(columns).T
 
 
@@ -86,6 +87,8 @@ def weighted_least_squares(model, x, y, sigma, start, free=None, max_iterations=
     damping = 1e-3
     for _ in range(max_iterations):
         jac = jacobian(model, x, params, free) / sigma[:, None]
+        if not np.all(np.isfinite(jac)):  # refused here, before numpy's matmul warns of it
+            raise ValueError("the model's derivatives are not finite at the parameters reached")
         residual = (y - np.asarray(model(x, params))) / sigma
         alpha = jac.T @ jac
         beta = jac.T @ residual

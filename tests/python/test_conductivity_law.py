@@ -54,7 +54,7 @@ def test_the_relaxation_is_the_laplace_transform_of_the_gamma_velocity_correlati
 
 
 def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
-    d_loc, c_d, l_0, p, r, s, m = diff = TRUTH["diffusivity"]
+    d_loc, c_d, l_0, p, r, s, m, n = diff = TRUTH["diffusivity"]
     inertial = np.array([3e-3, 1e-2, 3e-2, 1e-1])
     vortex = l_0 * (inertial / forms.I_REF) ** (-p)
     # L -> inf: D*_inf = D_loc + c_D (l(I) / d)^m, the value at L = inf exactly
@@ -63,7 +63,7 @@ def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
     assert np.allclose(forms.diffusivity(1e-3, inertial, 1e12, diff), unbounded, rtol=1e-9)
     # l -> inf (vortices larger than any cell): D* = D_loc + c_D (L / d)^m, a power m of L
     width = np.array([12.2, 16.6, 26.3])
-    huge = (d_loc, c_d, 1e15, p, r, s, m)
+    huge = (d_loc, c_d, 1e15, p, r, s, m, n)
     got = forms.diffusivity(1e-3, 1e-2, width, huge)
     assert np.allclose(got, d_loc + c_d * width**m, rtol=1e-12)
     assert np.allclose(np.diff(np.log(got - d_loc)) / np.diff(np.log(width)), m, rtol=1e-10)
@@ -76,11 +76,11 @@ def test_the_diffusivity_tends_to_the_unbounded_flow_and_to_the_cell_width():
 def test_without_the_powers_of_kappa_the_diffusivity_is_the_kappa_free_form_exactly():
     """r = s_loc = 0: D_loc + c_D (1 / (l_0 (I / 0.01)^(-p)) + 1 / L)^(-1) at every kappa, the form
     fitted at kappa = 1e-3 alone before; at kappa = KAPPA_REF it is that form for any r, s."""
-    d_loc, c_d, l_0, p, r, s, m = TRUTH["diffusivity"]
+    d_loc, c_d, l_0, p, r, s, m, n = TRUTH["diffusivity"]
     inertial, width = np.array([3e-3, 1e-2, 3e-2, 1e-1]), np.array([12.2, 16.6, 26.3, 60.0])
     kappa_free = d_loc + c_d * (1 / (1 / (l_0 * (inertial / 1e-2) ** (-p)) + 1 / width)) ** m
     for kappa in (1e-6, 1e-4, 1e-3, 1e-2):
-        got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, 0.0, 0.0, m))
+        got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, 0.0, 0.0, m, n))
         assert np.array_equal(got, kappa_free), kappa
     at_ref = forms.diffusivity(forms.KAPPA_REF, inertial, width, TRUTH["diffusivity"])
     assert np.allclose(at_ref, kappa_free, rtol=1e-15)
@@ -93,15 +93,15 @@ def test_without_the_powers_of_kappa_the_diffusivity_is_the_kappa_free_form_exac
 def test_m_1_is_the_former_diffusivity_exactly_and_m_2_the_square_of_the_vortex_size():
     """m = 1: D_loc (kappa / 1e-3)^s_loc + c_D l_eff / d, Kharel & Rognon's D ~ l d gammadot,
     bit for bit the form before m was fitted; m = 2: c_D (l_eff / d)^2, D ~ l^2 gammadot."""
-    d_loc, c_d, l_0, p, r, s, _ = TRUTH["diffusivity"]
+    d_loc, c_d, l_0, p, r, s, _, _ = TRUTH["diffusivity"]
     kappa = np.array([1e-6, 1e-5, 1e-4, 1e-3])[:, None]
     inertial, width = np.array([3e-3, 1e-2, 3e-2, 1e-1]), np.array([12.2, 16.6, 26.3, math.inf])
     l_eff = 1.0 / (1.0 / (l_0 * (inertial / 1e-2) ** (-p) * (kappa / 1e-3) ** r) + 1.0 / width)
     local = d_loc * (kappa / 1e-3) ** s
     former = local + c_d * l_eff
-    got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, r, s, 1.0))
+    got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, r, s, 1.0, 1.0))
     assert np.array_equal(got, former)
-    got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, r, s, 2.0))
+    got = forms.diffusivity(kappa, inertial, width, (d_loc, c_d, l_0, p, r, s, 2.0, 1.0))
     assert np.allclose(got, local + c_d * l_eff**2, rtol=1e-14)
     assert not np.allclose(got, former, rtol=1e-2)
 
@@ -129,6 +129,58 @@ def test_the_power_of_the_vortex_term_is_measured_where_the_cells_have_three_wid
         [1.0] * len(two),
         [c["L"] for c in two],
     )[m]
+
+
+def test_the_cut_off_is_harmonic_at_n_1_and_tends_to_the_smaller_length_as_n_grows():
+    """l_eff = (l^(-n) + L^(-n))^(-1/n): l L / (l + L) bit for bit at n = 1 (the form fitted
+    before n was), min(l, L) as n -> inf, between the two for any n >= 1, and l or L alone
+    where the other is infinite."""
+    d_loc, c_d, l_0, p, r, s, m, _ = TRUTH["diffusivity"]
+    inertial = np.array([3e-3, 1e-2, 3e-2, 1e-1])
+    vortex = l_0 * (inertial / forms.I_REF) ** (-p)
+    harmonic = 1.0 / (1.0 / vortex + 1.0 / 16.6)
+    assert np.array_equal(forms.vortex_size(1e-3, inertial, 16.6, l_0, p, r, 1.0), harmonic)
+    smaller = np.minimum(vortex, 16.6)
+    sharp = forms.vortex_size(1e-3, inertial, 16.6, l_0, p, r, 200.0)
+    assert np.allclose(sharp, smaller, rtol=2**0.5 / 200) and np.all(sharp <= smaller)
+    for n in (1.5, 3.0, 8.0):
+        l_eff = forms.vortex_size(1e-3, inertial, 16.6, l_0, p, r, n)
+        assert np.all(l_eff >= harmonic) and np.all(l_eff <= smaller)
+        assert np.allclose(forms.vortex_size(1e-3, inertial, math.inf, l_0, p, r, n), vortex)
+        assert forms.vortex_size(1e-3, 1e-2, 16.6, 1e300, p, r, n) == pytest.approx(16.6)
+    # so D* levels off at D_loc + c_D l^m past L = l, the sharper the larger n
+    width = np.array([0.5, 1.0, 2.0, 4.0]) * vortex[1]
+    plateau = d_loc + c_d * vortex[1] ** m
+    for n, below in ((1.0, 0.45), (6.0, 0.95)):
+        got = forms.diffusivity(1e-3, 1e-2, width, (d_loc, c_d, l_0, p, r, s, m, n))
+        assert got[-1] / plateau > below and np.all(np.diff(got) > 0)
+
+
+def test_the_plateau_is_measured_where_the_cells_have_four_widths():
+    """Noiseless D* with a sharp cut-off (n_cut = 5) in cells of four widths around the vortex size:
+    the fit gives n back; the harmonic form (n_cut held at 1) leaves chi2 far above 0; with three
+    widths n_cut is held at 1."""
+    truth = TRUTH["diffusivity"].copy()
+    truth[-1] = 5.0
+    cases = [
+        dict(kappa=kappa, I=inertial, L=width, D=d, D_err=0.1 * d)
+        for kappa in (1e-4, 1e-3)
+        for inertial in (3e-3, 1e-2, 3e-2, 1e-1)
+        for width in (8.0, 12.2, 16.6, 26.3)
+        for d in [float(forms.diffusivity(kappa, inertial, width, truth))]
+    ]
+    n = forms.names("diffusivity").index("n_cut")
+    free = fit.fit_part("diffusivity", cases)
+    assert free.free[n] and free.params[n] == pytest.approx(5.0, rel=1e-5), free.params
+    harmonic = fit.fit_part("diffusivity", cases, held=(("n_cut", 1.0),))
+    assert harmonic.chi2 > 1.0, harmonic.chi2
+    three = [c for c in cases if c["L"] != 8.0]
+    assert not fit.free_parameters(
+        "diffusivity",
+        *([c[k] for c in three] for k in ("kappa", "I")),
+        [1.0] * len(three),
+        [c["L"] for c in three],
+    )[n]
 
 
 # D* +/- error of most finished cases at kappa <= 1e-3 (summary.json of cases/, the campaign
@@ -308,13 +360,23 @@ def synthetic_cases(rng, noise=1.0):
     return cases
 
 
+def held_by_three_widths(part):
+    """The parameters the synthetic cases' three WIDTHS leave at their start: n_cut (a fourth
+    width), whose start is TRUTH's harmonic 1."""
+    held = np.zeros(len(forms.names(part)), bool)
+    if part == "diffusivity":
+        held[forms.names(part).index("n_cut")] = True
+        assert TRUTH[part][held] == forms.start(part)[held]
+    return held
+
+
 def test_the_fit_recovers_the_parameters_of_data_drawn_from_the_law():
     fits = fit.fit_all(synthetic_cases(np.random.default_rng(7)))
     for part, f in fits.items():
         if part in forms.ALTERNATIVES:  # the former conduction: not the law the data follow
             continue
-        assert f.free.all(), part
-        pulls = (f.params - TRUTH[part]) / f.errors
+        assert np.array_equal(f.free, ~held_by_three_widths(part)), part
+        pulls = (f.params - TRUTH[part])[f.free] / f.errors[f.free]
         assert np.all(np.abs(pulls) < 3.0), (part, f.params, TRUTH[part], f.errors)
         # honest errors give chi2 / dof = 1 within its spread sqrt(2 / dof)
         assert abs(f.chi2_per_dof - 1.0) < 4 * math.sqrt(2.0 / f.dof), (part, f.chi2_per_dof)

@@ -3,6 +3,7 @@ fit returns them, its errors scale as the points' errors and their number, match
 fits over noise realisations, and are scaled when the stated errors are too small."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -79,5 +80,7 @@ def test_a_fit_whose_derivatives_are_not_finite_is_refused():
             return np.where(p[0] == 1.0, x, np.inf)
 
     x = np.array([1.0, 2.0, 3.0])
-    with np.errstate(invalid="ignore"), pytest.raises(ValueError, match="not finite"):
-        weighted_least_squares(edge, x, x, 0.1 * x, [1.0])
+    with warnings.catch_warnings():  # and without numpy's RuntimeWarning on the way
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="not finite"):
+            weighted_least_squares(edge, x, x, 0.1 * x, [1.0])

@@ -63,9 +63,16 @@ def free_parameters(part, kappas, inertials, taus, widths=()):
         ),
         "solid_fraction": dict(a_I=ni >= 2, c_kappa=nk >= 2, e=nk >= 3),
         # the floor needs a third I (the curvature of D* in I); c_D the slope in L, m its
-        # curvature (a third width); r, s_loc a second kappa
+        # curvature (a third width), n_cut the corner where the growth stops (a fourth); r, s_loc
+        # a second kappa
         "diffusivity": dict(
-            D_loc=ni >= 3, c_D=nw >= 2, p=ni >= 2, r=nk >= 2, s_loc=nk >= 2, m=nw >= 3
+            D_loc=ni >= 3,
+            c_D=nw >= 2,
+            p=ni >= 2,
+            r=nk >= 2,
+            s_loc=nk >= 2,
+            m=nw >= 3,
+            n_cut=nw >= 4,
         ),
         "relaxation": dict(gamma=nk >= 2, s=ni >= 2, q=nt >= 2),
     }[part]

@@ -73,7 +73,8 @@ Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's wid
   low draws):
 
       D*(kappa, I, L) = D_loc (kappa / KAPPA_REF)^s_loc + c_D (l_eff / d)^m,
-      l_eff = (1 / l + 1 / L)^(-1),   l(kappa, I) = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r.
+      l_eff = (l^(-n_cut) + L^(-n_cut))^(-1/n_cut),
+      l(kappa, I) = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r.
 
   Kharel & Rognon, PRL 119, 178001 (2017): the self-diffusion of dense flows is a random walk
   driven by vortices of size l ~ d I^(-1/2), "limited by the system size", with D ~ l d
@@ -86,8 +87,13 @@ Closures of the inputs, so that the law needs (kappa, I, tau) and the cell's wid
   and hence their diffusivities add. The periodic cell holds no vortex wider than its width L
   (Lx = Lz, the shear plane; the sizes study suggests the width, not the height, bounds
   D_yy):
-  l_eff is the harmonic cut-off (vortex_size()), the simplest form with l_eff -> l as L -> inf
-  and l_eff -> L as l -> inf. Its scale, L and not beta L, is a convention: where the growth
+  l_eff is a smooth minimum of l and L (vortex_size()), l_eff -> l as L -> inf and l_eff -> L
+  as l -> inf, of sharpness n_cut: n_cut = 1 is the harmonic cut-off fitted before n_cut was
+  (exactly), n_cut -> inf min(l, L), a vortex the cell holds whole until it is as wide as the
+  cell. n_cut is empirical, fitted where the cells have four widths (fit.py): at I = 1e-2 D*
+  rises about as L^2 from 12 to 21 d and is flat from 21 to 33 d, a corner the harmonic form
+  rounds off over a factor of several in L (it had the 33 d cells 32 % high and no plateau
+  at any I within them). Its scale, L and not beta L, is a convention: where the growth
   with L is a power only the product c_D beta^m is measured. D*_inf = D_loc + c_D (l / d)^m
   (L = inf) is the unbounded cell's value a continuum model takes away. Without D_loc one
   power law l(I) and one c_D must give both a D* that stays flat from 12 to 26 d at I = 3e-2
@@ -155,6 +161,7 @@ PARAMETERS = {
         ("r", 0.5),
         ("s_loc", 0.0),
         ("m", 1.0),
+        ("n_cut", 1.0),
     ),
     "relaxation": (("tau_0", 1.0), ("gamma", 1.0), ("s", 1.0), ("q", 0.6)),
     # the former conduction, fitted beside the law for the report's comparison (not in law())
@@ -245,25 +252,29 @@ def coordination(kappa, inertial, coord):
     )
 
 
-def vortex_size(kappa, inertial, width, l_0, p, r):
-    """l_eff / d = (1 / l + 1 / L)^(-1), l = l_0 (I / I_REF)^(-p) (kappa / KAPPA_REF)^r: the
-    vortices of Kharel & Rognon, PRL 119, 178001 (2017), shrinking as the grains stiffen (the
-    stiffness study, module docstring), cut off by the cell's width L (in d; inf: no cell)."""
+def vortex_size(kappa, inertial, width, l_0, p, r, n=1.0):
+    """l_eff / d = (l^(-n) + L^(-n))^(-1/n) (n: n_cut), l = l_0 (I / I_REF)^(-p) (kappa /
+    KAPPA_REF)^r: the vortices of Kharel & Rognon, PRL 119, 178001 (2017), shrinking as the
+    grains stiffen (the stiffness study, module docstring), cut off by the cell's width L (in
+    d; inf: no cell) with sharpness n (1: harmonic, l L / (l + L); inf: min(l, L))."""
     with np.errstate(over="ignore", divide="ignore"):  # l -> inf is the full cut-off, l_eff = L
         size = l_0 * (np.asarray(inertial, dtype=float) / I_REF) ** (-p)
         size = size * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** r
-        return 1.0 / (1.0 / size + 1.0 / np.asarray(width, dtype=float))
+        if n == 1.0:  # the harmonic form bit for bit, as fitted before n was
+            return 1.0 / (1.0 / size + 1.0 / np.asarray(width, dtype=float))
+        return (size ** (-n) + np.asarray(width, dtype=float) ** (-n)) ** (-1.0 / n)
 
 
 def diffusivity(kappa, inertial, width, diff):
     """D* = D_yy / (d^2 gammadot) = D_loc (kappa / KAPPA_REF)^s_loc + c_D (l_eff / d)^m in a cell
-    of width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s_loc, m).
+    of width L (in d; inf for the unbounded flow); diff = (D_loc, c_D, l_0, p, r, s_loc, m,
+    n_cut).
     m = 1: Kharel & Rognon, PRL 119, 178001 (2017), D ~ l d gammadot; m = 2: a vortex of size l
     turning at the shear rate carries a grain over l in a time ~ 1 / gammadot, D ~ l^2
     gammadot (module docstring)."""
-    d_loc, c_d, l_0, p, r, s_loc, m = diff
+    d_loc, c_d, l_0, p, r, s_loc, m, n = diff
     local = d_loc * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** s_loc  # the local walk
-    vortex = vortex_size(kappa, inertial, width, l_0, p, r)
+    vortex = vortex_size(kappa, inertial, width, l_0, p, r, n)
     return local + c_d * vortex**m  # m = 1: the former form bit for bit (pow(x, 1) is x in IEEE)
 
 

@@ -47,7 +47,7 @@ def law_text(forms):
             f"{forms.K_REF:g})^gamma (I / {forms.I_REF:g})^(-s)",
             "D*     = D_yy / (d^2 gammadot) = D_loc "
             f"(kappa / {forms.KAPPA_REF:g})^s_loc + c_D (l_eff / d)^m,   "
-            "l_eff = (1 / l + 1 / L)^(-1),   "
+            "l_eff = (l^(-n_cut) + L^(-n_cut))^(-1/n_cut),   "
             f"l = l_0 (I / {forms.I_REF:g})^(-p) (kappa / {forms.KAPPA_REF:g})^r   (L the cell's "
             "width in d; L = inf: unbounded)",
             f"nu     = nu_0 (1 - a_I I) (1 + c_kappa (kappa / {forms.KAPPA_REF:g})^e)",
@@ -106,7 +106,8 @@ def markdown(command, dirs, cases, repeats, skipped, fits, rows_by_form, modules
         "of size l(I), limited by the system size, D ~ l d gammadot (m = 1; m is fitted, m = 2 "
         "being a vortex turning at gammadot, D ~ l^2 gammadot), beside the local walk of "
         "steps ~ d (D ~ d^2 gammadot, D_loc); the two add. The periodic cell cuts the vortices "
-        "off at its width L, harmonically. Stiffer grains move less collectively (the stiffness "
+        "off at its width L, by a smooth minimum of sharpness n_cut (1: harmonic, inf: "
+        "min(l, L); fitted, empirical). Stiffer grains move less collectively (the stiffness "
         "study: D* at I = 1e-2 falls from about 0.5 to 0.057 from kappa = 1e-3 to 1e-6, close to "
         "its value at I = 0.1, with the velocity correlation length), so the vortex size "
         "carries kappa^r, and the local walk, slowing a little (D* at I = 0.1), kappa^s. D* is "
