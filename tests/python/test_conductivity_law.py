@@ -148,6 +148,9 @@ def test_the_cut_off_is_harmonic_at_n_1_and_tends_to_the_smaller_length_as_n_gro
         assert np.all(l_eff >= harmonic) and np.all(l_eff <= smaller)
         assert np.allclose(forms.vortex_size(1e-3, inertial, math.inf, l_0, p, r, n), vortex)
         assert forms.vortex_size(1e-3, 1e-2, 16.6, 1e300, p, r, n) == pytest.approx(16.6)
+    # n <= 0 would be a smooth maximum, no cut-off: refused as nan, which a fit's step refuses
+    for n in (0.0, -2.0):
+        assert np.isnan(forms.vortex_size(1e-3, inertial, 16.6, l_0, p, r, n)).all()
     # so D* levels off at D_loc + c_D l^m past L = l, the sharper the larger n
     width = np.array([0.5, 1.0, 2.0, 4.0]) * vortex[1]
     plateau = d_loc + c_d * vortex[1] ** m

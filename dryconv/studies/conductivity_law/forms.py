@@ -262,6 +262,8 @@ def vortex_size(kappa, inertial, width, l_0, p, r, n=1.0):
         size = size * (np.asarray(kappa, dtype=float) / KAPPA_REF) ** r
         if n == 1.0:  # the harmonic form bit for bit, as fitted before n was
             return 1.0 / (1.0 / size + 1.0 / np.asarray(width, dtype=float))
+        if not n > 0:  # n <= 0 is no cut-off (a smooth maximum): nan, which a fit refuses
+            return np.full(np.broadcast(size, width).shape, math.nan)
         return (size ** (-n) + np.asarray(width, dtype=float) ** (-n)) ** (-1.0 / n)
 
 
