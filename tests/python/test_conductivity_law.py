@@ -106,29 +106,39 @@ def test_m_1_is_the_former_diffusivity_exactly_and_m_2_the_square_of_the_vortex_
     assert not np.allclose(got, former, rtol=1e-2)
 
 
-def test_the_power_of_the_vortex_term_is_measured_where_the_cells_have_three_widths():
-    """Noiseless D* of m = 1.7 in cells of three widths: the fit gives m back, m held at 1 (the
-    former form) leaves chi2 far above 0, and with two widths m is not fitted."""
-    cases = [
+def noiseless_cells(truth, widths):
+    """D* from the law at `truth` (10 % errors) at two kappa, four I and the given widths."""
+    return [
         dict(kappa=kappa, I=inertial, L=width, D=d, D_err=0.1 * d)
         for kappa in (1e-4, 1e-3)
         for inertial in (3e-3, 1e-2, 3e-2, 1e-1)
-        for width in (12.2, 16.6, 26.3)
-        for d in [float(forms.diffusivity(kappa, inertial, width, TRUTH["diffusivity"]))]
+        for width in widths
+        for d in [float(forms.diffusivity(kappa, inertial, width, truth))]
     ]
+
+
+def fitted_on(cases, name):
+    """Whether the diffusivity's fit frees `name` on these cases."""
+    free = fit.free_parameters(
+        "diffusivity",
+        *([c[k] for c in cases] for k in ("kappa", "I")),
+        [1.0] * len(cases),
+        [c["L"] for c in cases],
+    )
+    return free[forms.names("diffusivity").index(name)]
+
+
+def test_the_power_of_the_vortex_term_is_measured_where_the_cells_have_three_widths():
+    """Noiseless D* of m = 1.7 in cells of three widths: the fit gives m back, m held at 1 (the
+    former form) leaves chi2 far above 0, and with two widths m is not fitted."""
+    cases = noiseless_cells(TRUTH["diffusivity"], (12.2, 16.6, 26.3))
     free = fit.fit_part("diffusivity", cases)
     m = forms.names("diffusivity").index("m")
     assert free.free[m] and free.params[m] == pytest.approx(1.7, rel=1e-6), free.params
     assert free.chi2 < 1e-12
     former = fit.fit_part("diffusivity", cases, held=(("m", 1.0),))
     assert former.chi2 > 1.0, former.chi2
-    two = [c for c in cases if c["L"] != 26.3]
-    assert not fit.free_parameters(
-        "diffusivity",
-        *([c[k] for c in two] for k in ("kappa", "I")),
-        [1.0] * len(two),
-        [c["L"] for c in two],
-    )[m]
+    assert not fitted_on([c for c in cases if c["L"] != 26.3], "m")
 
 
 def test_the_cut_off_is_harmonic_at_n_1_and_tends_to_the_smaller_length_as_n_grows():
@@ -160,30 +170,18 @@ def test_the_cut_off_is_harmonic_at_n_1_and_tends_to_the_smaller_length_as_n_gro
 
 
 def test_the_plateau_is_measured_where_the_cells_have_four_widths():
-    """Noiseless D* with a sharp cut-off (n_cut = 5) in cells of four widths around the vortex size:
-    the fit gives n back; the harmonic form (n_cut held at 1) leaves chi2 far above 0; with three
-    widths n_cut is held at 1."""
+    """Noiseless D* with a sharp cut-off (n_cut = 5) in cells of four widths around the vortex
+    size: the fit gives n_cut back; the harmonic form (n_cut held at 1) leaves chi2 far above 0;
+    with three widths n_cut is held at 1."""
     truth = TRUTH["diffusivity"].copy()
     truth[-1] = 5.0
-    cases = [
-        dict(kappa=kappa, I=inertial, L=width, D=d, D_err=0.1 * d)
-        for kappa in (1e-4, 1e-3)
-        for inertial in (3e-3, 1e-2, 3e-2, 1e-1)
-        for width in (8.0, 12.2, 16.6, 26.3)
-        for d in [float(forms.diffusivity(kappa, inertial, width, truth))]
-    ]
+    cases = noiseless_cells(truth, (8.0, 12.2, 16.6, 26.3))
     n = forms.names("diffusivity").index("n_cut")
     free = fit.fit_part("diffusivity", cases)
     assert free.free[n] and free.params[n] == pytest.approx(5.0, rel=1e-5), free.params
     harmonic = fit.fit_part("diffusivity", cases, held=(("n_cut", 1.0),))
     assert harmonic.chi2 > 1.0, harmonic.chi2
-    three = [c for c in cases if c["L"] != 8.0]
-    assert not fit.free_parameters(
-        "diffusivity",
-        *([c[k] for c in three] for k in ("kappa", "I")),
-        [1.0] * len(three),
-        [c["L"] for c in three],
-    )[n]
+    assert not fitted_on([c for c in cases if c["L"] != 8.0], "n_cut")
 
 
 # D* +/- error of most finished cases at kappa <= 1e-3 (summary.json of cases/, the campaign
