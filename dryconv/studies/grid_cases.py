@@ -9,6 +9,7 @@ import os
 import numpy as np
 
 from dryconv.read import shear_bands, stress_fluctuations, velocity_correlation
+from dryconv.read.cases import case_core_seconds
 from dryconv.read.stats import replica_mean
 
 LARGE_TAU = 1e4
@@ -82,7 +83,7 @@ def quantities(case_dir):
         "L": p["cell_width"],
         "H": s["height"],
         "seed": p["seed"],
-        "wall": s.get("total_wall_s", float("nan")),
+        "core_s": sum(case_core_seconds(case_dir)),  # as `study NAME times` counts it
     }
     return key, out
 

@@ -305,7 +305,7 @@ def report(name, cases_dir, out_dir):
             (lambda k: f"{k['rolling_friction']:g}", "mu_r"),
             (lambda k: f"{k['restitution']:g}", "e"),
         ]
-    core = sum(k["wall"] for k, _ in found)
+    core = sum(k["core_s"] for k, _ in found)  # ranks counted: a 2-rank hour is 2 core-hours
     floor = [q["band_floor"][0] for _, q in found if "band_floor" in q]
     floors = f"{min(floor):.3f} to {max(floor):.3f} over these cases" if floor else "none"
     lines = [

@@ -112,7 +112,7 @@ def test_the_long_size_study_reports_as_the_size_study(tmp_path, monkeypatch):
     def quantities(case_dir):
         width = float(case_dir)
         key = dict(I=3e-3, N=int(width**3), kappa=1e-3, aspect=1.0, torques="rolling_twisting")
-        key.update(rolling_friction=0.4, restitution=0.8, L=width, H=width, seed=1, wall=10.0)
+        key.update(rolling_friction=0.4, restitution=0.8, L=width, H=width, seed=1, core_s=10.0)
         return key, {"mu": (0.45 - 0.001 * width, 0.002), "D_yy": (0.01 * width**2, 0.01)}
 
     monkeypatch.setattr(  # no shorter runs beside them (run_length_table has its own test)
@@ -163,6 +163,8 @@ def test_the_report_of_a_study_from_its_finished_cases(tmp_path):
     rows = [r.split("|")[1:-1] for r in table[2:]]
     assert len(rows) == 3 and rows[-1][0].strip() == "all (2 cases)"
     assert float(rows[-1][6]) == pytest.approx(sum(w + p for w, p in costs), abs=1)
+    # and the report states that total (it summed one rank's wall time, half a 2-rank case's)
+    assert f"({sum(w + p for w, p in costs):.0f} core-s of runs)" in text
 
 
 def test_the_cost_of_a_study_without_cases_is_refused_in_one_line(tmp_path):
