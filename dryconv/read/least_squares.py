@@ -54,9 +54,12 @@ def jacobian(model, x, params, free):
         up, down = base.copy(), base.copy()
         up[k] += h
         down[k] -= h
-        with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: the callers refuse it
+        with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: refused below
             columns.append((np.asarray(model(x, up)) - np.asarray(model(x, down))) / (2 * h))
-    return np.array(columns).T
+    jac = np.array(columns).T
+    if not np.all(np.isfinite(jac)):  # refused here, before numpy's matmul warns of it
+        raise ValueError("the model's derivatives are not finite at the parameters reached")
+    return jac
 
 
 def weighted_least_squares(model, x, y, sigma, start, free=None, max_iterations=500):
@@ -87,8 +90,6 @@ def weighted_least_squares(model, x, y, sigma, start, free=None, max_iterations=
     damping = 1e-3
     for _ in range(max_iterations):
         jac = jacobian(model, x, params, free) / sigma[:, None]
-        if not np.all(np.isfinite(jac)):  # refused here, before numpy's matmul warns of it
-            raise ValueError("the model's derivatives are not finite at the parameters reached")
         residual = (y - np.asarray(model(x, params))) / sigma
         alpha = jac.T @ jac
         beta = jac.T @ residual
@@ -112,7 +113,7 @@ def weighted_least_squares(model, x, y, sigma, start, free=None, max_iterations=
             break
     jac = jacobian(model, x, params, free) / sigma[:, None]
     alpha = jac.T @ jac
-    if not np.all(np.isfinite(alpha)):  # the model overflows at the end point (far exponents)
+    if not np.all(np.isfinite(alpha)):  # J finite, J^T J not: derivatives too large to square
         raise ValueError("the model's derivatives are not finite at the fitted parameters")
     if np.linalg.matrix_rank(alpha) < len(alpha):
         raise ValueError("the data do not determine every free parameter (singular J^T W J)")

@@ -84,3 +84,11 @@ def test_a_fit_whose_derivatives_are_not_finite_is_refused():
         warnings.simplefilter("error")
         with pytest.raises(ValueError, match="not finite"):
             weighted_least_squares(edge, x, x, 0.1 * x, [1.0])
+
+
+def test_derivatives_too_large_to_square_are_refused():
+    """Finite derivatives of 1e200 whose J^T J overflows: the fit refuses the end point's
+    curvature instead of returning an infinite covariance."""
+    x = np.array([1.0, 2.0, 3.0])
+    with np.errstate(over="ignore"), pytest.raises(ValueError, match="not finite at the fitted"):
+        weighted_least_squares(lambda x, p: p[0] * 1e200 * x, x, 1e-10 + 0 * x, 0.1 * x, [1e-210])
